@@ -1,0 +1,476 @@
+//! The run configuration: the TOML keys of `../shared/CONTRACT.md` plus squirm's own, their
+//! defaults, `--set` overrides by dotted path, and validation with one-line errors naming the
+//! key. Everything is dimensionless as in the paper (lengths in squirmer radii, velocities in
+//! units of the swimming speed).
+//!
+//! Loading goes raw TOML -> overrides applied to the TOML tree -> typed `Config` (unknown keys
+//! refused, with the dotted path of the offender) -> `Config::resolve` (defaults that depend on
+//! other keys filled in) -> `Config::validate`. The resolved configuration is what `run.toml`
+//! holds, so a run folder documents every value it used.
+
+mod validate;
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+pub use validate::validate;
+
+/// A configuration fault: which key, and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// Dotted path of the key at fault (`domain.cells`), or empty when the file itself is bad.
+    pub key: String,
+    pub message: String,
+}
+
+impl ConfigError {
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { key: key.into(), message: message.into() }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "{}: {}", self.key, self.message)
+        }
+    }
+}
+
+/// Boundary condition of one axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Boundary {
+    Periodic,
+    /// Open boundary: zero normal gradient of velocity, zero pressure increment.
+    FarField,
+    /// No-slip wall.
+    Wall,
+}
+
+impl Boundary {
+    pub fn name(self) -> &'static str {
+        match self {
+            Boundary::Periodic => "periodic",
+            Boundary::FarField => "far-field",
+            Boundary::Wall => "wall",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DomainConfig {
+    /// Box size along x, y, z.
+    pub length: [f64; 3],
+    /// Cells along x, y, z; dx = dy = dz is required.
+    pub cells: [usize; 3],
+    /// Per axis: periodic | far-field | wall. x and y must be periodic (FFT directions).
+    pub boundary: [Boundary; 3],
+}
+
+impl Default for DomainConfig {
+    fn default() -> Self {
+        Self {
+            length: [32.0, 32.0, 32.0],
+            cells: [256, 256, 256],
+            boundary: [Boundary::Periodic, Boundary::Periodic, Boundary::FarField],
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialFlow {
+    Rest,
+    /// u = sin(2 pi x/Lx) cos(2 pi y/Ly), v = -cos(2 pi x/Lx) sin(2 pi y/Ly), w = 0.
+    TaylorGreen,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FluidConfig {
+    /// Reynolds number Re = U a / nu.
+    pub re: f64,
+    /// Uniform force density on the fluid (e.g. a mean pressure gradient).
+    pub body_force: [f64; 3],
+    pub initial: InitialFlow,
+}
+
+impl Default for FluidConfig {
+    fn default() -> Self {
+        Self { re: 1.0, body_force: [0.0; 3], initial: InitialFlow::Rest }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimeConfig {
+    pub dt: f64,
+    /// Total steps of the run.
+    pub steps: u64,
+    /// Collision sub-steps per fluid step (Sec. II C).
+    pub collision_substeps: u32,
+    /// The run stops with an error when the CFL number exceeds this.
+    pub cfl_limit: f64,
+}
+
+impl Default for TimeConfig {
+    fn default() -> Self {
+        Self { dt: 0.002, steps: 5000, collision_substeps: 10, cfl_limit: 1.0 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Confinement {
+    None,
+    /// Centres held in the plane z = domain centre, rotation only about z.
+    Monolayer,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SquirmerPlacement {
+    pub position: [f64; 3],
+    /// Swimming direction e; normalized on load.
+    pub orientation: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomPlacement {
+    /// Number of squirmers; or give `area_fraction` (monolayer) / volume fraction instead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area_fraction: Option<f64>,
+    #[serde(default)]
+    pub seed: u64,
+    /// Smallest allowed surface gap between placed bodies, in grid cells.
+    #[serde(default = "default_placement_gap")]
+    pub min_gap: f64,
+}
+
+fn default_placement_gap() -> f64 {
+    2.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SquirmersConfig {
+    pub radius: f64,
+    /// B1 of Eq. (2); free-space Stokes speed is 2*B1/3.
+    pub b1: f64,
+    /// B2/B1: < 0 pusher, > 0 puller, 0 neutral.
+    pub beta: f64,
+    /// rho_r = rho_s / rho_f of Eq. (15).
+    pub density_ratio: f64,
+    /// Fr * g/|g| of Eq. (15): gravity in units of U^2/a, zero by default.
+    pub gravity: [f64; 3],
+    pub confine: Confinement,
+    /// Exponent m of the interior active field u_a, Eq. (3).
+    pub active_exponent: u32,
+    pub list: Vec<SquirmerPlacement>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomPlacement>,
+}
+
+impl Default for SquirmersConfig {
+    fn default() -> Self {
+        Self {
+            radius: 1.0,
+            b1: 1.5,
+            beta: -3.0,
+            density_ratio: 1.0,
+            gravity: [0.0; 3],
+            confine: Confinement::None,
+            active_exponent: 4,
+            list: Vec::new(),
+            random: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollisionConfig {
+    /// kappa_0 of Eq. (4), per unit particle mass.
+    pub stiffness: f64,
+    /// d_c of Eq. (4), in grid cells.
+    pub range: f64,
+}
+
+impl Default for CollisionConfig {
+    fn default() -> Self {
+        Self { stiffness: 1000.0, range: 1.0 }
+    }
+}
+
+/// Direct-forcing discretization of the bodies (Sec. II B-C).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ForcingConfig {
+    /// Mean spacing of the collocation points in units of dx (paper: 1.0-1.2).
+    pub point_spacing: f64,
+    /// Retraction of the outermost shell from the surface, in units of dx (paper: 1/5-1/3).
+    pub retraction: f64,
+}
+
+impl Default for ForcingConfig {
+    fn default() -> Self {
+        Self { point_spacing: 1.0, retraction: 0.3 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstacleShape {
+    Sphere,
+    Cylinder,
+    Wedge,
+}
+
+impl ObstacleShape {
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleShape::Sphere => "sphere",
+            ObstacleShape::Cylinder => "cylinder",
+            ObstacleShape::Wedge => "wedge",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstacleMotion {
+    Free,
+    Fixed,
+}
+
+/// One rigid obstacle. Geometry keys that the shape does not use must be absent; those it uses
+/// get their defaults written out on resolution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleConfig {
+    pub shape: ObstacleShape,
+    pub center: [f64; 3],
+    #[serde(default = "default_motion")]
+    pub motion: ObstacleMotion,
+    /// Rotation of the body about z, in degrees (the wedge's axis of symmetry starts along +x).
+    #[serde(default)]
+    pub angle: f64,
+    #[serde(default = "default_density_ratio")]
+    pub density_ratio: f64,
+    /// sphere, cylinder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// cylinder, wedge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<f64>,
+    /// wedge: arm length l.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm_length: Option<f64>,
+    /// wedge: arm thickness w.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness: Option<f64>,
+    /// wedge: opening angle gamma in degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opening_angle: Option<f64>,
+}
+
+fn default_motion() -> ObstacleMotion {
+    ObstacleMotion::Free
+}
+
+fn default_density_ratio() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneConfig {
+    /// Channel is `/fields/<name>`.
+    pub name: String,
+    /// "x", "y" or "z".
+    pub normal: String,
+    /// Coordinate along the normal; snapped to the nearest cell-centre plane.
+    pub coordinate: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// `/particles`, `/obstacles`, `/diagnostics` cadence, in steps.
+    pub log_every: u64,
+    /// `/fields/*` cadence, in steps.
+    pub field_every: u64,
+    pub checkpoint_every: u64,
+    /// Checkpoints kept in the run folder (newest first); older ones are deleted.
+    pub keep_checkpoints: usize,
+    /// Field sample planes; empty means one z plane through the domain centre.
+    pub planes: Vec<PlaneConfig>,
+    /// Also write `/foxglove/scene` (foxglove.SceneUpdate) and `/foxglove/grid/<name>`.
+    pub foxglove: bool,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            log_every: 10,
+            field_every: 100,
+            checkpoint_every: 1000,
+            keep_checkpoints: 3,
+            planes: Vec::new(),
+            foxglove: false,
+        }
+    }
+}
+
+/// The whole configuration of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub domain: DomainConfig,
+    pub fluid: FluidConfig,
+    pub time: TimeConfig,
+    pub squirmers: SquirmersConfig,
+    pub collision: CollisionConfig,
+    pub forcing: ForcingConfig,
+    pub obstacles: Vec<ObstacleConfig>,
+    pub output: OutputConfig,
+}
+
+/// The embedded default run (`squirm run` without a file), the same bytes as
+/// `runs/quickstart.toml`.
+pub const QUICKSTART_TOML: &str = include_str!("../../runs/quickstart.toml");
+
+impl Config {
+    /// Parse TOML text, apply `KEY=VALUE` overrides, resolve defaults and validate.
+    pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+        let table: toml::Table = text
+            .parse()
+            .map_err(|error: toml::de::Error| ConfigError::new("", one_line(error.message())))?;
+        let mut tree = toml::Value::Table(table);
+        for assignment in overrides {
+            apply_override(&mut tree, assignment)?;
+        }
+        let mut config: Config = serde_path_to_error::deserialize(tree).map_err(|error| {
+            let key = error.path().to_string();
+            let key = if key == "." { String::new() } else { key };
+            ConfigError::new(key, one_line(&error.into_inner().to_string()))
+        })?;
+        config.resolve();
+        validate(&config)?;
+        Ok(config)
+    }
+
+    /// Fill in defaults that depend on other keys.
+    fn resolve(&mut self) {
+        for obstacle in &mut self.obstacles {
+            match obstacle.shape {
+                ObstacleShape::Sphere => {
+                    obstacle.radius.get_or_insert(1.0);
+                }
+                ObstacleShape::Cylinder => {
+                    obstacle.radius.get_or_insert(3.0);
+                    obstacle.height.get_or_insert(2.0);
+                }
+                ObstacleShape::Wedge => {
+                    obstacle.arm_length.get_or_insert(6.0);
+                    obstacle.thickness.get_or_insert(1.0);
+                    obstacle.opening_angle.get_or_insert(60.0);
+                    obstacle.height.get_or_insert(2.0);
+                }
+            }
+        }
+        if self.output.planes.is_empty() {
+            self.output.planes.push(PlaneConfig {
+                name: "mid_z".into(),
+                normal: "z".into(),
+                coordinate: 0.5 * self.domain.length[2],
+            });
+        }
+    }
+
+    /// The resolved configuration as TOML, every default written out.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a validated configuration always serializes")
+    }
+
+    /// Grid spacing (dx = dy = dz after validation).
+    pub fn dx(&self) -> f64 {
+        self.domain.length[0] / self.domain.cells[0] as f64
+    }
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// `--set a.b.c=VALUE`: VALUE is read as a TOML value (`1.0`, `[1, 2, 3]`, `"wall"`), or as a bare
+/// string when it is not one (`--set domain.boundary=[periodic,periodic,wall]` is not; quote it).
+/// A numeric segment indexes an array (`obstacles.0.center`).
+fn apply_override(tree: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
+    let Some((path, raw_value)) = assignment.split_once('=') else {
+        return Err(ConfigError::new(
+            assignment,
+            "--set needs KEY=VALUE, e.g. --set fluid.re=0.1",
+        ));
+    };
+    let path = path.trim();
+    let value = parse_override_value(raw_value.trim());
+    let segments: Vec<&str> = path.split('.').collect();
+    if segments.iter().any(|s| s.is_empty()) {
+        return Err(ConfigError::new(path, "empty segment in dotted key"));
+    }
+    let mut node = tree;
+    for (depth, segment) in segments.iter().enumerate() {
+        let last = depth + 1 == segments.len();
+        node = match node {
+            toml::Value::Table(table) => {
+                if last {
+                    table.insert((*segment).to_string(), value);
+                    return Ok(());
+                }
+                table
+                    .entry((*segment).to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(array) => {
+                let index: usize = segment.parse().map_err(|_| {
+                    ConfigError::new(path, format!("`{segment}` must be an array index"))
+                })?;
+                let length = array.len();
+                let Some(element) = array.get_mut(index) else {
+                    return Err(ConfigError::new(
+                        path,
+                        format!("index {index} is past the end of an array of {length}"),
+                    ));
+                };
+                if last {
+                    *element = value;
+                    return Ok(());
+                }
+                element
+            }
+            _ => {
+                return Err(ConfigError::new(
+                    path,
+                    format!("`{segment}` is inside a value that is not a table"),
+                ));
+            }
+        };
+    }
+    Ok(())
+}
+
+fn parse_override_value(raw: &str) -> toml::Value {
+    let wrapped = format!("value = {raw}");
+    match wrapped.parse::<toml::Table>() {
+        Ok(mut table) => table.remove("value").unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    }
+}

@@ -1,0 +1,273 @@
+//! Validation of a typed configuration: every check names its key and the bad value, so that
+//! the user sees one line saying what to change. Geometry that needs the bodies themselves
+//! (overlaps, obstacles thinner than a cell) is checked when the bodies are built.
+
+use super::{Boundary, Config, ConfigError, Confinement, ObstacleShape};
+
+/// Largest cell count per axis accepted (a typo guard: 4096^3 doubles would be 0.5 TB a field).
+pub const MAX_CELLS_PER_AXIS: usize = 4096;
+/// Largest total cell count accepted.
+pub const MAX_CELLS_TOTAL: usize = 1 << 31;
+
+fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(key, format!("{value} must be a finite number > 0")))
+    }
+}
+
+fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::new(key, format!("{value} must be finite")))
+    }
+}
+
+fn finite_vector(key: &str, vector: &[f64]) -> Result<(), ConfigError> {
+    for (axis, value) in vector.iter().enumerate() {
+        finite(&format!("{key}[{axis}]"), *value)?;
+    }
+    Ok(())
+}
+
+fn at_least_one(key: &str, value: u64) -> Result<(), ConfigError> {
+    if value >= 1 { Ok(()) } else { Err(ConfigError::new(key, "must be at least 1")) }
+}
+
+/// Check every key of a resolved configuration.
+pub fn validate(config: &Config) -> Result<(), ConfigError> {
+    let domain = &config.domain;
+    for axis in 0..3 {
+        positive(&format!("domain.length[{axis}]"), domain.length[axis])?;
+        let cells = domain.cells[axis];
+        if !(4..=MAX_CELLS_PER_AXIS).contains(&cells) {
+            return Err(ConfigError::new(
+                format!("domain.cells[{axis}]"),
+                format!("{cells} must be between 4 and {MAX_CELLS_PER_AXIS}"),
+            ));
+        }
+    }
+    for axis in 0..2 {
+        if domain.cells[axis] % 2 != 0 {
+            return Err(ConfigError::new(
+                format!("domain.cells[{axis}]"),
+                format!("{} must be even (x and y are transformed by real FFTs)", domain.cells[axis]),
+            ));
+        }
+        if domain.boundary[axis] != Boundary::Periodic {
+            return Err(ConfigError::new(
+                format!("domain.boundary[{axis}]"),
+                format!(
+                    "\"{}\" is not supported: x and y must be \"periodic\"; put walls or far-field on z",
+                    domain.boundary[axis].name()
+                ),
+            ));
+        }
+    }
+    let total: usize = domain.cells.iter().product();
+    if total > MAX_CELLS_TOTAL {
+        return Err(ConfigError::new("domain.cells", format!("{total} cells is more than {MAX_CELLS_TOTAL}")));
+    }
+    let spacing: Vec<f64> = (0..3).map(|a| domain.length[a] / domain.cells[a] as f64).collect();
+    for axis in 1..3 {
+        if ((spacing[axis] - spacing[0]) / spacing[0]).abs() > 1e-12 {
+            return Err(ConfigError::new(
+                "domain.cells",
+                format!(
+                    "dx = {}, dy = {}, dz = {} must be equal: choose cells proportional to length",
+                    spacing[0], spacing[1], spacing[2]
+                ),
+            ));
+        }
+    }
+
+    let fluid = &config.fluid;
+    positive("fluid.re", fluid.re)?;
+    finite_vector("fluid.body_force", &fluid.body_force)?;
+
+    let time = &config.time;
+    positive("time.dt", time.dt)?;
+    at_least_one("time.collision_substeps", u64::from(time.collision_substeps))?;
+    positive("time.cfl_limit", time.cfl_limit)?;
+
+    let squirmers = &config.squirmers;
+    positive("squirmers.radius", squirmers.radius)?;
+    finite("squirmers.b1", squirmers.b1)?;
+    finite("squirmers.beta", squirmers.beta)?;
+    positive("squirmers.density_ratio", squirmers.density_ratio)?;
+    finite_vector("squirmers.gravity", &squirmers.gravity)?;
+    if !(1..=16).contains(&squirmers.active_exponent) {
+        return Err(ConfigError::new(
+            "squirmers.active_exponent",
+            format!("{} must be an integer from 1 to 16 (m of Eq. 3)", squirmers.active_exponent),
+        ));
+    }
+    let dx = spacing[0];
+    if squirmers.radius < 2.0 * dx && (!squirmers.list.is_empty() || squirmers.random.is_some()) {
+        return Err(ConfigError::new(
+            "squirmers.radius",
+            format!("{} is less than two cells (dx = {dx}): refine domain.cells", squirmers.radius),
+        ));
+    }
+    for (index, placement) in squirmers.list.iter().enumerate() {
+        let key = format!("squirmers.list[{index}]");
+        finite_vector(&format!("{key}.position"), &placement.position)?;
+        finite_vector(&format!("{key}.orientation"), &placement.orientation)?;
+        let norm: f64 = placement.orientation.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if norm < 1e-12 {
+            return Err(ConfigError::new(format!("{key}.orientation"), "must be a non-zero vector"));
+        }
+        for axis in 0..3 {
+            let inside = 0.0..domain.length[axis];
+            if !inside.contains(&placement.position[axis]) {
+                return Err(ConfigError::new(
+                    format!("{key}.position[{axis}]"),
+                    format!("{} is outside the box [0, {})", placement.position[axis], domain.length[axis]),
+                ));
+            }
+        }
+        if squirmers.confine == Confinement::Monolayer && placement.orientation[2].abs() > 1e-12 {
+            return Err(ConfigError::new(
+                format!("{key}.orientation"),
+                "must lie in the x-y plane (z component 0) when squirmers.confine = \"monolayer\"",
+            ));
+        }
+    }
+    if let Some(random) = &squirmers.random {
+        match (random.count, random.area_fraction) {
+            (Some(_), Some(_)) => {
+                return Err(ConfigError::new(
+                    "squirmers.random",
+                    "give either count or area_fraction, not both",
+                ));
+            }
+            (None, None) => {
+                return Err(ConfigError::new("squirmers.random", "needs count or area_fraction"));
+            }
+            (None, Some(fraction)) => {
+                if !(fraction.is_finite() && fraction > 0.0 && fraction < 0.9069) {
+                    return Err(ConfigError::new(
+                        "squirmers.random.area_fraction",
+                        format!("{fraction} must be in (0, 0.9069), the hexagonal packing limit"),
+                    ));
+                }
+            }
+            (Some(_), None) => {}
+        }
+        if !(random.min_gap.is_finite() && random.min_gap >= 0.0) {
+            return Err(ConfigError::new(
+                "squirmers.random.min_gap",
+                format!("{} must be a finite number >= 0", random.min_gap),
+            ));
+        }
+    }
+
+    positive("collision.stiffness", config.collision.stiffness)?;
+    positive("collision.range", config.collision.range)?;
+    let forcing = &config.forcing;
+    if !(forcing.point_spacing.is_finite() && (0.5..=2.0).contains(&forcing.point_spacing)) {
+        return Err(ConfigError::new(
+            "forcing.point_spacing",
+            format!("{} must be between 0.5 and 2 (paper: 1.0-1.2)", forcing.point_spacing),
+        ));
+    }
+    if !(forcing.retraction.is_finite() && (0.0..=1.0).contains(&forcing.retraction)) {
+        return Err(ConfigError::new(
+            "forcing.retraction",
+            format!("{} must be between 0 and 1 cell (paper: 0.2-0.33)", forcing.retraction),
+        ));
+    }
+
+    for (index, obstacle) in config.obstacles.iter().enumerate() {
+        let key = format!("obstacles[{index}]");
+        finite_vector(&format!("{key}.center"), &obstacle.center)?;
+        finite(&format!("{key}.angle"), obstacle.angle)?;
+        positive(&format!("{key}.density_ratio"), obstacle.density_ratio)?;
+        for axis in 0..3 {
+            if !(0.0..domain.length[axis]).contains(&obstacle.center[axis]) {
+                return Err(ConfigError::new(
+                    format!("{key}.center[{axis}]"),
+                    format!("{} is outside the box [0, {})", obstacle.center[axis], domain.length[axis]),
+                ));
+            }
+        }
+        let (used, unused): (&[&str], &[&str]) = match obstacle.shape {
+            ObstacleShape::Sphere => (&["radius"], &["height", "arm_length", "thickness", "opening_angle"]),
+            ObstacleShape::Cylinder => (&["radius", "height"], &["arm_length", "thickness", "opening_angle"]),
+            ObstacleShape::Wedge => (&["arm_length", "thickness", "opening_angle", "height"], &["radius"]),
+        };
+        let value_of = |name: &str| match name {
+            "radius" => obstacle.radius,
+            "height" => obstacle.height,
+            "arm_length" => obstacle.arm_length,
+            "thickness" => obstacle.thickness,
+            _ => obstacle.opening_angle,
+        };
+        for name in unused {
+            if value_of(name).is_some() {
+                return Err(ConfigError::new(
+                    format!("{key}.{name}"),
+                    format!("is not a key of a {} obstacle", obstacle.shape.name()),
+                ));
+            }
+        }
+        for name in used {
+            let value = value_of(name).unwrap_or(f64::NAN);
+            positive(&format!("{key}.{name}"), value)?;
+            if *name != "opening_angle" && value < dx {
+                return Err(ConfigError::new(
+                    format!("{key}.{name}"),
+                    format!("{value} is thinner than one cell (dx = {dx}): refine domain.cells or enlarge it"),
+                ));
+            }
+        }
+        if let Some(angle) = obstacle.opening_angle
+            && !(angle > 0.0 && angle < 180.0)
+        {
+            return Err(ConfigError::new(
+                format!("{key}.opening_angle"),
+                format!("{angle} must be between 0 and 180 degrees"),
+            ));
+        }
+    }
+
+    let output = &config.output;
+    at_least_one("output.log_every", output.log_every)?;
+    at_least_one("output.field_every", output.field_every)?;
+    at_least_one("output.checkpoint_every", output.checkpoint_every)?;
+    at_least_one("output.keep_checkpoints", output.keep_checkpoints as u64)?;
+    for (index, plane) in output.planes.iter().enumerate() {
+        let key = format!("output.planes[{index}]");
+        let axis = match plane.normal.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            other => {
+                return Err(ConfigError::new(
+                    format!("{key}.normal"),
+                    format!("\"{other}\" must be \"x\", \"y\" or \"z\""),
+                ));
+            }
+        };
+        if !(0.0..=domain.length[axis]).contains(&plane.coordinate) {
+            return Err(ConfigError::new(
+                format!("{key}.coordinate"),
+                format!("{} is outside [0, {}]", plane.coordinate, domain.length[axis]),
+            ));
+        }
+        let valid_name = !plane.name.is_empty()
+            && plane.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if !valid_name {
+            return Err(ConfigError::new(
+                format!("{key}.name"),
+                format!("\"{}\" must be letters, digits, '_' or '-'", plane.name),
+            ));
+        }
+        if output.planes[..index].iter().any(|other| other.name == plane.name) {
+            return Err(ConfigError::new(format!("{key}.name"), format!("\"{}\" is used twice", plane.name)));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! The messages of the MCAP channels, one struct per channel, mirroring the JSON Schemas in
+//! `schemas/`. These are plain data: the simulation's observer fills them from the state, the
+//! writer serializes them, and replay decodes them. Vectors are `[f64; 3]`; serde_json with
+//! `float_roundtrip` writes them in shortest round-trip form, so they read back bitwise.
+
+use serde::{Deserialize, Serialize};
+
+/// `/diagnostics`: global health of the flow at one logged step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiagnosticsRecord {
+    pub step: u64,
+    pub time: f64,
+    /// 0.5 * integral of u.u over the box.
+    pub kinetic_energy: f64,
+    /// max over cells of |div u| after the step.
+    pub max_divergence: f64,
+    /// dt * max(|u|+|v|+|w|) / dx.
+    pub cfl: f64,
+    /// Number of pairs in collision contact (within d_c) at the end of the step.
+    pub contacts: u64,
+    /// Box-averaged velocity.
+    pub mean_velocity: [f64; 3],
+}
+
+/// One squirmer in a `/particles` message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleRecord {
+    pub id: u32,
+    /// Centre, wrapped into the box along periodic axes.
+    pub position: [f64; 3],
+    /// Unit swimming direction e (body z axis).
+    pub orientation: [f64; 3],
+    pub velocity: [f64; 3],
+    pub angular_velocity: [f64; 3],
+    /// F_H of Eq. (10).
+    pub force_hydro: [f64; 3],
+    /// T_H of Eq. (11).
+    pub torque_hydro: [f64; 3],
+    /// F_C: sum of the Eq. (4) forces on this particle, averaged over the collision sub-steps.
+    pub force_collision: [f64; 3],
+    pub torque_collision: [f64; 3],
+}
+
+/// `/particles`: every squirmer at one logged step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesRecord {
+    pub step: u64,
+    pub time: f64,
+    pub particles: Vec<ParticleRecord>,
+}
+
+/// One rigid obstacle in an `/obstacles` message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleRecord {
+    pub id: u32,
+    /// "sphere" | "cylinder" | "wedge".
+    pub shape: String,
+    pub position: [f64; 3],
+    /// Body-to-lab rotation as a unit quaternion (w, x, y, z).
+    pub quaternion: [f64; 4],
+    pub velocity: [f64; 3],
+    pub angular_velocity: [f64; 3],
+    pub force_hydro: [f64; 3],
+    pub torque_hydro: [f64; 3],
+    pub force_collision: [f64; 3],
+    pub torque_collision: [f64; 3],
+}
+
+/// `/obstacles`: every obstacle at one logged step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclesRecord {
+    pub step: u64,
+    pub time: f64,
+    pub obstacles: Vec<ObstacleRecord>,
+}
+
+/// `/fields/<name>`: velocity, pressure and solid fraction sampled at the cell centres of one
+/// grid plane. Arrays are base64 of little-endian f64, row-major with the first in-plane axis
+/// fastest (`index = i + rows_first * j`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldPlaneRecord {
+    pub step: u64,
+    pub time: f64,
+    /// The plane's name from `[[output.planes]]`.
+    pub name: String,
+    /// Normal axis of the plane: "x", "y" or "z".
+    pub normal: String,
+    /// Coordinate of the plane along its normal (a cell-centre coordinate).
+    pub coordinate: f64,
+    /// Number of samples along the first and second in-plane axes (x,y for a z plane; x,z for a
+    /// y plane; y,z for an x plane).
+    pub size: [u32; 2],
+    /// Coordinates of sample (0, 0).
+    pub origin: [f64; 3],
+    /// Sample spacing (= dx).
+    pub spacing: f64,
+    /// Cell-centred velocity components, base64 f64 LE.
+    pub u: String,
+    pub v: String,
+    pub w: String,
+    /// Pressure, base64 f64 LE.
+    pub p: String,
+    /// Solid fraction in [0, 1] from the particles' and obstacles' shapes, base64 f64 LE.
+    pub solid: String,
+}
