@@ -109,3 +109,23 @@ pub struct FieldPlaneRecord {
     /// Solid fraction in [0, 1] from the particles' and obstacles' shapes, base64 f64 LE.
     pub solid: String,
 }
+
+/// Field arrays travel as base64 of little-endian f64 (as Foxglove's own grid schema does).
+pub fn encode_f64s(values: &[f64]) -> String {
+    use base64::Engine;
+    let mut bytes = Vec::with_capacity(values.len() * 8);
+    for value in values {
+        bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
+/// Inverse of [`encode_f64s`]; `None` when the text is not base64 of a whole number of f64.
+pub fn decode_f64s(text: &str) -> Option<Vec<f64>> {
+    use base64::Engine;
+    let bytes = base64::engine::general_purpose::STANDARD.decode(text).ok()?;
+    if bytes.len() % 8 != 0 {
+        return None;
+    }
+    Some(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("chunk of 8"))).collect())
+}
