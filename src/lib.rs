@@ -2,4 +2,8 @@
 //! 013304, 2019), with checkpointed bitwise-reproducible runs and MCAP logs.
 
 pub mod config;
+pub mod fluid;
+pub mod grid;
 pub mod log;
+pub mod reduce;
+pub mod spectral;
