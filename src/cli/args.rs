@@ -1,0 +1,105 @@
+//! The command line (clap derive): the contract's subcommands and their flags.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Fully resolved simulations of squirmers by the direct-forcing fictitious domain method
+/// (Lin & Gao, Phys. Rev. E 100, 013304, 2019), with checkpointed bitwise-reproducible runs and
+/// MCAP logs.
+#[derive(Debug, Parser)]
+#[command(name = "squirm", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Start a run from a configuration file (or the embedded quick start).
+    Run(RunArgs),
+    /// Continue a run from its newest checkpoint that verifies.
+    Resume(ResumeArgs),
+    /// Check checkpoints and log segments: a checkpoint, a log segment or a run folder.
+    Verify {
+        /// A .ckpt file, a .mcap segment, or a run folder.
+        path: PathBuf,
+    },
+    /// Print the state hash of a checkpoint (or of a run folder's newest).
+    Hash {
+        /// A .ckpt file or a run folder.
+        path: PathBuf,
+    },
+    /// Recompute the paper's statistics from a run's logs into DIR/stats (tables and plots).
+    Replay(ReplayArgs),
+    /// Describe a run folder, a checkpoint or a log segment.
+    Info {
+        path: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Configuration file (TOML). Without it, the embedded runs/quickstart.toml.
+    pub config: Option<PathBuf>,
+    /// Run folder [default: out/<config file stem>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace a run already in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Total steps of the run (overrides time.steps).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Worker threads (never changes a result) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Override a configuration key by dotted path, e.g. --set fluid.re=0.1 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ResumeArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Steps to add [default: run to time.steps of run.toml].
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Worker threads (never changes a result) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Output folder [default: DIR/stats].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Comma-separated statistics [default: every one the run's content allows].
+    #[arg(long, value_delimiter = ',')]
+    pub stats: Vec<String>,
+    /// Skip frames before this simulated time.
+    #[arg(long)]
+    pub from: Option<f64>,
+    /// Skip frames after this simulated time.
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Overlay these other runs in the plots (one legend entry per run).
+    #[arg(long, num_args = 1..)]
+    pub compare: Vec<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}

@@ -1,0 +1,150 @@
+//! `verify`, `hash` and `info`: read-only looks at checkpoints, log segments and run folders.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::checkpoint;
+use crate::log::inspect::describe_log;
+use crate::log::reader::verify_segment;
+use crate::log::segment_paths;
+
+use super::{CliError, newest_valid_checkpoint};
+
+fn is_extension(path: &Path, extension: &str) -> bool {
+    path.extension().is_some_and(|e| e == extension)
+}
+
+/// `squirm verify PATH`: one `error:` line per fault, exit 1 when there is any.
+pub fn verify(path: &Path) -> Result<(), CliError> {
+    let mut faults = Vec::new();
+    let mut checked = 0;
+    if path.is_dir() {
+        let run_toml = path.join("run.toml");
+        match std::fs::read_to_string(&run_toml) {
+            Ok(text) => {
+                if let Err(e) = crate::config::Config::from_toml_with_overrides(&text, &[]) {
+                    faults.push(format!("{}: {e}", run_toml.display()));
+                }
+            }
+            Err(e) => faults.push(format!("{}: cannot read ({e})", run_toml.display())),
+        }
+        for (_, checkpoint_path) in checkpoint::list(&path.join("checkpoints")) {
+            checked += 1;
+            if let Err(e) = checkpoint::read(&checkpoint_path) {
+                faults.push(e.to_string());
+            }
+        }
+        match segment_paths(path) {
+            Ok(segments) => {
+                for (_, segment) in segments {
+                    checked += 1;
+                    if let Err(e) = verify_segment(&segment) {
+                        faults.push(e.to_string());
+                    }
+                }
+            }
+            Err(e) => faults.push(e.to_string()),
+        }
+    } else if is_extension(path, "mcap") {
+        checked += 1;
+        if let Err(e) = verify_segment(path) {
+            faults.push(e.to_string());
+        }
+    } else {
+        checked += 1;
+        if let Err(e) = checkpoint::read(path) {
+            faults.push(e.to_string());
+        }
+    }
+    if faults.is_empty() {
+        println!("ok: {} ({checked} files verified)", path.display());
+        Ok(())
+    } else {
+        let last = faults.pop().expect("at least one fault");
+        for fault in faults {
+            eprintln!("error: {fault}");
+        }
+        Err(CliError::Failure(last))
+    }
+}
+
+/// `squirm hash PATH`: `<hex> step=<N> t=<time>`.
+pub fn hash(path: &Path) -> Result<(), CliError> {
+    let loaded = if path.is_dir() {
+        newest_valid_checkpoint(path)?
+    } else {
+        checkpoint::read(path).map_err(|e| CliError::Failure(e.to_string()))?
+    };
+    println!("{} step={} t={}", loaded.header.state_hash, loaded.header.step, loaded.header.time);
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct CheckpointInfo {
+    file: String,
+    step: u64,
+    time: f64,
+    state_hash: String,
+}
+
+/// `squirm info PATH [--json]`.
+pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
+    if !path.is_dir() {
+        let header = checkpoint::read_header(path).map_err(|e| CliError::Failure(e.to_string()))?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&header).expect("header serializes"));
+        } else {
+            println!("checkpoint {}: step {} t={} state {}", path.display(), header.step, header.time, header.state_hash);
+        }
+        return Ok(());
+    }
+    let run_toml = path.join("run.toml");
+    let config_text = std::fs::read_to_string(&run_toml)
+        .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
+    let config = crate::config::Config::from_toml_with_overrides(&config_text, &[])
+        .map_err(|e| CliError::Failure(format!("{}: {e}", run_toml.display())))?;
+    let log = describe_log(path).map_err(|e| CliError::Failure(e.to_string()))?;
+    let checkpoints: Vec<CheckpointInfo> = checkpoint::list(&path.join("checkpoints"))
+        .into_iter()
+        .filter_map(|(_, p)| {
+            let header = checkpoint::read_header(&p).ok()?;
+            Some(CheckpointInfo {
+                file: p.file_name()?.to_string_lossy().into_owned(),
+                step: header.step,
+                time: header.time,
+                state_hash: header.state_hash,
+            })
+        })
+        .collect();
+    let squirmers = config.squirmers.random.as_ref().and_then(|r| r.count).unwrap_or(config.squirmers.list.len());
+    if json {
+        let value = serde_json::json!({
+            "run": path.display().to_string(),
+            "cells": config.domain.cells,
+            "length": config.domain.length,
+            "boundary": config.domain.boundary,
+            "re": config.fluid.re,
+            "dt": config.time.dt,
+            "steps": config.time.steps,
+            "obstacles": config.obstacles.len(),
+            "log": log,
+            "checkpoints": checkpoints,
+        });
+        println!("{}", serde_json::to_string_pretty(&value).expect("info serializes"));
+    } else {
+        let d = &config.domain;
+        println!("run {}", path.display());
+        println!(
+            "  grid {}x{}x{} over {:?}, z {}; Re = {}, dt = {}, {} steps",
+            d.cells[0], d.cells[1], d.cells[2], d.length, d.boundary[2].name(), config.fluid.re, config.time.dt, config.time.steps
+        );
+        println!("  squirmers {squirmers} (beta = {}), obstacles {}", config.squirmers.beta, config.obstacles.len());
+        print!("{log}");
+        println!("checkpoints ({}):", checkpoints.len());
+        for c in &checkpoints {
+            println!("  {}  step {}  t={}  {}", c.file, c.step, c.time, c.state_hash);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! The commands of `../shared/CONTRACT.md`: argument handling, configuration loading, run
+//! folders, and the mapping of every failure to one `error:` line and an exit code (0 success,
+//! 1 a failed run or check, 2 bad usage or configuration, 130 interrupted by a signal after a
+//! clean checkpoint).
+
+pub mod args;
+mod inspect;
+mod replay;
+mod session;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use crate::checkpoint;
+use crate::config::{Config, QUICKSTART_TOML};
+use crate::log::{ChannelSequences, segment_paths};
+use crate::simulation::serialize::restore;
+use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
+
+use args::{Cli, Command, ResumeArgs, RunArgs};
+use session::{LOG_SEQUENCES_PART, Session, config_hash};
+
+/// A failure, mapped to an exit code in one place.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad usage or configuration: exit 2.
+    Usage(String),
+    /// The run or a check failed: exit 1.
+    Failure(String),
+    /// Stopped by SIGINT/SIGTERM after writing a checkpoint: exit 130.
+    Interrupted(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Failure(_) => 1,
+            CliError::Interrupted(_) => 130,
+        }
+    }
+
+    pub fn message(&self) -> &str {
+        match self {
+            CliError::Usage(m) | CliError::Failure(m) | CliError::Interrupted(m) => m,
+        }
+    }
+}
+
+/// Run one parsed command.
+pub fn execute(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Run(args) => run(args),
+        Command::Resume(args) => resume(args),
+        Command::Verify { path } => inspect::verify(&path),
+        Command::Hash { path } => inspect::hash(&path),
+        Command::Info { path, json } => inspect::info(&path, json),
+        Command::Replay(args) => replay::replay(args),
+    }
+}
+
+fn set_threads(threads: Option<usize>) -> Result<(), CliError> {
+    if let Some(threads) = threads {
+        if threads == 0 {
+            return Err(CliError::Usage("--threads: must be at least 1".into()));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .map_err(|e| CliError::Failure(format!("--threads: {e}")))?;
+    }
+    Ok(())
+}
+
+/// SIGINT and SIGTERM raise the returned flag; the run loop stops between steps.
+fn stop_flag() -> Result<Arc<AtomicBool>, CliError> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&flag))
+            .map_err(|e| CliError::Failure(format!("cannot install the signal handler: {e}")))?;
+    }
+    Ok(flag)
+}
+
+/// A run folder holds a run when any of its run files exist.
+fn holds_run(dir: &Path) -> bool {
+    ["run.toml", "log", "checkpoints"].iter().any(|name| dir.join(name).exists())
+}
+
+fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
+    let (text, source) = match &args.config {
+        Some(path) => (
+            std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("{}: cannot read ({e})", path.display())))?,
+            path.display().to_string(),
+        ),
+        None => (QUICKSTART_TOML.to_string(), "embedded runs/quickstart.toml".to_string()),
+    };
+    let mut overrides = args.overrides.clone();
+    if let Some(steps) = args.steps {
+        overrides.push(format!("time.steps={steps}"));
+    }
+    let config = Config::from_toml_with_overrides(&text, &overrides).map_err(|e| CliError::Usage(format!("{source}: {e}")))?;
+    Ok((config, source))
+}
+
+fn run(args: RunArgs) -> Result<(), CliError> {
+    set_threads(args.threads)?;
+    let (config, _) = load_config(&args)?;
+    let stem = args
+        .config
+        .as_ref()
+        .and_then(|p| p.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "quickstart".into());
+    let run_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(stem));
+    if holds_run(&run_dir) {
+        if !args.force {
+            return Err(CliError::Usage(format!(
+                "{}: already holds a run; choose another --out, or pass --force to replace it",
+                run_dir.display()
+            )));
+        }
+        for name in ["run.toml", "log", "checkpoints", "stats"] {
+            let path = run_dir.join(name);
+            let removed = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
+            if let Err(e) = removed
+                && path.exists()
+            {
+                return Err(CliError::Failure(format!("{}: cannot remove ({e})", path.display())));
+            }
+        }
+    }
+    let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    std::fs::create_dir_all(&run_dir).map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
+    let config_text = config.to_toml();
+    let run_toml = run_dir.join("run.toml");
+    std::fs::write(&run_toml, &config_text).map_err(|e| CliError::Failure(format!("{}: cannot write ({e})", run_toml.display())))?;
+    let session = Session::open(&run_dir, &config, &config_text, 0, &ChannelSequences::new(), 0, config.time.steps, args.quiet)?;
+    drive(&mut simulation, session, config.time.steps, args.quiet)
+}
+
+fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet: bool) -> Result<(), CliError> {
+    let stop = stop_flag()?;
+    let started = std::time::Instant::now();
+    let start_step = simulation.state.step;
+    let outcome = run_loop(simulation, end_step, &mut session, &stop);
+    let run_dir = session.run_dir.clone();
+    match outcome {
+        Ok(end) => {
+            session.finish(simulation)?;
+            if !quiet {
+                let seconds = started.elapsed().as_secs_f64();
+                let steps = simulation.state.step - start_step;
+                eprintln!(
+                    "{}: step {} t={} ({steps} steps in {seconds:.1} s)",
+                    run_dir.display(),
+                    simulation.state.step,
+                    simulation.state.time
+                );
+            }
+            if end == RunEnd::Interrupted {
+                return Err(CliError::Interrupted(format!(
+                    "interrupted at step {}; checkpoint written, continue with `squirm resume {}`",
+                    simulation.state.step,
+                    run_dir.display()
+                )));
+            }
+            Ok(())
+        }
+        Err(RunFailure::BlowUp(blow_up)) => {
+            // Keep everything written so far: close the log cleanly, no checkpoint of a bad state.
+            let message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
+            drop(session);
+            Err(CliError::Failure(message))
+        }
+        Err(RunFailure::Output(error)) => Err(error),
+    }
+}
+
+/// Load the newest checkpoint of `run_dir` that verifies, reporting skipped ones on stderr.
+pub(crate) fn newest_valid_checkpoint(run_dir: &Path) -> Result<checkpoint::Checkpoint, CliError> {
+    let directory = run_dir.join("checkpoints");
+    let found = checkpoint::list(&directory);
+    if found.is_empty() {
+        return Err(CliError::Failure(format!("{}: no checkpoints to resume from", directory.display())));
+    }
+    for (_, path) in found {
+        match checkpoint::read(&path) {
+            Ok(loaded) => return Ok(loaded),
+            Err(e) => eprintln!("warning: skipping {e}"),
+        }
+    }
+    Err(CliError::Failure(format!("{}: no checkpoint verifies", directory.display())))
+}
+
+fn resume(args: ResumeArgs) -> Result<(), CliError> {
+    set_threads(args.threads)?;
+    let run_toml = args.dir.join("run.toml");
+    let config_text = std::fs::read_to_string(&run_toml)
+        .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
+    let config = Config::from_toml_with_overrides(&config_text, &[])
+        .map_err(|e| CliError::Usage(format!("{}: {e}", run_toml.display())))?;
+    let loaded = newest_valid_checkpoint(&args.dir)?;
+    if loaded.header.config_hash != config_hash(&config_text) {
+        return Err(CliError::Usage(format!(
+            "{}: does not match the configuration of the checkpoint at step {} (run.toml was edited?)",
+            run_toml.display(),
+            loaded.header.step
+        )));
+    }
+    let (state_parts, sequence_part): (Vec<_>, Vec<_>) =
+        loaded.parts.into_iter().partition(|(name, _)| name != LOG_SEQUENCES_PART);
+    let sequences = match sequence_part.first() {
+        Some((_, bytes)) => ChannelSequences::from_bytes(bytes).map_err(|e| CliError::Failure(e.to_string()))?,
+        None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
+    };
+    let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let segments = segment_paths(&args.dir).map_err(|e| CliError::Failure(e.to_string()))?;
+    for (_, path) in &segments {
+        if crate::log::reader::verify_segment(path).is_err() {
+            crate::log::reader::repair_segment(path).map_err(|e| CliError::Failure(e.to_string()))?;
+        }
+    }
+    let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
+    let start = simulation.state.step;
+    let end_step = match args.steps {
+        Some(steps) => start + steps,
+        None => config.time.steps.max(start),
+    };
+    let session = Session::open(&args.dir, &config, &config_text, next_segment, &sequences, start, end_step, args.quiet)?;
+    drive(&mut simulation, session, end_step, args.quiet)
+}

@@ -1,0 +1,182 @@
+//! A run session: the run folder, the open log segment, the output schedule and the progress
+//! bar. It is the [`Observer`] of the run loop: after every step it fires what the schedule
+//! asks (log records, field samples, checkpoints) and nothing reaches the numerics.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::checkpoint;
+use crate::config::{Config, ObstacleShape};
+use crate::log::foxglove::ObstacleDrawing;
+use crate::log::writer::{ChannelLayout, LogMetadata, SegmentWriter};
+use crate::log::{ChannelSequences, segment_path};
+use crate::obstacles::geometry::BodyShape;
+use crate::simulation::serialize::{state_hash, state_parts};
+use crate::simulation::{Observer, Simulation, observe};
+
+use super::CliError;
+
+/// Name of the checkpoint part holding the log's per-channel sequence counters.
+pub const LOG_SEQUENCES_PART: &str = "log_sequences";
+
+pub struct Session {
+    pub run_dir: PathBuf,
+    config_hash: String,
+    writer: Option<SegmentWriter>,
+    progress: ProgressBar,
+    last_checkpoint_step: Option<u64>,
+}
+
+/// blake3 of the resolved configuration text.
+pub fn config_hash(config_text: &str) -> String {
+    blake3::hash(config_text.as_bytes()).to_hex().to_string()
+}
+
+fn obstacle_drawings(config: &Config) -> Vec<ObstacleDrawing> {
+    config
+        .obstacles
+        .iter()
+        .map(|obstacle| match (obstacle.shape, BodyShape::from_config(obstacle)) {
+            (ObstacleShape::Sphere, _) => ObstacleDrawing::Sphere { radius: obstacle.radius.unwrap_or(1.0) },
+            (ObstacleShape::Cylinder, _) => ObstacleDrawing::Cylinder {
+                radius: obstacle.radius.unwrap_or(1.0),
+                height: obstacle.height.unwrap_or(1.0),
+            },
+            (ObstacleShape::Wedge, shape) => ObstacleDrawing::Wedge {
+                arm_length: obstacle.arm_length.unwrap_or(1.0),
+                thickness: obstacle.thickness.unwrap_or(1.0),
+                opening_angle_degrees: obstacle.opening_angle.unwrap_or(60.0),
+                height: obstacle.height.unwrap_or(1.0),
+                apex: shape.map(|s| wedge_apex(&s)).unwrap_or([0.0; 3]),
+            },
+        })
+        .collect()
+}
+
+/// The wedge's apex: the vertex of its outline furthest along body -x.
+fn wedge_apex(shape: &BodyShape) -> [f64; 3] {
+    let outline = shape.in_plane_outline(0);
+    let apex = outline.iter().copied().fold([f64::INFINITY, 0.0], |best, v| if v[0] < best[0] { v } else { best });
+    [apex[0], apex[1], 0.0]
+}
+
+impl Session {
+    /// Open the next log segment of `run_dir` and a progress bar up to `end_step`.
+    pub fn open(
+        run_dir: &Path,
+        config: &Config,
+        config_text: &str,
+        segment: u32,
+        sequences: &ChannelSequences,
+        start_step: u64,
+        end_step: u64,
+        quiet: bool,
+    ) -> Result<Self, CliError> {
+        let metadata = LogMetadata {
+            config_toml: config_text.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            build: BTreeMap::from([
+                ("target_arch".to_string(), std::env::consts::ARCH.to_string()),
+                ("target_os".to_string(), std::env::consts::OS.to_string()),
+                ("profile".to_string(), if cfg!(debug_assertions) { "debug" } else { "release" }.to_string()),
+            ]),
+            host_facts: BTreeMap::from([("threads".to_string(), rayon::current_num_threads().to_string())]),
+        };
+        let layout = ChannelLayout {
+            plane_names: config.output.planes.iter().map(|p| p.name.clone()).collect(),
+            foxglove: config.output.foxglove,
+            squirmer_radius: config.squirmers.radius,
+            obstacle_shapes: obstacle_drawings(config),
+        };
+        let writer = SegmentWriter::create(&segment_path(run_dir, segment), &metadata, &layout, sequences)
+            .map_err(|e| CliError::Failure(e.to_string()))?;
+        let progress = if quiet || !std::io::stderr().is_terminal() {
+            ProgressBar::hidden()
+        } else {
+            let bar = ProgressBar::with_draw_target(Some(end_step - start_step), ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template("{bar:30} step {msg} {per_sec} ETA {eta}")
+                    .expect("static template")
+                    .progress_chars("=> "),
+            );
+            bar
+        };
+        Ok(Self {
+            run_dir: run_dir.to_path_buf(),
+            config_hash: config_hash(config_text),
+            writer: Some(writer),
+            progress,
+            last_checkpoint_step: None,
+        })
+    }
+
+    fn writer(&mut self) -> &mut SegmentWriter {
+        self.writer.as_mut().expect("the segment is open until finish")
+    }
+
+    /// Write a checkpoint of the current state (closing the log chunk first, so the log holds
+    /// everything up to it).
+    pub fn checkpoint(&mut self, simulation: &Simulation) -> Result<PathBuf, CliError> {
+        let writer = self.writer();
+        writer.flush().map_err(|e| CliError::Failure(e.to_string()))?;
+        let sequences = writer.sequences().to_bytes();
+        let state = state_parts(&simulation.state);
+        let mut parts: Vec<(&str, &[u8])> = state.iter().map(|(n, b)| (*n, b.as_slice())).collect();
+        parts.push((LOG_SEQUENCES_PART, &sequences));
+        let hash = state_hash(parts.iter().copied()).to_hex().to_string();
+        let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, &self.config_hash, &hash, &parts);
+        let directory = self.run_dir.join("checkpoints");
+        let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes).map_err(|e| CliError::Failure(e.to_string()))?;
+        checkpoint::prune(&directory, simulation.config.output.keep_checkpoints).map_err(|e| CliError::Failure(e.to_string()))?;
+        self.last_checkpoint_step = Some(simulation.state.step);
+        Ok(path)
+    }
+
+    /// Final checkpoint (unless this step has one) and a cleanly closed segment.
+    pub fn finish(mut self, simulation: &Simulation) -> Result<(), CliError> {
+        if self.last_checkpoint_step != Some(simulation.state.step) {
+            self.checkpoint(simulation)?;
+        }
+        self.progress.finish_and_clear();
+        if let Some(writer) = self.writer.take() {
+            writer.finish().map_err(|e| CliError::Failure(e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    fn write_scheduled(&mut self, simulation: &Simulation) -> Result<(), crate::log::LogError> {
+        let output = &simulation.config.output;
+        let step = simulation.state.step;
+        if step % output.log_every == 0 {
+            let writer = self.writer();
+            writer.write_diagnostics(&observe::diagnostics(simulation))?;
+            writer.write_particles(&observe::particles(simulation))?;
+            if !simulation.config.obstacles.is_empty() {
+                writer.write_obstacles(&observe::obstacles(simulation))?;
+            }
+        }
+        if step % output.field_every == 0 {
+            for plane in observe::field_planes(simulation) {
+                self.writer().write_field(&plane)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Observer for Session {
+    type Error = CliError;
+
+    fn after_step(&mut self, simulation: &Simulation) -> Result<(), CliError> {
+        self.write_scheduled(simulation).map_err(|e| CliError::Failure(e.to_string()))?;
+        if simulation.state.step % simulation.config.output.checkpoint_every == 0 {
+            self.checkpoint(simulation)?;
+        }
+        self.progress.inc(1);
+        self.progress.set_message(format!("{} t={:.4}", simulation.state.step, simulation.state.time));
+        Ok(())
+    }
+}

@@ -1,0 +1,257 @@
+//! The bodies of a run at t = 0: squirmers from an explicit list or a seeded random placement
+//! clear of each other, of walls and of obstacles, and the obstacles with their collocation
+//! points. Bad geometry is a configuration error naming the key.
+
+use std::sync::Arc;
+
+use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
+use crate::obstacles::geometry::BodyShape;
+
+use super::{Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_from_z, rotate_inverse};
+
+/// Attempts per requested squirmer before a random placement gives up.
+const ATTEMPTS_PER_SQUIRMER: usize = 2000;
+
+/// splitmix64: a small, platform-independent generator for seeded placement.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// Everything the run needs about its bodies at t = 0.
+pub struct InitialBodies {
+    pub bodies: Vec<Body>,
+    pub obstacle_shapes: Vec<BodyShape>,
+}
+
+fn nearest_image(config: &Config, a: Vector, b: Vector) -> Vector {
+    std::array::from_fn(|axis| {
+        let mut d = a[axis] - b[axis];
+        if config.domain.boundary[axis] == Boundary::Periodic {
+            let l = config.domain.length[axis];
+            d -= l * (d / l).round();
+        }
+        d
+    })
+}
+
+fn obstacle_quaternion(angle_degrees: f64) -> [f64; 4] {
+    let half = 0.5 * angle_degrees.to_radians();
+    [libm::cos(half), 0.0, 0.0, libm::sin(half)]
+}
+
+/// Build squirmers and obstacles from a validated configuration.
+pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
+    let dx = config.dx();
+    let spacing = config.forcing.point_spacing * dx;
+    let retraction = config.forcing.retraction * dx;
+    let squirmers = &config.squirmers;
+    let confined = squirmers.confine == Confinement::Monolayer;
+    let mid_plane = 0.5 * config.domain.length[2];
+
+    let mut obstacle_shapes = Vec::new();
+    let mut bodies = Vec::new();
+    let mut obstacle_bodies: Vec<(Vector, BodyShape)> = Vec::new();
+    for (index, obstacle) in config.obstacles.iter().enumerate() {
+        let key = format!("obstacles[{index}]");
+        let shape = BodyShape::from_config(obstacle)?;
+        let points = match shape {
+            BodyShape::Sphere { radius } => collocation::sphere(radius, spacing, retraction),
+            _ => collocation::extruded(
+                |p| shape.signed_distance(p),
+                shape.in_plane_extent(),
+                shape.height(),
+                shape.volume(),
+                dx,
+                retraction,
+            ),
+        };
+        if points.offsets.len() < 3 {
+            return Err(ConfigError::new(key, "is too small for the grid: refine domain.cells"));
+        }
+        let quaternion = obstacle_quaternion(obstacle.angle);
+        let mobility = match (obstacle.motion, confined) {
+            (ObstacleMotion::Fixed, _) => Mobility::Fixed,
+            (ObstacleMotion::Free, true) => Mobility::InPlane,
+            (ObstacleMotion::Free, false) => Mobility::Free,
+        };
+        let mut position = obstacle.center;
+        if confined && mobility != Mobility::Fixed {
+            position[2] = mid_plane;
+        }
+        check_inside_walls(config, &key, position, 0.5 * shape.height())?;
+        for (other, (other_position, other_shape)) in obstacle_bodies.iter().enumerate() {
+            let gap = norm(nearest_image(config, position, *other_position))
+                - shape.in_plane_extent()
+                - other_shape.in_plane_extent();
+            if gap < config.collision.range * dx {
+                return Err(ConfigError::new(
+                    format!("{key}.center"),
+                    format!("is too close to obstacles[{other}]: obstacle contacts are not modelled, keep them apart"),
+                ));
+            }
+        }
+        obstacle_bodies.push((position, shape));
+        let lambda = vec![[0.0; 3]; points.offsets.len()];
+        bodies.push(Body {
+            kind: BodyKind::Obstacle { index },
+            mobility,
+            density_ratio: obstacle.density_ratio,
+            rigid: RigidState { position, quaternion, velocity: [0.0; 3], angular_velocity: [0.0; 3] },
+            points: Arc::new(points),
+            lambda,
+            loads: Loads::default(),
+        });
+        obstacle_shapes.push(shape);
+    }
+
+    let squirmer_points = Arc::new(collocation::sphere(squirmers.radius, spacing, retraction));
+    let clearance = config.squirmers.random.as_ref().map_or(config.collision.range, |r| r.min_gap) * dx;
+    let placements = if let Some(random) = &squirmers.random {
+        random_placements(config, &obstacle_bodies, random.seed, clearance)?
+    } else {
+        let mut placements = Vec::new();
+        for (index, placement) in squirmers.list.iter().enumerate() {
+            let mut position = placement.position;
+            if confined {
+                position[2] = mid_plane;
+            }
+            let key = format!("squirmers.list[{index}].position");
+            check_inside_walls(config, &key, position, squirmers.radius)?;
+            check_clear(config, &obstacle_bodies, &placements, position, 0.0)
+                .map_err(|message| ConfigError::new(key.clone(), message))?;
+            placements.push((position, placement.orientation));
+        }
+        placements
+    };
+    let mobility = if confined { Mobility::InPlane } else { Mobility::Free };
+    let squirmer_bodies: Vec<Body> = placements
+        .into_iter()
+        .map(|(position, orientation)| Body {
+            kind: BodyKind::Squirmer,
+            mobility,
+            density_ratio: squirmers.density_ratio,
+            rigid: RigidState {
+                position,
+                quaternion: quaternion_from_z(orientation),
+                velocity: [0.0; 3],
+                angular_velocity: [0.0; 3],
+            },
+            points: Arc::clone(&squirmer_points),
+            lambda: vec![[0.0; 3]; squirmer_points.offsets.len()],
+            loads: Loads::default(),
+        })
+        .collect();
+    // Squirmers first: their ids are their indices.
+    let mut all = squirmer_bodies;
+    all.append(&mut bodies);
+    Ok(InitialBodies { bodies: all, obstacle_shapes })
+}
+
+fn check_inside_walls(config: &Config, key: &str, position: Vector, half_height: f64) -> Result<(), ConfigError> {
+    if config.domain.boundary[2] == Boundary::Wall {
+        let lz = config.domain.length[2];
+        if position[2] - half_height < 0.0 || position[2] + half_height > lz {
+            return Err(ConfigError::new(
+                key,
+                format!("z = {} puts the body through a wall of the box (height {lz})", position[2]),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether a squirmer at `position` keeps `gap` clear of obstacles and already placed squirmers.
+fn check_clear(
+    config: &Config,
+    obstacles: &[(Vector, BodyShape)],
+    placed: &[(Vector, Vector)],
+    position: Vector,
+    gap: f64,
+) -> Result<(), String> {
+    let radius = config.squirmers.radius;
+    for (index, (centre, shape)) in obstacles.iter().enumerate() {
+        let quaternion = obstacle_quaternion(config.obstacles[index].angle);
+        let local = rotate_inverse(quaternion, nearest_image(config, position, *centre));
+        if shape.signed_distance(local) < radius + gap {
+            return Err(format!("overlaps obstacles[{index}]"));
+        }
+    }
+    for (index, (other, _)) in placed.iter().enumerate() {
+        if norm(nearest_image(config, position, *other)) < 2.0 * radius + gap {
+            return Err(format!("overlaps squirmer {index}"));
+        }
+    }
+    Ok(())
+}
+
+fn random_placements(
+    config: &Config,
+    obstacles: &[(Vector, BodyShape)],
+    seed: u64,
+    gap: f64,
+) -> Result<Vec<(Vector, Vector)>, ConfigError> {
+    let squirmers = &config.squirmers;
+    let random = squirmers.random.as_ref().expect("called with a random placement");
+    let [lx, ly, lz] = config.domain.length;
+    let radius = squirmers.radius;
+    let confined = squirmers.confine == Confinement::Monolayer;
+    let count = match (random.count, random.area_fraction) {
+        (Some(count), _) => count,
+        (None, Some(fraction)) => (fraction * lx * ly / (std::f64::consts::PI * radius * radius)).round() as usize,
+        (None, None) => 0,
+    };
+    let mut generator = SplitMix64(seed);
+    let mut placed: Vec<(Vector, Vector)> = Vec::with_capacity(count);
+    let walls = config.domain.boundary[2] == Boundary::Wall;
+    let attempts = ATTEMPTS_PER_SQUIRMER * count.max(1);
+    for _ in 0..attempts {
+        if placed.len() == count {
+            break;
+        }
+        let x = generator.uniform() * lx;
+        let y = generator.uniform() * ly;
+        let z = if confined {
+            0.5 * lz
+        } else if walls {
+            radius + gap + generator.uniform() * (lz - 2.0 * (radius + gap)).max(0.0)
+        } else {
+            generator.uniform() * lz
+        };
+        let orientation = if confined {
+            let angle = 2.0 * std::f64::consts::PI * generator.uniform();
+            [libm::cos(angle), libm::sin(angle), 0.0]
+        } else {
+            let cos = 2.0 * generator.uniform() - 1.0;
+            let angle = 2.0 * std::f64::consts::PI * generator.uniform();
+            let sin = (1.0 - cos * cos).max(0.0).sqrt();
+            [sin * libm::cos(angle), sin * libm::sin(angle), cos]
+        };
+        let position = [x, y, z];
+        if check_clear(config, obstacles, &placed, position, gap).is_ok() {
+            placed.push((position, orientation));
+        }
+    }
+    if placed.len() < count {
+        return Err(ConfigError::new(
+            "squirmers.random",
+            format!(
+                "placed only {} of {count} squirmers without overlap after {attempts} attempts: lower the count or area_fraction, or min_gap",
+                placed.len()
+            ),
+        ));
+    }
+    Ok(placed)
+}

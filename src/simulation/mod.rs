@@ -1,0 +1,210 @@
+//! The model: [`State`] (everything a restart needs, and nothing else) and [`Simulation`]
+//! (the state plus the workspace of plans and scratch, rebuilt from the configuration). One
+//! call of [`Simulation::step`] is one time step of the paper's scheme, stage by stage:
+//!
+//! 1. spread lambda^n onto the grid (the body force of Eq. 18);
+//! 2. fluid sub-problem, Eqs. (18)-(20): u*, p^{n+1};
+//! 3. rigid motion, Eqs. (25)-(26): U^{n+1}, omega^{n+1};
+//! 4. collision sub-steps, Eq. (4), carrying Eq. (29): F_C, X^{n+1}, orientation;
+//! 5. direct forcing, Eqs. (27)-(28): lambda^{n+1}, u^{n+1}; loads F_H, T_H (Eqs. 10-11).
+//!
+//! The simulation never does I/O: outputs are fired by the run loop (`run_loop`) through the
+//! [`Observer`] trait.
+
+pub mod observe;
+pub mod serialize;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::collisions::{self, CollisionModel};
+use crate::config::{Boundary, Config, ConfigError};
+use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
+use crate::grid::{Grid, VectorField};
+use crate::particles::forcing::{self, ForcingParameters};
+use crate::particles::placement::initial_bodies;
+use crate::particles::squirmer::SquirmerModel;
+use crate::particles::{Body, BodyKind};
+use crate::reduce::max_by;
+
+/// The complete solver state: fields, history terms, bodies with their Lagrangian forcing,
+/// step and time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub step: u64,
+    pub time: f64,
+    pub fluid: FluidState,
+    /// Squirmers first (ids 0..), then obstacles in configuration order.
+    pub bodies: Vec<Body>,
+    /// Contacts at the end of the last step.
+    pub contacts: u64,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlowUp {
+    pub step: u64,
+    pub quantity: String,
+    pub value: f64,
+}
+
+impl std::fmt::Display for BlowUp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the run blew up at step {}: {} = {}", self.step, self.quantity, self.value)
+    }
+}
+
+/// Receives the simulation after every step (outputs, checkpoints, progress).
+pub trait Observer {
+    type Error;
+    fn after_step(&mut self, simulation: &Simulation) -> Result<(), Self::Error>;
+}
+
+/// State plus workspace.
+pub struct Simulation {
+    pub config: Config,
+    pub grid: Grid,
+    pub state: State,
+    pub squirmer: SquirmerModel,
+    fluid_solver: FluidSolver,
+    forcing_field: VectorField,
+    forcing_parameters: ForcingParameters,
+    pub(crate) collision_model: CollisionModel,
+}
+
+impl Simulation {
+    /// The state at t = 0 of a validated configuration.
+    pub fn new(config: &Config) -> Result<Self, ConfigError> {
+        let grid = grid_of(config);
+        let initial = initial_bodies(config)?;
+        let state = State {
+            step: 0,
+            time: 0.0,
+            fluid: FluidState::initial(&grid, config.fluid.initial),
+            bodies: initial.bodies,
+            contacts: 0,
+        };
+        Ok(Self::with_state(config, state, initial.obstacle_shapes))
+    }
+
+    /// A simulation continuing from `state` (a restart).
+    pub fn from_state(config: &Config, state: State) -> Result<Self, ConfigError> {
+        let initial = initial_bodies(config)?;
+        Ok(Self::with_state(config, state, initial.obstacle_shapes))
+    }
+
+    fn with_state(config: &Config, state: State, obstacle_shapes: Vec<crate::obstacles::geometry::BodyShape>) -> Self {
+        let grid = grid_of(config);
+        let squirmers = &config.squirmers;
+        let squirmer = SquirmerModel {
+            radius: squirmers.radius,
+            b1: squirmers.b1,
+            b2: squirmers.beta * squirmers.b1,
+            exponent: squirmers.active_exponent as i32,
+        };
+        let squirmer_mass = squirmers.density_ratio * 4.0 / 3.0 * std::f64::consts::PI * squirmers.radius.powi(3);
+        let walls_z = (config.domain.boundary[2] == Boundary::Wall).then_some((0.0, config.domain.length[2]));
+        let collision_model = CollisionModel {
+            squirmer_radius: squirmers.radius,
+            force_at_contact: config.collision.stiffness * squirmer_mass,
+            range: config.collision.range * grid.spacing,
+            substeps: config.time.collision_substeps,
+            length: config.domain.length,
+            periodic: config.domain.boundary.map(|b| b == Boundary::Periodic),
+            walls_z,
+            obstacle_shapes,
+        };
+        Self {
+            config: config.clone(),
+            fluid_solver: FluidSolver::new(&grid, FluidParameters::from_config(config)),
+            forcing_field: VectorField::zeros(&grid),
+            forcing_parameters: ForcingParameters { dt: config.time.dt, gravity: squirmers.gravity, squirmer },
+            collision_model,
+            squirmer,
+            grid,
+            state,
+        }
+    }
+
+    /// One time step (stages as in the module documentation).
+    pub fn step(&mut self) -> Result<(), BlowUp> {
+        let dt = self.config.time.dt;
+        let state = &mut self.state;
+        forcing::spread_lambda(&self.grid, &state.bodies, &mut self.forcing_field);
+        self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
+        let samples = forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
+        state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
+        forcing::correct_velocity(&self.grid, &mut state.fluid.velocity, &mut state.bodies, &samples, dt);
+        state.step += 1;
+        state.time = state.step as f64 * dt;
+        self.check_health()
+    }
+
+    /// Stop on a non-finite value or a CFL number above `time.cfl_limit`.
+    fn check_health(&self) -> Result<(), BlowUp> {
+        let step = self.state.step;
+        let mut speed_sum = 0.0;
+        for (name, component) in ["u", "v", "w"].iter().zip(&self.state.fluid.velocity.components) {
+            let max = max_by(component.data.len(), |n| component.data[n].abs());
+            if !max.is_finite() {
+                return Err(BlowUp { step, quantity: format!("max |{name}|"), value: max });
+            }
+            speed_sum += max;
+        }
+        let cfl = self.config.time.dt * speed_sum / self.grid.spacing;
+        if cfl > self.config.time.cfl_limit {
+            return Err(BlowUp { step, quantity: format!("CFL number (limit time.cfl_limit = {})", self.config.time.cfl_limit), value: cfl });
+        }
+        for (index, body) in self.state.bodies.iter().enumerate() {
+            let values = body.rigid.position.iter().chain(&body.rigid.velocity).chain(&body.rigid.angular_velocity);
+            if values.clone().any(|v| !v.is_finite()) {
+                return Err(BlowUp { step, quantity: format!("state of body {index}"), value: f64::NAN });
+            }
+        }
+        Ok(())
+    }
+
+    pub fn flow_diagnostics(&self) -> diagnostics::FlowDiagnostics {
+        diagnostics::measure(&self.grid, &self.state.fluid, self.config.time.dt)
+    }
+
+    pub fn squirmers(&self) -> impl Iterator<Item = &Body> {
+        self.state.bodies.iter().filter(|b| b.kind == BodyKind::Squirmer)
+    }
+}
+
+/// Advance until `end_step` or until `stop` is raised (checked between steps), calling the
+/// observer after every step.
+pub fn run_loop<O: Observer>(
+    simulation: &mut Simulation,
+    end_step: u64,
+    observer: &mut O,
+    stop: &AtomicBool,
+) -> Result<RunEnd, RunFailure<O::Error>> {
+    while simulation.state.step < end_step {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(RunEnd::Interrupted);
+        }
+        simulation.step().map_err(RunFailure::BlowUp)?;
+        observer.after_step(simulation).map_err(RunFailure::Output)?;
+    }
+    Ok(RunEnd::Completed)
+}
+
+/// How a run loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunEnd {
+    Completed,
+    Interrupted,
+}
+
+/// A failed run loop.
+#[derive(Debug)]
+pub enum RunFailure<E> {
+    BlowUp(BlowUp),
+    Output(E),
+}
+
+/// The grid of a configuration.
+pub fn grid_of(config: &Config) -> Grid {
+    Grid::new(config.domain.cells, config.domain.length, config.domain.boundary[2])
+}
