@@ -5,8 +5,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::checkpoint;
-use crate::log::inspect::describe_log;
-use crate::log::reader::verify_segment;
+use crate::log::describe_log;
+use crate::log::verify_segment;
 use crate::log::segment_paths;
 
 use super::{CliError, newest_valid_checkpoint};

@@ -10,8 +10,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::checkpoint;
 use crate::config::{Config, ObstacleShape};
-use crate::log::foxglove::ObstacleDrawing;
-use crate::log::writer::{ChannelLayout, LogMetadata, SegmentWriter};
+use crate::log::ObstacleDrawing;
+use crate::log::{ChannelLayout, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
 use crate::obstacles::geometry::BodyShape;
 use crate::simulation::serialize::{state_hash, state_parts};

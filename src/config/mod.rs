@@ -217,11 +217,14 @@ pub struct ForcingConfig {
     pub point_spacing: f64,
     /// Retraction of the outermost shell from the surface, in units of dx (paper: 1/5-1/3).
     pub retraction: f64,
+    /// Direct-forcing sweeps per step: 1 is the paper's explicit scheme; more repeat Eqs.
+    /// (27)-(28) on the corrected field (multi-direct forcing, Breugem 2012).
+    pub sweeps: u32,
 }
 
 impl Default for ForcingConfig {
     fn default() -> Self {
-        Self { point_spacing: 1.0, retraction: 0.3 }
+        Self { point_spacing: 1.0, retraction: 0.3, sweeps: 1 }
     }
 }
 

@@ -180,6 +180,10 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         ));
     }
 
+    if !(1..=20).contains(&forcing.sweeps) {
+        return Err(ConfigError::new("forcing.sweeps", format!("{} must be from 1 to 20", forcing.sweeps)));
+    }
+
     for (index, obstacle) in config.obstacles.iter().enumerate() {
         let key = format!("obstacles[{index}]");
         finite_vector(&format!("{key}.center"), &obstacle.center)?;

@@ -135,28 +135,53 @@ pub fn rigid_motion(
 /// bodies' new velocities, u^{n+1} = u* + dt (lambda^{n+1} - lambda^n) spread onto `velocity`,
 /// F_H = V dU/dt - sum lambda^{n+1} dV, T_H = J domega/dt - sum r x lambda^{n+1} dV.
 /// (The du_a/dt integrals of Eqs. 10-11 vanish: u_a carries no net force or torque.)
+///
+/// `sweeps` > 1 repeats Eqs. (27)-(28) on the corrected velocity with U and omega held, the
+/// multi-direct forcing of Breugem (2012); `sweeps` = 1 is the paper's scheme.
 pub fn correct_velocity(
     grid: &Grid,
     velocity: &mut VectorField,
     bodies: &mut [Body],
     samples: &[PointSamples],
     dt: f64,
+    sweeps: u32,
 ) {
+    for sweep in 0..sweeps.max(1) {
+        // Every body sees the same field within a sweep: Eq. (27) reads u*, not a field that
+        // earlier bodies of the sweep have already corrected.
+        let resampled: Vec<Vec<Vector>> = if sweep == 0 {
+            Vec::new()
+        } else {
+            let field = &*velocity;
+            samples
+                .par_iter()
+                .map(|sample| {
+                    sample.positions.iter().zip(&sample.active).map(|(p, ua)| sub(delta::interpolate(grid, field, *p), *ua)).collect()
+                })
+                .collect()
+        };
+        for (index, (body, sample)) in bodies.iter_mut().zip(samples).enumerate() {
+            let relative = if sweep == 0 { &sample.relative_velocity } else { &resampled[index] };
+            let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
+            for l in 0..sample.arms.len() {
+                // Eq. (27): lambda^{n+1} - lambda^n = (U + omega x r + u_a - u*) / dt.
+                let rigid = add(velocity_new, cross(omega_new, sample.arms[l]));
+                let increment = scale(sub(rigid, relative[l]), 1.0 / dt);
+                body.lambda[l] = add(body.lambda[l], increment);
+                // Eq. (28).
+                delta::spread(grid, velocity, sample.positions[l], scale(increment, dt * body.points.volumes[l]));
+            }
+        }
+    }
     for (body, sample) in bodies.iter_mut().zip(samples) {
-        let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
         let mut lambda_total = [0.0; 3];
         let mut lambda_moment = [0.0; 3];
         for l in 0..sample.arms.len() {
-            let arm = sample.arms[l];
-            let target = add(add(velocity_new, cross(omega_new, arm)), sample.active[l]);
-            let increment = scale(sub(target, add(sample.relative_velocity[l], sample.active[l])), 1.0 / dt);
-            let lambda_new = add(body.lambda[l], increment);
-            let volume = body.points.volumes[l];
-            delta::spread(grid, velocity, sample.positions[l], scale(increment, dt * volume));
-            lambda_total = add(lambda_total, scale(lambda_new, volume));
-            lambda_moment = add(lambda_moment, cross(arm, scale(lambda_new, volume)));
-            body.lambda[l] = lambda_new;
+            let weighted = scale(body.lambda[l], body.points.volumes[l]);
+            lambda_total = add(lambda_total, weighted);
+            lambda_moment = add(lambda_moment, cross(sample.arms[l], weighted));
         }
+        let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
         let inertia = body.inertia_lab();
         let acceleration = scale(sub(velocity_new, sample.velocity_before), body.points.volume / dt);
         let angular_acceleration = scale(multiply(inertia, sub(omega_new, sample.angular_velocity_before)), 1.0 / dt);

@@ -133,7 +133,7 @@ impl Simulation {
         self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
         let samples = forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
         state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
-        forcing::correct_velocity(&self.grid, &mut state.fluid.velocity, &mut state.bodies, &samples, dt);
+        forcing::correct_velocity(&self.grid, &mut state.fluid.velocity, &mut state.bodies, &samples, dt, self.config.forcing.sweeps);
         state.step += 1;
         state.time = state.step as f64 * dt;
         self.check_health()
