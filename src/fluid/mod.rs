@@ -113,15 +113,20 @@ impl FluidSolver {
     /// Advance u^n, p^n to u*, p^{n+1} (Eqs. 18-20). `forcing` is the Eulerian body force of the
     /// particles (the spread lambda^n), added to the uniform body force.
     pub fn advance(&mut self, state: &mut FluidState, forcing: &VectorField) {
-        let convection_now = self.momentum_right_hand_side(state, forcing);
+        self.momentum_right_hand_side(state, forcing);
+        // H^n becomes the next step's H^{n-1}; the old buffer is reused for the next H.
+        match &mut state.previous_convection {
+            Some(previous) => std::mem::swap(previous, &mut self.convection),
+            None => state.previous_convection = Some(self.convection.clone()),
+        }
         self.helmholtz(state);
         self.pressure_poisson(state);
         self.project(state);
-        state.previous_convection = Some(convection_now);
     }
 
-    /// Stage 1: the right-hand side of Eq. (18), written into `state.velocity`. Returns H^n.
-    fn momentum_right_hand_side(&mut self, state: &mut FluidState, forcing: &VectorField) -> VectorField {
+    /// Stage 1: the right-hand side of Eq. (18), written into `state.velocity`; H^n is left in
+    /// `self.convection`.
+    fn momentum_right_hand_side(&mut self, state: &mut FluidState, forcing: &VectorField) {
         let grid = &self.grid;
         let FluidParameters { reynolds, dt, body_force } = self.parameters;
         for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
@@ -148,7 +153,6 @@ impl FluidSolver {
         }
         operators::subtract_gradient(grid, &state.pressure, dt, &mut state.velocity.components);
         self.hold_wall_faces(&mut state.velocity.components[2]);
-        self.convection.clone()
     }
 
     /// w stays zero on wall faces (the fixed rows of the w solver).

@@ -7,12 +7,10 @@ use rayon::prelude::*;
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Padded};
 
-/// Index of node (i, j, k) + offset in a padded array, offsets in -1..=1.
-#[inline]
-fn padded_index(padded: &Padded, node: [usize; 3], offset: [isize; 3]) -> usize {
+/// Offset, in a padded array, of the neighbour at integer displacement `d` (entries -1..=1).
+fn offset(padded: &Padded, d: [isize; 3]) -> isize {
     let [sx, sy, sz] = padded.strides();
-    let shifted = |axis: usize| (node[axis] as isize + 1 + offset[axis]) as usize;
-    shifted(0) * sx + shifted(1) * sy + shifted(2) * sz
+    d[0] * sx as isize + d[1] * sy as isize + d[2] * sz as isize
 }
 
 fn unit(axis: usize) -> [isize; 3] {
@@ -21,32 +19,43 @@ fn unit(axis: usize) -> [isize; 3] {
     e
 }
 
-fn add(a: [isize; 3], b: [isize; 3]) -> [isize; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-fn neg(a: [isize; 3]) -> [isize; 3] {
-    [-a[0], -a[1], -a[2]]
-}
-
 /// (u . grad u)_c in divergence form, d(u_c u_d)/dx_d, at the nodes of component `c`. The flux
 /// of c through the face between node n and n + e_d is (mean of u_c along d) times (mean of u_d
-/// along c), the energy-conserving MAC form.
+/// along c), the energy-conserving MAC form:
+/// H_c = sum_d [(u_c(n) + u_c(n+e_d)) (u_d(n+e_d-e_c) + u_d(n+e_d))
+///            - (u_c(n-e_d) + u_c(n)) (u_d(n-e_c) + u_d(n))] / (4 dx).
+/// All three components share node indices (i, j, k), so u_d(n) is the node of the same index.
 pub fn convection(grid: &Grid, velocity: &[Padded; 3], c: usize, out: &mut Field) {
     let inverse_dx = 1.0 / grid.spacing;
     let [nx, ny, _] = out.shape;
+    let own = &velocity[c];
     let ec = unit(c);
+    // Per direction d: offsets into u_c (+e_d, -e_d) and into u_d (+e_d-e_c, +e_d, -e_c).
+    let stencils: [(isize, isize, isize, isize, isize); 3] = std::array::from_fn(|d| {
+        let ed = unit(d);
+        let other = &velocity[d];
+        (
+            offset(own, ed),
+            offset(own, [-ed[0], -ed[1], -ed[2]]),
+            offset(other, [ed[0] - ec[0], ed[1] - ec[1], ed[2] - ec[2]]),
+            offset(other, ed),
+            offset(other, [-ec[0], -ec[1], -ec[2]]),
+        )
+    });
     out.data.par_chunks_mut(nx * ny).enumerate().for_each(|(k, plane)| {
         for j in 0..ny {
+            let own_row = own.at(0, j, k) as isize;
+            let other_rows: [isize; 3] = std::array::from_fn(|d| velocity[d].at(0, j, k) as isize);
             for i in 0..nx {
-                let node = [i, j, k];
+                let n = own_row + i as isize;
+                let uc = |o: isize| own.data[(n + o) as usize];
+                let centre = uc(0);
                 let mut sum = 0.0;
-                for d in 0..3 {
-                    let ed = unit(d);
-                    let uc = |o| velocity[c].data[padded_index(&velocity[c], node, o)];
-                    let ud = |o| velocity[d].data[padded_index(&velocity[d], node, o)];
-                    let plus = (uc([0; 3]) + uc(ed)) * (ud(add(ed, neg(ec))) + ud(ed));
-                    let minus = (uc(neg(ed)) + uc([0; 3])) * (ud(neg(ec)) + ud([0; 3]));
+                for (d, &(plus_c, minus_c, plus_d_back, plus_d, minus_d)) in stencils.iter().enumerate() {
+                    let m = other_rows[d] + i as isize;
+                    let ud = |o: isize| velocity[d].data[(m + o) as usize];
+                    let plus = (centre + uc(plus_c)) * (ud(plus_d_back) + ud(plus_d));
+                    let minus = (uc(minus_c) + centre) * (ud(minus_d) + ud(0));
                     sum += plus - minus;
                 }
                 plane[i + nx * j] = 0.25 * inverse_dx * sum;

@@ -39,6 +39,19 @@ pub struct State {
     pub contacts: u64,
 }
 
+/// Wall time of the stages of one step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StageTimes {
+    /// Spreading lambda^n, Eqs. (25)-(26) and Eqs. (27)-(28).
+    pub particles: std::time::Duration,
+    /// Eqs. (18)-(20).
+    pub fluid: std::time::Duration,
+    /// Collision sub-steps with Eq. (29).
+    pub collisions: std::time::Duration,
+    /// Blow-up checks.
+    pub health: std::time::Duration,
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlowUp {
@@ -127,16 +140,42 @@ impl Simulation {
 
     /// One time step (stages as in the module documentation).
     pub fn step(&mut self) -> Result<(), BlowUp> {
+        self.step_timed().map(|_| ())
+    }
+
+    /// One time step, returning the wall time of each stage (for benchmarks; the clock never
+    /// touches the state).
+    pub fn step_timed(&mut self) -> Result<StageTimes, BlowUp> {
         let dt = self.config.time.dt;
         let state = &mut self.state;
+        let clock = std::time::Instant::now();
         forcing::spread_lambda(&self.grid, &state.bodies, &mut self.forcing_field);
+        let spread = clock.elapsed();
         self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
+        let fluid = clock.elapsed();
         let samples = forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
+        let rigid = clock.elapsed();
         state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
+        let collided = clock.elapsed();
         forcing::correct_velocity(&self.grid, &mut state.fluid.velocity, &mut state.bodies, &samples, dt, self.config.forcing.sweeps);
+        let corrected = clock.elapsed();
         state.step += 1;
         state.time = state.step as f64 * dt;
-        self.check_health()
+        self.check_health()?;
+        Ok(StageTimes {
+            particles: spread + (rigid - fluid) + (corrected - collided),
+            fluid: fluid - spread,
+            collisions: collided - rigid,
+            health: clock.elapsed() - corrected,
+        })
+    }
+
+    /// Bytes held by the state and the workspace, for memory-per-cell figures.
+    pub fn memory_bytes(&self) -> usize {
+        let fields: usize = self.state.fluid.velocity.components.iter().map(|c| c.data.len()).sum::<usize>() * 3
+            + self.state.fluid.pressure.data.len()
+            + self.forcing_field.components.iter().map(|c| c.data.len()).sum::<usize>();
+        fields * 8 + self.fluid_solver.workspace_bytes()
     }
 
     /// Stop on a non-finite value or a CFL number above `time.cfl_limit`.

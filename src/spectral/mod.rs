@@ -20,6 +20,9 @@ use std::sync::Arc;
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
 
+/// z-lines per parallel task of the z stage (also the batch of one z-FFT call).
+const LINES_PER_TASK: usize = 32;
+
 /// The one FFT planner of squirm: rustfft's SSE kernels (SSE2/SSE4.1 are present on every
 /// x86-64 CPU that runs current toolchains), scalar elsewhere. Never the auto-detecting
 /// `FftPlanner`, whose AVX and SSE kernels give different bits.
@@ -133,9 +136,9 @@ pub struct SpectralSolver {
     eigen_x: Vec<f64>,
     eigen_y: Vec<f64>,
     operator: ZOperator,
-    /// Spectrum in plane order: `q + half_x * (ky + ny * plane)`.
+    /// Spectrum in plane order: `ky + ny * (q + half_x * plane)`.
     spectrum: Vec<Complex64>,
-    /// Spectrum in z-line order: `plane + planes * (q + half_x * ky)`.
+    /// Spectrum in z-line order: `plane + planes * (ky + ny * q)`.
     lines: Vec<Complex64>,
 }
 
@@ -184,39 +187,34 @@ impl SpectralSolver {
         self.inverse_xy(field);
     }
 
-    /// Real FFT along x (two real rows per complex FFT), then complex FFT along y, plane by plane.
+    /// Real FFT along x (two real rows per complex FFT), then complex FFT along y, plane by
+    /// plane; each plane of the spectrum is stored y-line by y-line (`ky + ny * q`). All FFTs of a
+    /// plane go to rustfft in one batched call.
     fn forward_xy(&mut self, field: &Field) {
         let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
         let (fft_x, fft_y) = (&self.fft_x_forward, &self.fft_y_forward);
         let plane_len = nx * ny;
         self.spectrum.par_chunks_mut(half_x * ny).enumerate().for_each_init(
-            || (vec![Complex64::default(); nx.max(ny)], scratch_for(&[fft_x, fft_y])),
-            |(line, scratch), (plane, out)| {
+            || (vec![Complex64::default(); plane_len / 2], scratch_for(&[fft_x, fft_y])),
+            |(rows, scratch), (plane, out)| {
                 let source = &field.data[plane * plane_len..][..plane_len];
                 for pair in 0..ny / 2 {
                     let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
-                    let buffer = &mut line[..nx];
-                    for i in 0..nx {
-                        buffer[i] = Complex64::new(row_a[i], row_b[i]);
+                    for (value, (a, b)) in rows[pair * nx..][..nx].iter_mut().zip(row_a.iter().zip(row_b)) {
+                        *value = Complex64::new(*a, *b);
                     }
-                    fft_x.process_with_scratch(buffer, scratch);
+                }
+                fft_x.process_with_scratch(rows, scratch);
+                for pair in 0..ny / 2 {
+                    let packed = &rows[pair * nx..][..nx];
                     for q in 0..half_x {
-                        let z = buffer[q];
-                        let mirror = buffer[(nx - q) % nx].conj();
-                        out[2 * pair * half_x + q] = (z + mirror) * 0.5;
-                        out[(2 * pair + 1) * half_x + q] = (z - mirror) * Complex64::new(0.0, -0.5);
+                        let z = packed[q];
+                        let mirror = packed[(nx - q) % nx].conj();
+                        out[2 * pair + ny * q] = (z + mirror) * 0.5;
+                        out[2 * pair + 1 + ny * q] = (z - mirror) * Complex64::new(0.0, -0.5);
                     }
                 }
-                let column = &mut line[..ny];
-                for q in 0..half_x {
-                    for j in 0..ny {
-                        column[j] = out[q + half_x * j];
-                    }
-                    fft_y.process_with_scratch(column, scratch);
-                    for j in 0..ny {
-                        out[q + half_x * j] = column[j];
-                    }
-                }
+                fft_y.process_with_scratch(out, scratch);
             },
         );
     }
@@ -227,36 +225,29 @@ impl SpectralSolver {
         let (fft_x, fft_y) = (&self.fft_x_inverse, &self.fft_y_inverse);
         let plane_len = nx * ny;
         field.data.par_chunks_mut(plane_len).zip(self.spectrum.par_chunks_mut(half_x * ny)).for_each_init(
-            || (vec![Complex64::default(); nx.max(ny)], scratch_for(&[fft_x, fft_y])),
-            |(line, scratch), (target, spectrum)| {
-                let column = &mut line[..ny];
-                for q in 0..half_x {
-                    for j in 0..ny {
-                        column[j] = spectrum[q + half_x * j];
-                    }
-                    fft_y.process_with_scratch(column, scratch);
-                    for j in 0..ny {
-                        spectrum[q + half_x * j] = column[j];
+            || (vec![Complex64::default(); plane_len / 2], scratch_for(&[fft_x, fft_y])),
+            |(rows, scratch), (target, spectrum)| {
+                fft_y.process_with_scratch(spectrum, scratch);
+                for pair in 0..ny / 2 {
+                    let packed = &mut rows[pair * nx..][..nx];
+                    let a = |q: usize| spectrum[2 * pair + ny * q];
+                    let b = |q: usize| spectrum[2 * pair + 1 + ny * q];
+                    for (q, value) in packed.iter_mut().enumerate() {
+                        let (aq, bq) = if q < half_x {
+                            (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
+                        } else {
+                            (a(nx - q).conj(), b(nx - q).conj())
+                        };
+                        *value = aq + Complex64::new(-bq.im, bq.re);
                     }
                 }
+                fft_x.process_with_scratch(rows, scratch);
                 for pair in 0..ny / 2 {
-                    let a = &spectrum[2 * pair * half_x..][..half_x];
-                    let b = &spectrum[(2 * pair + 1) * half_x..][..half_x];
-                    let buffer = &mut line[..nx];
-                    for q in 0..nx {
-                        let (aq, bq) = if q < half_x {
-                            (hermitian_real_edge(a[q], q, nx), hermitian_real_edge(b[q], q, nx))
-                        } else {
-                            (a[nx - q].conj(), b[nx - q].conj())
-                        };
-                        buffer[q] = aq + Complex64::new(-bq.im, bq.re);
-                    }
-                    fft_x.process_with_scratch(buffer, scratch);
+                    let packed = &rows[pair * nx..][..nx];
                     let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
-                    let row_b = &mut rest[..nx];
-                    for i in 0..nx {
-                        row_a[i] = buffer[i].re;
-                        row_b[i] = buffer[i].im;
+                    for (i, value) in packed.iter().enumerate() {
+                        row_a[i] = value.re;
+                        rest[i] = value.im;
                     }
                 }
             },
@@ -266,9 +257,12 @@ impl SpectralSolver {
     fn transpose_to_lines(&mut self) {
         let (planes, stride) = (self.planes, self.half_x * self.ny);
         let spectrum = &self.spectrum;
-        self.lines.par_chunks_mut(planes).enumerate().for_each(|(line, out)| {
-            for (plane, value) in out.iter_mut().enumerate() {
-                *value = spectrum[line + stride * plane];
+        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each(|(task, out)| {
+            for (offset, line_values) in out.chunks_mut(planes).enumerate() {
+                let line = task * LINES_PER_TASK + offset;
+                for (plane, value) in line_values.iter_mut().enumerate() {
+                    *value = spectrum[line + stride * plane];
+                }
             }
         });
     }
@@ -285,46 +279,52 @@ impl SpectralSolver {
 
     /// The z stage: per wavenumber pair, an FFT-diagonal or tridiagonal solve.
     fn solve_lines(&mut self, shift: f64, coefficient: f64) {
-        let (planes, half_x) = (self.planes, self.half_x);
+        let (planes, ny) = (self.planes, self.ny);
         let normalization = 1.0 / (self.nx * self.ny) as f64;
         let (eigen_x, eigen_y, operator, fft_z) = (&self.eigen_x, &self.eigen_y, &self.operator, &self.fft_z);
-        self.lines.par_chunks_mut(planes).enumerate().for_each_init(
+        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each_init(
             || LineScratch::new(planes, fft_z),
-            |scratch, (line, values)| {
-                let (q, ky) = (line % half_x, line / half_x);
-                let in_plane = eigen_x[q] + eigen_y[ky];
-                let mean_mode = q == 0 && ky == 0;
-                match operator {
-                    ZOperator::Spectral { eigenvalues } => {
-                        let (forward, inverse) = fft_z.as_ref().expect("periodic z has z FFTs");
-                        forward.process_with_scratch(values, &mut scratch.fft);
-                        let total = normalization / planes as f64;
-                        for (kz, value) in values.iter_mut().enumerate() {
-                            let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
-                            *value = if diagonal == 0.0 { Complex64::default() } else { *value * (total / diagonal) };
+            |scratch, (task, values)| {
+                if let (ZOperator::Spectral { .. }, Some((forward, _))) = (operator, fft_z) {
+                    forward.process_with_scratch(values, &mut scratch.fft);
+                }
+                for (offset, line_values) in values.chunks_mut(planes).enumerate() {
+                    let line = task * LINES_PER_TASK + offset;
+                    let (ky, q) = (line % ny, line / ny);
+                    let in_plane = eigen_x[q] + eigen_y[ky];
+                    let mean_mode = q == 0 && ky == 0;
+                    match operator {
+                        ZOperator::Spectral { eigenvalues } => {
+                            let total = normalization / planes as f64;
+                            for (kz, value) in line_values.iter_mut().enumerate() {
+                                let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
+                                *value = if diagonal == 0.0 { Complex64::default() } else { *value * (total / diagonal) };
+                            }
                         }
-                        inverse.process_with_scratch(values, &mut scratch.fft);
+                        ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
+                            let pin_first = *singular_mean && mean_mode && shift == 0.0;
+                            solve_tridiagonal(
+                                line_values,
+                                |r| {
+                                    if fixed[r] || (pin_first && r == 0) {
+                                        (0.0, 1.0, 0.0)
+                                    } else {
+                                        (
+                                            coefficient * lower[r],
+                                            shift + coefficient * (in_plane + diagonal[r]),
+                                            coefficient * upper[r],
+                                        )
+                                    }
+                                },
+                                normalization,
+                                pin_first,
+                                &mut scratch.modified_upper,
+                            );
+                        }
                     }
-                    ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
-                        let pin_first = *singular_mean && mean_mode && shift == 0.0;
-                        solve_tridiagonal(
-                            values,
-                            |r| {
-                                if fixed[r] || (pin_first && r == 0) {
-                                    (0.0, 1.0, 0.0)
-                                } else {
-                                    (
-                                        coefficient * lower[r],
-                                        shift + coefficient * (in_plane + diagonal[r]),
-                                        coefficient * upper[r],
-                                    )
-                                }
-                            },
-                            normalization,
-                            pin_first,
-                            &mut scratch.modified_upper,
-                        );
-                    }
+                }
+                if let (ZOperator::Spectral { .. }, Some((_, inverse))) = (operator, fft_z) {
+                    inverse.process_with_scratch(values, &mut scratch.fft);
                 }
             },
         );

@@ -1,0 +1,96 @@
+//! Step benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|all]`.
+//!
+//! - fluid: ns per grid cell per step for a fluid-only periodic box (Taylor-Green start) at
+//!   64^3, 128^3 and 256^3 on 1 and 2 threads, and bytes of memory per cell.
+//! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
+//!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
+//!   cost per collocation point per step.
+
+use std::time::{Duration, Instant};
+
+use squirm::config::Config;
+use squirm::simulation::{Simulation, StageTimes};
+
+fn config(text: &str) -> Config {
+    Config::from_toml_with_overrides(text, &[]).expect("benchmark configuration")
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool")
+}
+
+fn time_steps(simulation: &mut Simulation, steps: usize) -> (Duration, StageTimes) {
+    let mut total = StageTimes::default();
+    let clock = Instant::now();
+    for _ in 0..steps {
+        let t = simulation.step_timed().expect("no blow-up");
+        total.fluid += t.fluid;
+        total.particles += t.particles;
+        total.collisions += t.collisions;
+        total.health += t.health;
+    }
+    (clock.elapsed(), total)
+}
+
+fn fluid() {
+    println!("| cells | threads | ns/cell/step | bytes/cell |");
+    println!("|---|---|---|---|");
+    for n in [64usize, 128, 256] {
+        let text = format!(
+            "[domain]\nlength = [6.283185307179586, 6.283185307179586, 6.283185307179586]\ncells = [{n}, {n}, {n}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 100.0\ninitial = \"taylor-green\"\n[time]\ndt = 0.001\n"
+        );
+        let config = config(&text);
+        let steps = if n >= 256 { 3 } else { 10 };
+        for threads in [1, 2] {
+            let (elapsed, cells, memory) = pool(threads).install(|| {
+                let mut simulation = Simulation::new(&config).unwrap();
+                time_steps(&mut simulation, 2);
+                let (elapsed, _) = time_steps(&mut simulation, steps);
+                (elapsed, simulation.grid.cell_count(), simulation.memory_bytes())
+            });
+            let ns = elapsed.as_secs_f64() * 1e9 / (cells * steps) as f64;
+            println!("| {n}^3 | {threads} | {ns:.1} | {} |", memory / cells);
+        }
+    }
+}
+
+fn squirmers() {
+    let nz: usize = std::env::var("SQUIRM_BENCH_NZ").ok().and_then(|v| v.parse().ok()).unwrap_or(256);
+    let text = format!(
+        "[domain]\nlength = [51.2, 51.2, {}]\ncells = [256, 256, {nz}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n[collision]\nrange = 1.0\n",
+        0.2 * nz as f64
+    );
+    let config = config(&text);
+    println!("| threads | step ms | fluid ms | particles ms | collisions ms | particle+collision share | ns per collocation point |");
+    println!("|---|---|---|---|---|---|---|");
+    for threads in [1, 2] {
+        let (elapsed, stages, points) = pool(threads).install(|| {
+            let mut simulation = Simulation::new(&config).unwrap();
+            time_steps(&mut simulation, 1);
+            let points: usize = simulation.state.bodies.iter().map(|b| b.lambda.len()).sum();
+            let (elapsed, stages) = time_steps(&mut simulation, 3);
+            (elapsed, stages, points)
+        });
+        let per = |d: Duration| d.as_secs_f64() * 1e3 / 3.0;
+        let share = (stages.particles + stages.collisions).as_secs_f64() / elapsed.as_secs_f64();
+        let per_point = stages.particles.as_secs_f64() * 1e9 / 3.0 / points as f64;
+        println!(
+            "| {threads} | {:.1} | {:.1} | {:.1} | {:.2} | {:.1}% | {per_point:.0} |",
+            per(elapsed),
+            per(stages.fluid),
+            per(stages.particles),
+            per(stages.collisions),
+            100.0 * share
+        );
+    }
+}
+
+fn main() {
+    let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
+    if which == "fluid" || which == "all" {
+        fluid();
+    }
+    if which == "squirmers" || which == "all" {
+        squirmers();
+    }
+}

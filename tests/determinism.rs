@@ -1,0 +1,65 @@
+//! The contract's determinism rule, in process: the thread count never changes a bit of the
+//! state, and a run stopped, serialized, restored and continued equals the run that never
+//! stopped, part by part. Cases from `runs/regression/` exercise every feature (squirmers in a
+//! dense monolayer with collisions and a free wedge; 3-D squirmers with gravity, a fixed sphere
+//! and far-field boundaries; fluid only).
+
+mod common;
+
+use common::{assert_same_state, load_case, run_and_hash, with_threads};
+use squirm::simulation::Simulation;
+use squirm::simulation::serialize::{restore, state_parts};
+
+const CASES: [&str; 3] = [
+    "runs/regression/monolayer_wedge.toml",
+    "runs/regression/free_3d_far_field.toml",
+    "runs/regression/taylor_green_periodic.toml",
+];
+
+#[test]
+fn one_and_two_threads_give_identical_states() {
+    for case in CASES {
+        let config = load_case(case, &["time.steps=8"]);
+        let run = |threads| {
+            with_threads(threads, || {
+                let mut simulation = Simulation::new(&config).unwrap();
+                let mut payloads = blake3::Hasher::new();
+                run_and_hash(&mut simulation, 8, &mut payloads);
+                (simulation, payloads.finalize())
+            })
+        };
+        let (one, one_payloads) = run(1);
+        let (two, two_payloads) = run(2);
+        assert_same_state(&one, &two);
+        assert_eq!(one_payloads, two_payloads, "{case}: logged payloads differ between 1 and 2 threads");
+    }
+}
+
+#[test]
+fn restored_run_continues_bitwise() {
+    for case in CASES {
+        let config = load_case(case, &[]);
+        let mut straight = Simulation::new(&config).unwrap();
+        let mut ignored = blake3::Hasher::new();
+        run_and_hash(&mut straight, 10, &mut ignored);
+
+        let mut first_half = Simulation::new(&config).unwrap();
+        run_and_hash(&mut first_half, 5, &mut ignored);
+        let parts: Vec<(String, Vec<u8>)> =
+            state_parts(&first_half.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
+        drop(first_half);
+        let mut resumed = restore(&config, &parts).expect("restore");
+        run_and_hash(&mut resumed, 10, &mut ignored);
+        assert_same_state(&straight, &resumed);
+    }
+}
+
+#[test]
+fn restore_refuses_a_state_of_another_configuration() {
+    let config = load_case(CASES[0], &[]);
+    let simulation = Simulation::new(&config).unwrap();
+    let parts: Vec<(String, Vec<u8>)> = state_parts(&simulation.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
+    let other = load_case(CASES[0], &["domain.cells=[32,32,8]"]);
+    let error = restore(&other, &parts).err().expect("must refuse");
+    assert!(error.contains("shape") || error.contains("bodies"), "{error}");
+}
