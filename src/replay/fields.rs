@@ -1,0 +1,85 @@
+//! Field planes: which logged plane is the monolayer plane, and decoding one record into arrays.
+//! Only planes normal to z are used for the in-plane statistics (C_uu, Eq. 30; PDF of u', Fig. 5;
+//! mean |u|, Fig. 10): x and y are periodic in every run, so the plane is periodic too, as the
+//! FFT autocorrelation of Eq. (30) assumes.
+
+use super::ReplayError;
+use crate::config::Config;
+use crate::log::records::{FieldPlaneRecord, decode_f64s};
+use std::collections::BTreeMap;
+
+/// One decoded z plane: the in-plane velocity components and the solid fraction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneSample {
+    /// Samples along x and along y.
+    pub size: [usize; 2],
+    /// Sample spacing.
+    pub spacing: f64,
+    /// u, row-major with x fastest.
+    pub u: Vec<f64>,
+    /// v, same layout.
+    pub v: Vec<f64>,
+    /// Solid fraction in [0, 1], same layout.
+    pub solid: Vec<f64>,
+}
+
+impl PlaneSample {
+    /// Whether sample `index` lies in the fluid (cell centre outside every body).
+    pub fn is_fluid(&self, index: usize) -> bool {
+        self.solid[index] < 0.5
+    }
+}
+
+/// The plane used for in-plane statistics: among planes normal to z, the one closest to the
+/// monolayer plane z = Lz/2 (where `confine = "monolayer"` holds the squirmers), ties
+/// broken by name. `None` when there is none.
+pub fn monolayer_plane<'a>(
+    config: &Config,
+    fields: &'a BTreeMap<String, Vec<FieldPlaneRecord>>,
+) -> Option<(&'a str, &'a [FieldPlaneRecord])> {
+    let target = 0.5 * config.domain.length[2];
+    let mut best: Option<(&str, &[FieldPlaneRecord], f64)> = None;
+    for (name, records) in fields {
+        let Some(first) = records.first() else { continue };
+        if first.normal != "z" {
+            continue;
+        }
+        let distance = (first.coordinate - target).abs();
+        if best.is_none_or(|(_, _, best_distance)| distance < best_distance) {
+            best = Some((name.as_str(), records.as_slice(), distance));
+        }
+    }
+    best.map(|(name, records, _)| (name, records))
+}
+
+/// Decode one z-plane record, checking its layout.
+pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayError> {
+    let bad = |what: &str| ReplayError::BadData {
+        what: format!("/fields/{} at step {}: {what}", record.name, record.step),
+    };
+    if record.normal != "z" {
+        return Err(bad(&format!("normal \"{}\" where \"z\" is needed", record.normal)));
+    }
+    let size = [record.size[0] as usize, record.size[1] as usize];
+    let count = size[0] * size[1];
+    if count == 0 {
+        return Err(bad("empty plane"));
+    }
+    if !(record.spacing.is_finite() && record.spacing > 0.0) {
+        return Err(bad(&format!("spacing {} is not a positive number", record.spacing)));
+    }
+    let decode = |name: &str, text: &str| -> Result<Vec<f64>, ReplayError> {
+        let values = decode_f64s(text).ok_or_else(|| bad(&format!("`{name}` is not base64 of f64 values")))?;
+        if values.len() != count {
+            return Err(bad(&format!("`{name}` has {} values, size says {count}", values.len())));
+        }
+        Ok(values)
+    };
+    Ok(PlaneSample {
+        size,
+        spacing: record.spacing,
+        u: decode("u", &record.u)?,
+        v: decode("v", &record.v)?,
+        solid: decode("solid", &record.solid)?,
+    })
+}

@@ -1,0 +1,63 @@
+//! The periodic box of a run: minimum-image separations along periodic axes and unwrapping of
+//! wrapped positions into continuous paths (Fig. 11a plots the obstacle's unwrapped centre of mass).
+
+use crate::config::{Boundary, Config};
+
+/// Box lengths and which axes wrap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodicBox {
+    /// Box size along x, y, z.
+    pub length: [f64; 3],
+    /// Whether each axis is periodic.
+    pub periodic: [bool; 3],
+}
+
+impl PeriodicBox {
+    /// The box of a configuration.
+    pub fn from_config(config: &Config) -> PeriodicBox {
+        PeriodicBox {
+            length: config.domain.length,
+            periodic: config.domain.boundary.map(|boundary| boundary == Boundary::Periodic),
+        }
+    }
+
+    /// `to - from` with each periodic component folded into [-L/2, L/2).
+    pub fn separation(&self, from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
+        let mut delta = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+        for axis in 0..3 {
+            if self.periodic[axis] {
+                delta[axis] = fold(delta[axis], self.length[axis]);
+            }
+        }
+        delta
+    }
+
+    /// Squared minimum-image distance, in the x-y plane when `planar` (a monolayer), else in 3-D.
+    pub fn distance_squared(&self, from: [f64; 3], to: [f64; 3], planar: bool) -> f64 {
+        let delta = self.separation(from, to);
+        let planar_part = delta[0] * delta[0] + delta[1] * delta[1];
+        if planar { planar_part } else { planar_part + delta[2] * delta[2] }
+    }
+
+    /// Continuous path from positions wrapped into the box: each step is the minimum image of the
+    /// wrapped step, so the path is right while a body moves less than half a box between frames.
+    pub fn unwrap(&self, wrapped: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let mut path = Vec::with_capacity(wrapped.len());
+        let Some(&first) = wrapped.first() else {
+            return path;
+        };
+        path.push(first);
+        for pair in wrapped.windows(2) {
+            let step = self.separation(pair[0], pair[1]);
+            let last = path[path.len() - 1];
+            path.push([last[0] + step[0], last[1] + step[1], last[2] + step[2]]);
+        }
+        path
+    }
+}
+
+/// `delta` folded into [-length/2, length/2); the floor is needed only for the rare step of more
+/// than half a box.
+fn fold(delta: f64, length: f64) -> f64 {
+    if delta.abs() >= 0.5 * length { delta - length * (delta / length + 0.5).floor() } else { delta }
+}
