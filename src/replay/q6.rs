@@ -62,7 +62,8 @@ pub fn frame_bond_order(positions: &[[f64; 3]], periodic: &PeriodicBox) -> Vec<f
         }
         real /= NEIGHBOURS as f64;
         imaginary /= NEIGHBOURS as f64;
-        values.push(real * real + imaginary * imaginary);
+        // |q6| <= 1; rounding may step past it.
+        values.push((real * real + imaginary * imaginary).min(1.0));
     }
     values
 }
