@@ -152,3 +152,116 @@ pub fn hexagonal_lattice(columns: usize, rows: usize, spacing: f64, z: f64) -> (
     }
     (points, [spacing * columns as f64, row_height * rows as f64])
 }
+
+/// A synthetic monolayer run with one wedge obstacle: `squirmers` swimming at unit speed along
+/// slowly turning directions, the wedge circling and turning, and a z plane of `plane_size`
+/// samples every `plane_every` frames with a solid mask around each squirmer. Deterministic for
+/// a given seed.
+pub fn synthetic_input(
+    frames: usize,
+    squirmers: usize,
+    plane_every: usize,
+    plane_size: usize,
+    seed: u64,
+) -> squirm::replay::ReplayInput {
+    let length = [32.0, 32.0, 8.0];
+    let mut config = monolayer_config(length);
+    let centre = [16.0, 16.0, 4.0];
+    config.obstacles.push(wedge_config(centre));
+    let mut random = SplitMix64(seed);
+    let side = (squirmers as f64).sqrt().ceil() as usize;
+    let starts: Vec<[f64; 3]> = (0..squirmers)
+        .map(|k| {
+            let (i, j) = (k % side, k / side);
+            [
+                (i as f64 + 0.5 + 0.2 * random.normal()) * length[0] / side as f64,
+                (j as f64 + 0.5 + 0.2 * random.normal()) * length[1] / side as f64,
+                centre[2],
+            ]
+        })
+        .collect();
+    let headings: Vec<f64> = (0..squirmers).map(|_| 2.0 * std::f64::consts::PI * random.uniform()).collect();
+    let turn_rates: Vec<f64> = (0..squirmers).map(|_| 0.5 * random.normal()).collect();
+    let frame_time = 0.02;
+    let mut input = squirm::replay::ReplayInput { config, ..Default::default() };
+    let mut planes = Vec::new();
+    for frame in 0..frames {
+        let step = 10 * frame as u64;
+        let time = frame_time * frame as f64;
+        let particles = (0..squirmers)
+            .map(|k| {
+                // Heading theta(t) = theta0 + w t; position integrates the unit velocity exactly.
+                let (theta0, rate) = (headings[k], turn_rates[k]);
+                let theta = theta0 + rate * time;
+                let (dx, dy) = if rate.abs() > 1e-9 {
+                    ((theta.sin() - theta0.sin()) / rate, (theta0.cos() - theta.cos()) / rate)
+                } else {
+                    (theta0.cos() * time, theta0.sin() * time)
+                };
+                let position = [
+                    (starts[k][0] + dx).rem_euclid(length[0]),
+                    (starts[k][1] + dy).rem_euclid(length[1]),
+                    centre[2],
+                ];
+                let mut record = particle(k as u32, position, [theta.cos(), theta.sin(), 0.0]);
+                record.orientation = [theta.cos(), theta.sin(), 0.0];
+                record.force_hydro = [0.1 * theta.sin(), -0.1 * theta.cos(), 0.0];
+                record
+            })
+            .collect::<Vec<_>>();
+        let angle = 0.3 * time;
+        let orbit = 0.5 * time;
+        let mut wedge = obstacle(
+            0,
+            "wedge",
+            [(centre[0] + 3.0 * orbit.cos()).rem_euclid(length[0]), (centre[1] + 3.0 * orbit.sin()).rem_euclid(length[1]), centre[2]],
+            squirm::replay::body_frame::rotation_about_z(angle),
+            [-1.5 * orbit.sin(), 1.5 * orbit.cos(), 0.0],
+        );
+        wedge.force_hydro = [random.normal(), random.normal(), 0.0];
+        wedge.force_collision = if frame % 3 == 0 { [0.0; 3] } else { [random.normal(), random.normal(), 0.0] };
+        if plane_every > 0 && frame % plane_every == 0 {
+            let spacing = length[0] / plane_size as f64;
+            let count = plane_size * plane_size;
+            let (mut u, mut v, mut solid) = (vec![0.0; count], vec![0.0; count], vec![0.0; count]);
+            for j in 0..plane_size {
+                for i in 0..plane_size {
+                    let (x, y) = (spacing * (i as f64 + 0.5), spacing * (j as f64 + 0.5));
+                    let phase = 2.0 * std::f64::consts::PI / length[0];
+                    u[i + plane_size * j] = (phase * x).sin() * (phase * y + time).cos() + 0.1 * random.normal();
+                    v[i + plane_size * j] = -(phase * x + time).cos() * (phase * y).sin() + 0.1 * random.normal();
+                }
+            }
+            let reach = (1.0 / spacing).ceil() as i64;
+            for p in &particles {
+                let (ci, cj) = ((p.position[0] / spacing) as i64, (p.position[1] / spacing) as i64);
+                for dj in -reach..=reach {
+                    for di in -reach..=reach {
+                        let (i, j) = ((ci + di).rem_euclid(plane_size as i64), (cj + dj).rem_euclid(plane_size as i64));
+                        let (x, y) = (spacing * (i as f64 + 0.5), spacing * (j as f64 + 0.5));
+                        let (mut ddx, mut ddy) = (x - p.position[0], y - p.position[1]);
+                        ddx -= length[0] * (ddx / length[0]).round();
+                        ddy -= length[1] * (ddy / length[1]).round();
+                        if ddx * ddx + ddy * ddy < 1.0 {
+                            solid[i as usize + plane_size * j as usize] = 1.0;
+                        }
+                    }
+                }
+            }
+            planes.push(plane(step, time, [plane_size, plane_size], spacing, centre[2], &u, &v, &solid));
+        }
+        input.particles.push(particles_frame(step, time, particles));
+        input.obstacles.push(obstacles_frame(step, time, vec![wedge]));
+        input.diagnostics.push(squirm::log::records::DiagnosticsRecord {
+            step,
+            time,
+            kinetic_energy: 1.0,
+            max_divergence: 0.0,
+            cfl: 0.1,
+            contacts: 0,
+            mean_velocity: [0.0; 3],
+        });
+    }
+    input.fields.insert("mid_z".into(), planes);
+    input
+}
