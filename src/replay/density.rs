@@ -47,7 +47,9 @@ pub fn compute(
     let mut frames = 0usize;
     let mut squirmers = 0usize;
     for (obstacle_frame, particle_frame) in matched_frames(obstacles, particles) {
-        let Some(obstacle) = obstacle_frame.obstacles.get(index) else { continue };
+        let Some(obstacle) = obstacle_frame.obstacles.get(index) else {
+            continue;
+        };
         frames += 1;
         squirmers = particle_frame.particles.len();
         for centre in particles_in_body_frame(obstacle, particle_frame, periodic) {
@@ -59,11 +61,19 @@ pub fn compute(
         }
     }
     let bulk = squirmers as f64 / (periodic.length[0] * periodic.length[1]);
-    let scale = if frames > 0 && bulk > 0.0 { 1.0 / (frames as f64 * cell * cell * bulk) } else { 0.0 };
+    let scale = if frames > 0 && bulk > 0.0 {
+        1.0 / (frames as f64 * cell * cell * bulk)
+    } else {
+        0.0
+    };
     let mut inside = Vec::with_capacity(cells * cells);
     for j in 0..cells {
         for i in 0..cells {
-            let centre = [origin[0] + (i as f64 + 0.5) * cell, origin[1] + (j as f64 + 0.5) * cell, 0.0];
+            let centre = [
+                origin[0] + (i as f64 + 0.5) * cell,
+                origin[1] + (j as f64 + 0.5) * cell,
+                0.0,
+            ];
             inside.push(shape.signed_distance(centre) < 0.0);
         }
     }
@@ -93,7 +103,12 @@ pub fn output(map: &DensityMap) -> StatOutput {
             ]);
         }
     }
-    let values = map.density.iter().zip(&map.inside).map(|(d, inside)| if *inside { f64::NAN } else { *d }).collect();
+    let values = map
+        .density
+        .iter()
+        .zip(&map.inside)
+        .map(|(d, inside)| if *inside { f64::NAN } else { *d })
+        .collect();
     let panel = MapPanel {
         title: "Squirmer density n / n0 around the obstacle (Fig. 13)".into(),
         x_label: "body x / a".into(),
@@ -105,5 +120,8 @@ pub fn output(map: &DensityMap) -> StatOutput {
         values,
         outline: map.outline.clone(),
     };
-    StatOutput { table, figure: Figure::Maps(vec![panel]) }
+    StatOutput {
+        table,
+        figure: Figure::Maps(vec![panel]),
+    }
 }

@@ -34,12 +34,21 @@ pub fn mean_particle_speed(particles: &[ParticlesRecord]) -> f64 {
         let sum: f64 = frame
             .particles
             .iter()
-            .map(|p| (p.velocity[0] * p.velocity[0] + p.velocity[1] * p.velocity[1] + p.velocity[2] * p.velocity[2]).sqrt())
+            .map(|p| {
+                (p.velocity[0] * p.velocity[0]
+                    + p.velocity[1] * p.velocity[1]
+                    + p.velocity[2] * p.velocity[2])
+                    .sqrt()
+            })
             .sum();
         total += sum / frame.particles.len() as f64;
         frames += 1;
     }
-    if frames > 0 { total / frames as f64 } else { f64::NAN }
+    if frames > 0 {
+        total / frames as f64
+    } else {
+        f64::NAN
+    }
 }
 
 /// Time mean of the in-plane fluid speed averaged over fluid samples.
@@ -59,7 +68,11 @@ pub fn mean_fluid_speed(planes: &[FieldPlaneRecord]) -> Result<f64, ReplayError>
             frames += 1;
         }
     }
-    Ok(if frames > 0 { total / frames as f64 } else { f64::NAN })
+    Ok(if frames > 0 {
+        total / frames as f64
+    } else {
+        f64::NAN
+    })
 }
 
 /// Both averages; `concentration` and `planar` come from the configuration.
@@ -82,8 +95,18 @@ pub fn compute(
 /// One-row table and the two averages against the concentration (compared runs join into
 /// curves, as in Fig. 10).
 pub fn output(speeds: &MeanSpeeds) -> StatOutput {
-    let fraction = if speeds.planar { "area_fraction" } else { "volume_fraction" };
-    let mut table = Table::new(&[fraction, "mean_fluid_speed", "mean_particle_speed", "fluid_frames", "particle_frames"]);
+    let fraction = if speeds.planar {
+        "area_fraction"
+    } else {
+        "volume_fraction"
+    };
+    let mut table = Table::new(&[
+        fraction,
+        "mean_fluid_speed",
+        "mean_particle_speed",
+        "fluid_frames",
+        "particle_frames",
+    ]);
     table.push_numbers(&[
         speeds.concentration,
         speeds.fluid,
@@ -93,7 +116,11 @@ pub fn output(speeds: &MeanSpeeds) -> StatOutput {
     ]);
     let panel = LinePanel {
         title: "Time-averaged mean speeds (Fig. 10)".into(),
-        x_label: if speeds.planar { "area fraction phi".into() } else { "volume fraction phi".into() },
+        x_label: if speeds.planar {
+            "area fraction phi".into()
+        } else {
+            "volume fraction phi".into()
+        },
         y_label: "mean speed".into(),
         x_log: false,
         y_log: false,
@@ -111,5 +138,8 @@ pub fn output(speeds: &MeanSpeeds) -> StatOutput {
         ],
         join_runs: true,
     };
-    StatOutput { table, figure: Figure::Lines(vec![panel]) }
+    StatOutput {
+        table,
+        figure: Figure::Lines(vec![panel]),
+    }
 }

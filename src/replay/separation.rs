@@ -38,7 +38,9 @@ pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox) -> Option<
         let (a, b) = (&frame.particles[0], &frame.particles[1]);
         let d = periodic.separation(a.position, b.position);
         series.times.push(frame.time);
-        series.distance.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+        series
+            .distance
+            .push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
         series.force_hydro_y[0].push(a.force_hydro[1]);
         series.force_hydro_y[1].push(b.force_hydro[1]);
     }
@@ -59,14 +61,25 @@ pub fn output(series: &PairSeries) -> StatOutput {
             series.force_hydro_y[1][frame],
         ]);
     }
-    let curve = |values: &[f64]| series.times.iter().zip(values).map(|(t, v)| [*t, *v]).collect();
+    let curve = |values: &[f64]| {
+        series
+            .times
+            .iter()
+            .zip(values)
+            .map(|(t, v)| [*t, *v])
+            .collect()
+    };
     let distance = LinePanel {
         title: format!("Separation of squirmers {a} and {b} (Fig. 2b inset)"),
         x_label: "t".into(),
         y_label: "distance / a".into(),
         x_log: false,
         y_log: false,
-        series: vec![Series { label: "separation".into(), points: curve(&series.distance), style: SeriesStyle::Line }],
+        series: vec![Series {
+            label: "separation".into(),
+            points: curve(&series.distance),
+            style: SeriesStyle::Line,
+        }],
         join_runs: false,
     };
     let force = LinePanel {
@@ -76,10 +89,21 @@ pub fn output(series: &PairSeries) -> StatOutput {
         x_log: false,
         y_log: false,
         series: vec![
-            Series { label: format!("squirmer {a}"), points: curve(&series.force_hydro_y[0]), style: SeriesStyle::Line },
-            Series { label: format!("squirmer {b}"), points: curve(&series.force_hydro_y[1]), style: SeriesStyle::Line },
+            Series {
+                label: format!("squirmer {a}"),
+                points: curve(&series.force_hydro_y[0]),
+                style: SeriesStyle::Line,
+            },
+            Series {
+                label: format!("squirmer {b}"),
+                points: curve(&series.force_hydro_y[1]),
+                style: SeriesStyle::Line,
+            },
         ],
         join_runs: false,
     };
-    StatOutput { table, figure: Figure::Lines(vec![distance, force]) }
+    StatOutput {
+        table,
+        figure: Figure::Lines(vec![distance, force]),
+    }
 }

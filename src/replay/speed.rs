@@ -32,23 +32,39 @@ pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
             total / frame.particles.len().max(1) as f64
         })
         .collect();
-    let squirmers = particles.first().map(|f| f.particles.as_slice()).unwrap_or(&[]);
+    let squirmers = particles
+        .first()
+        .map(|f| f.particles.as_slice())
+        .unwrap_or(&[]);
     let speeds = squirmers
         .iter()
         .take(SQUIRMER_LIMIT)
         .enumerate()
         .map(|(index, first)| {
-            (first.id, particles.iter().map(|frame| magnitude(frame.particles[index].velocity)).collect())
+            (
+                first.id,
+                particles
+                    .iter()
+                    .map(|frame| magnitude(frame.particles[index].velocity))
+                    .collect(),
+            )
         })
         .collect();
-    SpeedSeries { times, mean_speed, speeds }
+    SpeedSeries {
+        times,
+        mean_speed,
+        speeds,
+    }
 }
 
 /// Table `time,mean_speed,speed_<id>...` and speed against time.
 pub fn output(series: &SpeedSeries) -> StatOutput {
     let mut columns = vec!["time".to_string(), "mean_speed".to_string()];
     columns.extend(series.speeds.iter().map(|(id, _)| format!("speed_{id}")));
-    let mut table = Table { columns, rows: Vec::new() };
+    let mut table = Table {
+        columns,
+        rows: Vec::new(),
+    };
     for (frame, time) in series.times.iter().enumerate() {
         let mut row = vec![*time, series.mean_speed[frame]];
         row.extend(series.speeds.iter().map(|(_, speeds)| speeds[frame]));
@@ -56,14 +72,24 @@ pub fn output(series: &SpeedSeries) -> StatOutput {
     }
     let mut curves = vec![Series {
         label: "mean over squirmers".into(),
-        points: series.times.iter().zip(&series.mean_speed).map(|(t, s)| [*t, *s]).collect(),
+        points: series
+            .times
+            .iter()
+            .zip(&series.mean_speed)
+            .map(|(t, s)| [*t, *s])
+            .collect(),
         style: SeriesStyle::Line,
     }];
     if series.speeds.len() > 1 {
         for (id, speeds) in &series.speeds {
             curves.push(Series {
                 label: format!("squirmer {id}"),
-                points: series.times.iter().zip(speeds).map(|(t, s)| [*t, *s]).collect(),
+                points: series
+                    .times
+                    .iter()
+                    .zip(speeds)
+                    .map(|(t, s)| [*t, *s])
+                    .collect(),
                 style: SeriesStyle::Line,
             });
         }
@@ -77,5 +103,8 @@ pub fn output(series: &SpeedSeries) -> StatOutput {
         series: curves,
         join_runs: false,
     };
-    StatOutput { table, figure: Figure::Lines(vec![panel]) }
+    StatOutput {
+        table,
+        figure: Figure::Lines(vec![panel]),
+    }
 }

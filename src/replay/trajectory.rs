@@ -26,18 +26,47 @@ pub struct Track {
 
 /// Unwrapped tracks of every obstacle and of the first [`SQUIRMER_LIMIT`] squirmers. Frames must
 /// list the same bodies in the same order (the replay checks this first).
-pub fn compute(particles: &[ParticlesRecord], obstacles: &[ObstaclesRecord], periodic: &PeriodicBox) -> Vec<Track> {
+pub fn compute(
+    particles: &[ParticlesRecord],
+    obstacles: &[ObstaclesRecord],
+    periodic: &PeriodicBox,
+) -> Vec<Track> {
     let mut tracks = Vec::new();
     let times: Vec<f64> = obstacles.iter().map(|frame| frame.time).collect();
-    for (index, first) in obstacles.first().map(|f| f.obstacles.as_slice()).unwrap_or(&[]).iter().enumerate() {
-        let wrapped: Vec<[f64; 3]> = obstacles.iter().map(|frame| frame.obstacles[index].position).collect();
-        tracks.push(Track { body: "obstacle", id: first.id, times: times.clone(), positions: periodic.unwrap(&wrapped) });
+    for (index, first) in obstacles
+        .first()
+        .map(|f| f.obstacles.as_slice())
+        .unwrap_or(&[])
+        .iter()
+        .enumerate()
+    {
+        let wrapped: Vec<[f64; 3]> = obstacles
+            .iter()
+            .map(|frame| frame.obstacles[index].position)
+            .collect();
+        tracks.push(Track {
+            body: "obstacle",
+            id: first.id,
+            times: times.clone(),
+            positions: periodic.unwrap(&wrapped),
+        });
     }
     let times: Vec<f64> = particles.iter().map(|frame| frame.time).collect();
-    let squirmers = particles.first().map(|f| f.particles.as_slice()).unwrap_or(&[]);
+    let squirmers = particles
+        .first()
+        .map(|f| f.particles.as_slice())
+        .unwrap_or(&[]);
     for (index, first) in squirmers.iter().take(SQUIRMER_LIMIT).enumerate() {
-        let wrapped: Vec<[f64; 3]> = particles.iter().map(|frame| frame.particles[index].position).collect();
-        tracks.push(Track { body: "squirmer", id: first.id, times: times.clone(), positions: periodic.unwrap(&wrapped) });
+        let wrapped: Vec<[f64; 3]> = particles
+            .iter()
+            .map(|frame| frame.particles[index].position)
+            .collect();
+        tracks.push(Track {
+            body: "squirmer",
+            id: first.id,
+            times: times.clone(),
+            positions: periodic.unwrap(&wrapped),
+        });
     }
     tracks
 }
@@ -72,5 +101,8 @@ pub fn output(tracks: &[Track]) -> StatOutput {
         series,
         join_runs: false,
     };
-    StatOutput { table, figure: Figure::Lines(vec![panel]) }
+    StatOutput {
+        table,
+        figure: Figure::Lines(vec![panel]),
+    }
 }
