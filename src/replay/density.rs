@@ -41,7 +41,9 @@ pub fn compute(
     cell: f64,
     half_width: f64,
 ) -> DensityMap {
-    let cells = ((2.0 * half_width / cell).ceil() as usize).max(1);
+    // At most 1000 cells a side, however large the box.
+    let cell = cell.max(2.0 * half_width / 1000.0);
+    let cells = ((2.0 * half_width / cell).ceil() as usize).clamp(1, 1000);
     let origin = [-0.5 * cell * cells as f64, -0.5 * cell * cells as f64];
     let mut counts = vec![0u64; cells * cells];
     let mut frames = 0usize;

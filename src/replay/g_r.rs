@@ -33,8 +33,8 @@ impl DistanceBins {
 
     /// Ring index of a squared distance, `None` past the last ring.
     pub fn index(&self, distance_squared: f64) -> Option<usize> {
-        let index = (distance_squared.sqrt() / self.width) as usize;
-        (index < self.count()).then_some(index)
+        let scaled = distance_squared.sqrt() / self.width;
+        (scaled.is_finite() && scaled < self.count() as f64).then_some(scaled as usize)
     }
 
     /// Centre of ring `index`.

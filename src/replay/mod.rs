@@ -431,6 +431,24 @@ fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayE
     };
     let config = selection.config;
     let radius = config.squirmers.radius;
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(ReplayError::BadData {
+            what: format!("run.toml: squirmers.radius = {radius} must be a finite number > 0"),
+        });
+    }
+    if config
+        .domain
+        .length
+        .iter()
+        .any(|l| !(l.is_finite() && *l > 0.0))
+    {
+        return Err(ReplayError::BadData {
+            what: format!(
+                "run.toml: domain.length = {:?} must be finite and > 0",
+                config.domain.length
+            ),
+        });
+    }
     let periodic = &selection.periodic;
     let needs_particles = !matches!(
         stat,

@@ -93,7 +93,6 @@ pub fn compute(
     periodic: &PeriodicBox,
     planar: bool,
 ) -> Vec<ObstacleMsd> {
-    let times: Vec<f64> = obstacles.iter().map(|frame| frame.time).collect();
     let bodies = obstacles
         .first()
         .map(|f| f.obstacles.as_slice())
@@ -102,10 +101,10 @@ pub fn compute(
         .iter()
         .enumerate()
         .map(|(index, body)| {
-            let wrapped: Vec<[f64; 3]> = obstacles
+            let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = obstacles
                 .iter()
-                .map(|frame| frame.obstacles[index].position)
-                .collect();
+                .filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position)))
+                .unzip();
             ObstacleMsd {
                 id: body.id,
                 points: mean_square_displacement(&times, &periodic.unwrap(&wrapped), planar),

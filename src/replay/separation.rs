@@ -35,7 +35,9 @@ pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox) -> Option<
         force_hydro_y: [Vec::new(), Vec::new()],
     };
     for frame in particles {
-        let (a, b) = (&frame.particles[0], &frame.particles[1]);
+        let (Some(a), Some(b)) = (frame.particles.first(), frame.particles.get(1)) else {
+            continue;
+        };
         let d = periodic.separation(a.position, b.position);
         series.times.push(frame.time);
         series

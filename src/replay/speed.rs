@@ -45,7 +45,12 @@ pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
                 first.id,
                 particles
                     .iter()
-                    .map(|frame| magnitude(frame.particles[index].velocity))
+                    .map(|frame| {
+                        frame
+                            .particles
+                            .get(index)
+                            .map_or(f64::NAN, |p| magnitude(p.velocity))
+                    })
                     .collect(),
             )
         })

@@ -32,7 +32,6 @@ pub fn compute(
     periodic: &PeriodicBox,
 ) -> Vec<Track> {
     let mut tracks = Vec::new();
-    let times: Vec<f64> = obstacles.iter().map(|frame| frame.time).collect();
     for (index, first) in obstacles
         .first()
         .map(|f| f.obstacles.as_slice())
@@ -40,31 +39,30 @@ pub fn compute(
         .iter()
         .enumerate()
     {
-        let wrapped: Vec<[f64; 3]> = obstacles
+        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = obstacles
             .iter()
-            .map(|frame| frame.obstacles[index].position)
-            .collect();
+            .filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position)))
+            .unzip();
         tracks.push(Track {
             body: "obstacle",
             id: first.id,
-            times: times.clone(),
+            times,
             positions: periodic.unwrap(&wrapped),
         });
     }
-    let times: Vec<f64> = particles.iter().map(|frame| frame.time).collect();
     let squirmers = particles
         .first()
         .map(|f| f.particles.as_slice())
         .unwrap_or(&[]);
     for (index, first) in squirmers.iter().take(SQUIRMER_LIMIT).enumerate() {
-        let wrapped: Vec<[f64; 3]> = particles
+        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = particles
             .iter()
-            .map(|frame| frame.particles[index].position)
-            .collect();
+            .filter_map(|frame| Some((frame.time, frame.particles.get(index)?.position)))
+            .unzip();
         tracks.push(Track {
             body: "squirmer",
             id: first.id,
-            times: times.clone(),
+            times,
             positions: periodic.unwrap(&wrapped),
         });
     }
