@@ -1,15 +1,23 @@
 //! squirm: direct-forcing fictitious-domain simulation of squirmers (Lin & Gao, Phys. Rev. E 100,
 //! 013304, 2019), with checkpointed bitwise-reproducible runs and MCAP logs.
+//!
+//! Modules follow the paper: `grid` (the MAC grid and its halo), `spectral` (FFT/tridiagonal
+//! solvers and transposes), `fluid` (Eqs. 16-20), `particles` (squirmers, collocation points,
+//! delta function, direct forcing, Eqs. 1-3 and 21-29), `collisions` (Eq. 4), `obstacles`
+//! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
+//! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
+//! `config` and `cli`.
 
+pub mod checkpoint;
+pub mod cli;
+pub mod collisions;
 pub mod config;
 pub mod fluid;
 pub mod grid;
 pub mod log;
-pub mod reduce;
-pub mod spectral;
-pub mod collisions;
 pub mod obstacles;
 pub mod particles;
+pub mod reduce;
+pub mod replay;
 pub mod simulation;
-pub mod checkpoint;
-pub mod cli;
+pub mod spectral;
