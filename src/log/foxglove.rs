@@ -1,0 +1,592 @@
+//! The Foxglove visualization channels: `/foxglove/scene` (`foxglove.SceneUpdate`: a sphere
+//! sized by the radius and an orientation arrow per squirmer, obstacles as cubes, cylinders and
+//! spheres in their pose) and `/foxglove/grid/<name>` (`foxglove.Grid`: a field plane's
+//! samples as float64 cells). Built from the squirm records alone, with only arithmetic,
+//! `sqrt` and platform-independent `libm` functions, so these payloads are as reproducible as
+//! the records themselves.
+
+use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
+use serde::Serialize;
+
+/// How to draw one obstacle, in its body frame (the frame of the `/obstacles` pose: position
+/// and quaternion).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstacleDrawing {
+    /// A sphere centred on the body origin.
+    Sphere { radius: f64 },
+    /// A cylinder centred on the body origin, axis along body z.
+    Cylinder { radius: f64, height: f64 },
+    /// Two straight arms (boxes of `arm_length` x `thickness` x `height`) from the vertex
+    /// `apex` (body frame) at +-`opening_angle_degrees`/2 about body +x, in the body x-y plane.
+    Wedge {
+        arm_length: f64,
+        thickness: f64,
+        opening_angle_degrees: f64,
+        height: f64,
+        apex: [f64; 3],
+    },
+}
+
+impl ObstacleDrawing {
+    /// Why the drawing cannot be drawn, if it cannot: every size must be finite and positive,
+    /// the apex finite.
+    pub(crate) fn problem(&self) -> Option<String> {
+        let (sizes, apex): (Vec<(&str, f64)>, [f64; 3]) = match self {
+            ObstacleDrawing::Sphere { radius } => (vec![("radius", *radius)], [0.0; 3]),
+            ObstacleDrawing::Cylinder { radius, height } => {
+                (vec![("radius", *radius), ("height", *height)], [0.0; 3])
+            }
+            ObstacleDrawing::Wedge {
+                arm_length,
+                thickness,
+                opening_angle_degrees,
+                height,
+                apex,
+            } => (
+                vec![
+                    ("arm_length", *arm_length),
+                    ("thickness", *thickness),
+                    ("opening_angle_degrees", *opening_angle_degrees),
+                    ("height", *height),
+                ],
+                *apex,
+            ),
+        };
+        if let Some((name, value)) = sizes
+            .iter()
+            .find(|(_, value)| !(value.is_finite() && *value > 0.0))
+        {
+            return Some(format!("{name} = {value} must be a finite positive number"));
+        }
+        apex.iter()
+            .any(|value| !value.is_finite())
+            .then(|| format!("apex {apex:?} is not finite"))
+    }
+
+    /// The drawing as primitives posed in the body frame.
+    fn parts(&self) -> Vec<Part> {
+        match self {
+            ObstacleDrawing::Sphere { radius } => {
+                vec![Part::Sphere {
+                    pose: Pose::identity(),
+                    diameter: 2.0 * radius,
+                }]
+            }
+            ObstacleDrawing::Cylinder { radius, height } => vec![Part::Cylinder {
+                pose: Pose::identity(),
+                size: [2.0 * radius, 2.0 * radius, *height],
+            }],
+            ObstacleDrawing::Wedge {
+                arm_length,
+                thickness,
+                opening_angle_degrees,
+                height,
+                apex,
+            } => {
+                let half = 0.5 * opening_angle_degrees.to_radians();
+                [1.0, -1.0]
+                    .iter()
+                    .map(|side| {
+                        let angle = side * half;
+                        let direction = [libm::cos(angle), libm::sin(angle), 0.0];
+                        let centre = [
+                            apex[0] + 0.5 * arm_length * direction[0],
+                            apex[1] + 0.5 * arm_length * direction[1],
+                            apex[2],
+                        ];
+                        let orientation =
+                            [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)];
+                        Part::Cube {
+                            pose: Pose {
+                                position: centre,
+                                orientation,
+                            },
+                            size: [*arm_length, *thickness, *height],
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// A primitive in a body frame.
+enum Part {
+    Sphere { pose: Pose, diameter: f64 },
+    Cylinder { pose: Pose, size: [f64; 3] },
+    Cube { pose: Pose, size: [f64; 3] },
+}
+
+/// Position and unit quaternion `[w, x, y, z]`.
+#[derive(Clone, Copy)]
+struct Pose {
+    position: [f64; 3],
+    orientation: [f64; 4],
+}
+
+impl Pose {
+    fn identity() -> Self {
+        Pose {
+            position: [0.0; 3],
+            orientation: [1.0, 0.0, 0.0, 0.0],
+        }
+    }
+
+    /// This pose (a body's, in the lab) applied to `inner` (a part's, in the body).
+    fn compose(&self, inner: &Pose) -> Pose {
+        let rotated = rotate(self.orientation, inner.position);
+        Pose {
+            position: [
+                self.position[0] + rotated[0],
+                self.position[1] + rotated[1],
+                self.position[2] + rotated[2],
+            ],
+            orientation: multiply(self.orientation, inner.orientation),
+        }
+    }
+
+    fn to_json(self) -> JsonPose {
+        let [w, x, y, z] = self.orientation;
+        JsonPose {
+            position: Vector3 {
+                x: self.position[0],
+                y: self.position[1],
+                z: self.position[2],
+            },
+            orientation: Quaternion { x, y, z, w },
+        }
+    }
+}
+
+fn multiply(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// Rotate `v` by the unit quaternion `q` (v' = q v q*).
+fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let [w, x, y, z] = q;
+    // t = 2 (q_vec x v); v' = v + w t + q_vec x t
+    let t = [
+        2.0 * (y * v[2] - z * v[1]),
+        2.0 * (z * v[0] - x * v[2]),
+        2.0 * (x * v[1] - y * v[0]),
+    ];
+    [
+        v[0] + w * t[0] + (y * t[2] - z * t[1]),
+        v[1] + w * t[1] + (z * t[0] - x * t[2]),
+        v[2] + w * t[2] + (x * t[1] - y * t[0]),
+    ]
+}
+
+/// The unit quaternion turning +x onto the direction `e` (the arrow primitive points along +x).
+fn quaternion_from_x_to(e: [f64; 3]) -> [f64; 4] {
+    // Scale first so that squaring cannot overflow.
+    let largest = e[0].abs().max(e[1].abs()).max(e[2].abs());
+    if largest == 0.0 || !largest.is_finite() {
+        return [1.0, 0.0, 0.0, 0.0];
+    }
+    let scaled = [e[0] / largest, e[1] / largest, e[2] / largest];
+    let length = (scaled[0] * scaled[0] + scaled[1] * scaled[1] + scaled[2] * scaled[2]).sqrt();
+    let unit = [scaled[0] / length, scaled[1] / length, scaled[2] / length];
+    // Half-way quaternion: (1 + x.e, x cross e), normalized; degenerate when e = -x.
+    let w = 1.0 + unit[0];
+    let q = [w, 0.0, -unit[2], unit[1]];
+    let norm = (q[0] * q[0] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    if norm < 1e-12 {
+        return [0.0, 0.0, 0.0, 1.0];
+    }
+    [q[0] / norm, 0.0, q[2] / norm, q[3] / norm]
+}
+
+#[derive(Serialize)]
+struct Time {
+    sec: u64,
+    nsec: u32,
+}
+
+impl Time {
+    fn from_nanoseconds(nanoseconds: u64) -> Self {
+        Time {
+            sec: nanoseconds / 1_000_000_000,
+            nsec: (nanoseconds % 1_000_000_000) as u32,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Duration {
+    sec: i64,
+    nsec: u32,
+}
+
+#[derive(Serialize)]
+struct Vector3 {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize)]
+struct Vector2 {
+    x: f64,
+    y: f64,
+}
+
+#[derive(Serialize)]
+struct Quaternion {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+#[derive(Serialize)]
+struct JsonPose {
+    position: Vector3,
+    orientation: Quaternion,
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Color {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+const SQUIRMER_COLOR: Color = Color {
+    r: 0.25,
+    g: 0.55,
+    b: 0.95,
+    a: 0.6,
+};
+const ARROW_COLOR: Color = Color {
+    r: 1.0,
+    g: 0.5,
+    b: 0.1,
+    a: 1.0,
+};
+const OBSTACLE_COLOR: Color = Color {
+    r: 0.6,
+    g: 0.6,
+    b: 0.6,
+    a: 0.85,
+};
+
+#[derive(Serialize)]
+struct Sphere {
+    pose: JsonPose,
+    size: Vector3,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Cube {
+    pose: JsonPose,
+    size: Vector3,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Cylinder {
+    pose: JsonPose,
+    size: Vector3,
+    bottom_scale: f64,
+    top_scale: f64,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Arrow {
+    pose: JsonPose,
+    shaft_length: f64,
+    shaft_diameter: f64,
+    head_length: f64,
+    head_diameter: f64,
+    color: Color,
+}
+
+/// Primitive kinds squirm never emits; serialized as empty arrays because the schema lists
+/// every field of a scene entity.
+#[derive(Serialize)]
+enum Unused {}
+
+#[derive(Serialize)]
+struct SceneEntity {
+    timestamp: Time,
+    frame_id: &'static str,
+    id: &'static str,
+    lifetime: Duration,
+    frame_locked: bool,
+    metadata: Vec<Unused>,
+    arrows: Vec<Arrow>,
+    cubes: Vec<Cube>,
+    spheres: Vec<Sphere>,
+    cylinders: Vec<Cylinder>,
+    lines: Vec<Unused>,
+    triangles: Vec<Unused>,
+    texts: Vec<Unused>,
+    models: Vec<Unused>,
+}
+
+impl SceneEntity {
+    fn new(id: &'static str, log_time: u64) -> Self {
+        SceneEntity {
+            timestamp: Time::from_nanoseconds(log_time),
+            frame_id: FRAME,
+            id,
+            lifetime: Duration { sec: 0, nsec: 0 },
+            frame_locked: false,
+            metadata: Vec::new(),
+            arrows: Vec::new(),
+            cubes: Vec::new(),
+            spheres: Vec::new(),
+            cylinders: Vec::new(),
+            lines: Vec::new(),
+            triangles: Vec::new(),
+            texts: Vec::new(),
+            models: Vec::new(),
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct SceneUpdate {
+    deletions: Vec<Unused>,
+    entities: Vec<SceneEntity>,
+}
+
+/// The lab frame every Foxglove message is drawn in.
+const FRAME: &str = "world";
+
+/// `/foxglove/scene` update replacing entity `squirmers`: a sphere of diameter 2a per squirmer
+/// and an arrow along its swimming direction from its centre, poking out of the sphere.
+pub(crate) fn particles_scene(record: &ParticlesRecord, radius: f64, log_time: u64) -> Vec<u8> {
+    let mut entity = SceneEntity::new("squirmers", log_time);
+    for particle in &record.particles {
+        let position = particle.position;
+        entity.spheres.push(Sphere {
+            pose: Pose {
+                position,
+                orientation: [1.0, 0.0, 0.0, 0.0],
+            }
+            .to_json(),
+            size: Vector3 {
+                x: 2.0 * radius,
+                y: 2.0 * radius,
+                z: 2.0 * radius,
+            },
+            color: SQUIRMER_COLOR,
+        });
+        entity.arrows.push(Arrow {
+            pose: Pose {
+                position,
+                orientation: quaternion_from_x_to(particle.orientation),
+            }
+            .to_json(),
+            shaft_length: 1.1 * radius,
+            shaft_diameter: 0.2 * radius,
+            head_length: 0.5 * radius,
+            head_diameter: 0.4 * radius,
+            color: ARROW_COLOR,
+        });
+    }
+    serialize(&SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![entity],
+    })
+}
+
+/// `/foxglove/scene` update replacing entity `obstacles`; `drawings[i]` draws
+/// `record.obstacles[i]` (the caller checks the counts agree).
+pub(crate) fn obstacles_scene(
+    record: &ObstaclesRecord,
+    drawings: &[ObstacleDrawing],
+    log_time: u64,
+) -> Vec<u8> {
+    let mut entity = SceneEntity::new("obstacles", log_time);
+    for (obstacle, drawing) in record.obstacles.iter().zip(drawings) {
+        let body = Pose {
+            position: obstacle.position,
+            orientation: obstacle.quaternion,
+        };
+        for part in drawing.parts() {
+            match part {
+                Part::Sphere { pose, diameter } => entity.spheres.push(Sphere {
+                    pose: body.compose(&pose).to_json(),
+                    size: Vector3 {
+                        x: diameter,
+                        y: diameter,
+                        z: diameter,
+                    },
+                    color: OBSTACLE_COLOR,
+                }),
+                Part::Cylinder { pose, size } => entity.cylinders.push(Cylinder {
+                    pose: body.compose(&pose).to_json(),
+                    size: Vector3 {
+                        x: size[0],
+                        y: size[1],
+                        z: size[2],
+                    },
+                    bottom_scale: 1.0,
+                    top_scale: 1.0,
+                    color: OBSTACLE_COLOR,
+                }),
+                Part::Cube { pose, size } => entity.cubes.push(Cube {
+                    pose: body.compose(&pose).to_json(),
+                    size: Vector3 {
+                        x: size[0],
+                        y: size[1],
+                        z: size[2],
+                    },
+                    color: OBSTACLE_COLOR,
+                }),
+            }
+        }
+    }
+    serialize(&SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![entity],
+    })
+}
+
+#[derive(Serialize)]
+struct PackedElementField {
+    name: &'static str,
+    offset: u32,
+    #[serde(rename = "type")]
+    numeric_type: u8,
+}
+
+/// `NumericType.FLOAT64` of the Foxglove schemas.
+const FLOAT64: u8 = 8;
+
+#[derive(Serialize)]
+struct Grid {
+    timestamp: Time,
+    frame_id: &'static str,
+    pose: JsonPose,
+    column_count: u32,
+    cell_size: Vector2,
+    row_stride: u32,
+    cell_stride: u32,
+    fields: Vec<PackedElementField>,
+    data: String,
+}
+
+/// The decoded arrays of a field plane, each `size[0] * size[1]` long.
+pub(crate) struct PlaneSamples {
+    pub(crate) u: Vec<f64>,
+    pub(crate) v: Vec<f64>,
+    pub(crate) w: Vec<f64>,
+    pub(crate) p: Vec<f64>,
+    pub(crate) solid: Vec<f64>,
+}
+
+/// `/foxglove/grid/<name>`: the plane as a grid whose columns run along the first in-plane axis
+/// (the record's index order is already Foxglove's row-major order), each cell holding
+/// float64 `u, v, w, p, solid`. The pose puts the grid's corner half a cell before sample
+/// (0, 0) and turns the grid's x-y plane onto the record's plane.
+pub(crate) fn plane_grid(
+    record: &FieldPlaneRecord,
+    samples: &PlaneSamples,
+    log_time: u64,
+) -> Vec<u8> {
+    const FIELDS: [&str; 5] = ["u", "v", "w", "p", "solid"];
+    let half = std::f64::consts::FRAC_1_SQRT_2;
+    // Quaternions [w, x, y, z] taking grid (x, y) onto the plane's (first, second) axes.
+    let (orientation, first, second) = match record.normal.as_str() {
+        "x" => ([0.5, 0.5, 0.5, 0.5], 1, 2),
+        "y" => ([half, half, 0.0, 0.0], 0, 2),
+        _ => ([1.0, 0.0, 0.0, 0.0], 0, 1),
+    };
+    let mut corner = record.origin;
+    corner[first] -= 0.5 * record.spacing;
+    corner[second] -= 0.5 * record.spacing;
+    let count = samples.u.len();
+    let mut cells = Vec::with_capacity(count * FIELDS.len());
+    for index in 0..count {
+        cells.extend_from_slice(&[
+            samples.u[index],
+            samples.v[index],
+            samples.w[index],
+            samples.p[index],
+            samples.solid[index],
+        ]);
+    }
+    let cell_stride = (8 * FIELDS.len()) as u32;
+    let grid = Grid {
+        timestamp: Time::from_nanoseconds(log_time),
+        frame_id: FRAME,
+        pose: Pose {
+            position: corner,
+            orientation,
+        }
+        .to_json(),
+        column_count: record.size[0],
+        cell_size: Vector2 {
+            x: record.spacing,
+            y: record.spacing,
+        },
+        row_stride: cell_stride.saturating_mul(record.size[0]),
+        cell_stride,
+        fields: FIELDS
+            .iter()
+            .enumerate()
+            .map(|(slot, name)| PackedElementField {
+                name,
+                offset: 8 * slot as u32,
+                numeric_type: FLOAT64,
+            })
+            .collect(),
+        data: encode_f64s(&cells),
+    };
+    serialize(&grid)
+}
+
+fn serialize<T: Serialize>(value: &T) -> Vec<u8> {
+    // These types hold only numbers, strings and vectors of them: serialization cannot fail.
+    serde_json::to_vec(value).expect("Foxglove message serializes")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        (0..3).all(|k| (a[k] - b[k]).abs() < 1e-12)
+    }
+
+    #[test]
+    fn arrow_quaternion_turns_x_onto_the_direction() {
+        // Tolerance 1e-12: a few roundings of unit-size numbers.
+        for e in [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, -1.0],
+            [-1.0, 0.0, 0.0],
+            [0.6, -0.8, 0.0],
+        ] {
+            assert!(
+                close(rotate(quaternion_from_x_to(e), [1.0, 0.0, 0.0]), e),
+                "{e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn grid_orientations_map_grid_axes_onto_the_plane_axes() {
+        let half = std::f64::consts::FRAC_1_SQRT_2;
+        let x_plane = [0.5, 0.5, 0.5, 0.5];
+        assert!(close(rotate(x_plane, [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        assert!(close(rotate(x_plane, [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
+        let y_plane = [half, half, 0.0, 0.0];
+        assert!(close(rotate(y_plane, [1.0, 0.0, 0.0]), [1.0, 0.0, 0.0]));
+        assert!(close(rotate(y_plane, [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
+    }
+}
