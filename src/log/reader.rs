@@ -645,7 +645,8 @@ impl RecordSource {
         let mut body = vec![0u8; body_length as usize];
         self.read_exact(&mut body)?;
         if opcode == op::DATA_END {
-            self.hash(&header);
+            // The data section CRC stops before the data end record; the summary CRC starts
+            // after it.
             self.in_summary = true;
         } else if opcode == op::FOOTER {
             self.summary_crc.update(&header);
