@@ -59,11 +59,12 @@ impl Random {
     }
 }
 
-/// A fresh, empty folder for one test under cargo's per-target temporary directory.
+/// A fresh run folder (with an empty `log/`) for one test under cargo's per-target temporary
+/// directory.
 pub fn fresh_dir(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("log-tests").join(name);
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create test folder");
+    std::fs::create_dir_all(dir.join("log")).expect("create test folder");
     dir
 }
 
