@@ -1,0 +1,68 @@
+//! An independent reader accepts squirm's segments: the Python `mcap` package decodes every
+//! channel, every message validates against its schema file in `schemas/` (whose bytes the
+//! schema records must hold), and the counts match what was logged. Needs
+//! `pip install mcap jsonschema`; fails, rather than skips, without them.
+
+mod log_support;
+
+use log_support::*;
+use squirm::log::{ChannelSequences, segment_path};
+use std::process::Command;
+
+fn check_with_python(path: &std::path::Path, expectations: &[(&str, usize)]) {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/check_mcap.py");
+    let mut command = Command::new("python3");
+    command.arg(script).arg(path);
+    for (topic, count) in expectations {
+        command.arg("--expect").arg(format!("{topic}={count}"));
+    }
+    let output = command.output().unwrap_or_else(|error| {
+        panic!("cannot run python3 ({error}): install Python 3 and `pip install mcap jsonschema`")
+    });
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "check_mcap.py failed ({}):\n{stdout}{stderr}", output.status);
+    assert!(stdout.contains("ok: "), "{stdout}");
+}
+
+#[test]
+fn python_mcap_reader_decodes_and_validates_every_channel() {
+    let dir = fresh_dir("python_reader_foxglove");
+    let path = segment_path(&dir, 0);
+    let steps = 9;
+    let (logged, _) =
+        write_segment(&path, (0..steps).map(|k| 10 * k), 6, true, false, &ChannelSequences::new(), 31);
+    let fields = logged.fields["mid_z"].len();
+    check_with_python(
+        &path,
+        &[
+            ("/diagnostics", steps as usize),
+            ("/particles", steps as usize),
+            ("/obstacles", steps as usize),
+            ("/fields/mid_z", fields),
+            ("/fields/side_y", fields),
+            ("/foxglove/scene", 2 * steps as usize),
+            ("/foxglove/grid/mid_z", fields),
+            ("/foxglove/grid/side_y", fields),
+        ],
+    );
+}
+
+#[test]
+fn python_mcap_reader_accepts_a_resumed_segment_and_a_repaired_one() {
+    // The second segment of a resumed run starts its sequences where the checkpoint left them;
+    // a torn segment after repair is a valid file for other readers too.
+    let dir = fresh_dir("python_reader_resumed");
+    let (_, sequences) =
+        write_segment(&segment_path(&dir, 0), [0, 10, 20], 2, false, true, &ChannelSequences::new(), 1);
+    let second = segment_path(&dir, 1);
+    write_segment(&second, [20, 30], 2, false, true, &sequences, 2);
+    check_with_python(&second, &[("/particles", 2), ("/fields/mid_z", 1)]);
+
+    let bytes = std::fs::read(segment_path(&dir, 0)).expect("read");
+    let torn = segment_path(&dir, 2);
+    std::fs::write(&torn, &bytes[..bytes.len() * 2 / 3]).expect("write torn copy");
+    let report = squirm::log::repair_segment(&torn).expect("repair");
+    assert!(!report.already_complete);
+    check_with_python(&torn, &[]);
+}
