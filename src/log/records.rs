@@ -124,7 +124,7 @@ pub fn encode_f64s(values: &[f64]) -> String {
 pub fn decode_f64s(text: &str) -> Option<Vec<f64>> {
     use base64::Engine;
     let bytes = base64::engine::general_purpose::STANDARD.decode(text).ok()?;
-    if bytes.len() % 8 != 0 {
+    if !bytes.len().is_multiple_of(8) {
         return None;
     }
     Some(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("chunk of 8"))).collect())

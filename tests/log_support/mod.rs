@@ -42,12 +42,12 @@ impl Random {
             f64::MAX,
             f64::MIN_POSITIVE,
             -1.0 / 3.0,
-            123456789.123456789,
-            2.2250738585072009e-308,
+            123456789.12345679,
+            2.225073858507201e-308, // the largest subnormal
             0.0,
         ];
         let pick = self.next_u64();
-        if pick % 3 == 0 {
+        if pick.is_multiple_of(3) {
             TRICKY[(pick / 3 % TRICKY.len() as u64) as usize]
         } else {
             self.unit() * 10f64.powi((pick % 40) as i32 - 20)
@@ -62,7 +62,9 @@ impl Random {
 /// A fresh run folder (with an empty `log/`) for one test under cargo's per-target temporary
 /// directory.
 pub fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("log-tests").join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("log-tests")
+        .join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("log")).expect("create test folder");
     dir
@@ -80,7 +82,10 @@ pub fn metadata() -> LogMetadata {
 pub fn obstacle_drawings() -> Vec<ObstacleDrawing> {
     vec![
         ObstacleDrawing::Sphere { radius: 1.5 },
-        ObstacleDrawing::Cylinder { radius: 3.0, height: 2.0 },
+        ObstacleDrawing::Cylinder {
+            radius: 3.0,
+            height: 2.0,
+        },
         ObstacleDrawing::Wedge {
             arm_length: 6.0,
             thickness: 1.0,
@@ -163,7 +168,13 @@ pub fn obstacles(step: u64, random: &mut Random) -> ObstaclesRecord {
     }
 }
 
-pub fn field(step: u64, name: &str, normal: &str, size: [u32; 2], random: &mut Random) -> FieldPlaneRecord {
+pub fn field(
+    step: u64,
+    name: &str,
+    normal: &str,
+    size: [u32; 2],
+    random: &mut Random,
+) -> FieldPlaneRecord {
     let count = (size[0] * size[1]) as usize;
     let mut array = || encode_f64s(&(0..count).map(|_| random.tricky()).collect::<Vec<_>>());
     FieldPlaneRecord {
@@ -209,7 +220,9 @@ pub fn write_segment(
     let mut logged = Logged::default();
     for (index, step) in steps.into_iter().enumerate() {
         let record = diagnostics(step, &mut random);
-        writer.write_diagnostics(&record).expect("write diagnostics");
+        writer
+            .write_diagnostics(&record)
+            .expect("write diagnostics");
         logged.diagnostics.push(record);
         let record = particles(step, particle_count, &mut random);
         writer.write_particles(&record).expect("write particles");
@@ -217,11 +230,15 @@ pub fn write_segment(
         let record = obstacles(step, &mut random);
         writer.write_obstacles(&record).expect("write obstacles");
         logged.obstacles.push(record);
-        if index % 2 == 0 {
+        if index.is_multiple_of(2) {
             for (name, normal) in [("mid_z", "z"), ("side_y", "y")] {
                 let record = field(step, name, normal, [6, 4], &mut random);
                 writer.write_field(&record).expect("write field");
-                logged.fields.entry(name.to_string()).or_default().push(record);
+                logged
+                    .fields
+                    .entry(name.to_string())
+                    .or_default()
+                    .push(record);
             }
         }
         if flush_each {
