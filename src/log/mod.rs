@@ -122,10 +122,21 @@ pub enum LogError {
     Mcap { path: PathBuf, reason: String },
     /// A record holds a NaN or an infinity; it is refused before it reaches the file.
     #[error("{}: {topic} at step {step}: {field} is {value}, not a finite number; it is not logged", path.display())]
-    NonFinite { path: PathBuf, topic: String, step: u64, field: String, value: f64 },
+    NonFinite {
+        path: PathBuf,
+        topic: String,
+        step: u64,
+        field: String,
+        value: f64,
+    },
     /// A record does not fit the channel layout (unknown plane, wrong array length, ...).
     #[error("{}: {topic} at step {step}: {reason}", path.display())]
-    BadRecord { path: PathBuf, topic: String, step: u64, reason: String },
+    BadRecord {
+        path: PathBuf,
+        topic: String,
+        step: u64,
+        reason: String,
+    },
     /// The channel layout given to the writer is unusable.
     #[error("{}: bad channel layout: {reason}", path.display())]
     BadLayout { path: PathBuf, reason: String },
@@ -146,15 +157,25 @@ pub enum LogError {
 
 impl LogError {
     pub(crate) fn io(path: &Path, action: &'static str, source: std::io::Error) -> Self {
-        LogError::Io { path: path.to_path_buf(), action, source }
+        LogError::Io {
+            path: path.to_path_buf(),
+            action,
+            source,
+        }
     }
 
     pub(crate) fn corrupt(path: &Path, reason: impl Into<String>) -> Self {
-        LogError::Corrupt { path: path.to_path_buf(), reason: reason.into() }
+        LogError::Corrupt {
+            path: path.to_path_buf(),
+            reason: reason.into(),
+        }
     }
 
     pub(crate) fn mcap(path: &Path, error: mcap::McapError) -> Self {
-        LogError::Mcap { path: path.to_path_buf(), reason: one_line(&error.to_string()) }
+        LogError::Mcap {
+            path: path.to_path_buf(),
+            reason: one_line(&error.to_string()),
+        }
     }
 }
 
@@ -188,7 +209,9 @@ impl ChannelSequences {
 
     /// Topics and their next sequence numbers, sorted by topic.
     pub fn iter(&self) -> impl Iterator<Item = (&str, u32)> {
-        self.next.iter().map(|(topic, next)| (topic.as_str(), *next))
+        self.next
+            .iter()
+            .map(|(topic, next)| (topic.as_str(), *next))
     }
 
     /// Canonical bytes for checkpoint state: entry count (u32 LE), then per topic in sorted
@@ -208,7 +231,9 @@ impl ChannelSequences {
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, LogError> {
         fn take<'a>(bytes: &mut &'a [u8], count: usize) -> Result<&'a [u8], LogError> {
             if bytes.len() < count {
-                return Err(LogError::BadSequences { reason: "it ends early".into() });
+                return Err(LogError::BadSequences {
+                    reason: "it ends early".into(),
+                });
             }
             let (head, tail) = bytes.split_at(count);
             *bytes = tail;
@@ -225,10 +250,14 @@ impl ChannelSequences {
         for _ in 0..count {
             let length = take_u32(&mut rest)? as usize;
             let topic = std::str::from_utf8(take(&mut rest, length)?)
-                .map_err(|_| LogError::BadSequences { reason: "a topic is not UTF-8".into() })?
+                .map_err(|_| LogError::BadSequences {
+                    reason: "a topic is not UTF-8".into(),
+                })?
                 .to_string();
             if previous.as_ref().is_some_and(|previous| *previous >= topic) {
-                return Err(LogError::BadSequences { reason: "topics are not sorted".into() });
+                return Err(LogError::BadSequences {
+                    reason: "topics are not sorted".into(),
+                });
             }
             let next = take_u32(&mut rest)?;
             table.next.insert(topic.clone(), next);

@@ -89,7 +89,9 @@ pub struct RepairReport {
 pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
     let segments = segment_paths(run_dir)?;
     if segments.is_empty() {
-        return Err(LogError::NoSegments { path: log_dir(run_dir) });
+        return Err(LogError::NoSegments {
+            path: log_dir(run_dir),
+        });
     }
     let mut diagnostics = BTreeMap::new();
     let mut particles = BTreeMap::new();
@@ -102,7 +104,10 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
             let mut decoded = Vec::with_capacity(batch.len());
             for message in batch {
                 let channel = tables.channel(message.channel_id)?;
-                decoded.push((message.channel_id, decode_message(tables, channel, message)?));
+                decoded.push((
+                    message.channel_id,
+                    decode_message(tables, channel, message)?,
+                ));
             }
             // The whole batch decoded: only now does it count.
             for (channel_id, item) in &decoded {
@@ -134,8 +139,10 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
     log.diagnostics = diagnostics.into_values().collect();
     log.particles = particles.into_values().collect();
     log.obstacles = obstacles.into_values().collect();
-    log.fields =
-        fields.into_iter().map(|(name, steps)| (name, steps.into_values().collect())).collect();
+    log.fields = fields
+        .into_iter()
+        .map(|(name, steps)| (name, steps.into_values().collect()))
+        .collect();
     Ok(log)
 }
 
@@ -172,14 +179,21 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
             dropped: None,
         });
     }
-    let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let temporary = path.with_file_name(format!("{name}.repair.tmp"));
     let mut output = RepairOutput::create(&temporary)?;
-    let written = scan_segment(path, Mode::Read, &mut |tables, batch| output.write_batch(tables, batch))
-        .and_then(|scan| {
-            output.declare(&scan.tables).map_err(BatchError::into_log_error(&temporary))?;
-            Ok(scan)
-        });
+    let written = scan_segment(path, Mode::Read, &mut |tables, batch| {
+        output.write_batch(tables, batch)
+    })
+    .and_then(|scan| {
+        output
+            .declare(&scan.tables)
+            .map_err(BatchError::into_log_error(&temporary))?;
+        Ok(scan)
+    });
     let (chunks_kept, messages_kept) = (output.chunks, output.messages);
     let scan = match written.and_then(|scan| output.finish().map(|()| scan)) {
         Ok(scan) => scan,
@@ -191,7 +205,10 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
     };
     std::fs::rename(&temporary, path)
         .map_err(|error| LogError::io(path, "replace the torn segment with its repair", error))?;
-    if let Some(parent) = path.parent().filter(|parent| !parent.as_os_str().is_empty()) {
+    if let Some(parent) = path
+        .parent()
+        .filter(|parent| !parent.as_os_str().is_empty())
+    {
         File::open(parent)
             .and_then(|folder| folder.sync_all())
             .map_err(|error| LogError::io(parent, "sync the log folder", error))?;
@@ -286,20 +303,23 @@ impl RepairOutput {
                 .write_to_known_channel(&header, &message.data)
                 .map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
         }
-        self.writer.flush().map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
+        self.writer
+            .flush()
+            .map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
         self.chunks += 1;
         self.messages += batch.len() as u64;
         Ok(())
     }
 
     fn finish(mut self) -> Result<(), LogError> {
-        self.writer.finish().map_err(|error| LogError::mcap(&self.path, error))?;
-        let file = self
-            .writer
-            .into_inner()
-            .into_inner()
-            .map_err(|error| LogError::io(&self.path, "write the repaired segment", error.into_error()))?;
-        file.sync_all().map_err(|error| LogError::io(&self.path, "sync the repaired segment", error))
+        self.writer
+            .finish()
+            .map_err(|error| LogError::mcap(&self.path, error))?;
+        let file = self.writer.into_inner().into_inner().map_err(|error| {
+            LogError::io(&self.path, "write the repaired segment", error.into_error())
+        })?;
+        file.sync_all()
+            .map_err(|error| LogError::io(&self.path, "sync the repaired segment", error))
     }
 }
 
@@ -346,14 +366,18 @@ fn decode_message(
     message: &RawMessage,
 ) -> Result<Option<Decoded>, BatchError> {
     let topic = channel.topic.as_str();
-    let invalid = |what: String| BatchError::Invalid(format!("{topic} message {}: {what}", message.sequence));
+    let invalid =
+        |what: String| BatchError::Invalid(format!("{topic} message {}: {what}", message.sequence));
     if let Some(expected) = expected_schema(topic) {
         let schema = tables.schemas.get(&channel.schema_id);
         if schema.map(|schema| schema.name.as_str()) != Some(expected) {
             return Err(invalid(format!("channel schema is not {expected}")));
         }
         if channel.message_encoding != "json" {
-            return Err(invalid(format!("encoding {:?} is not json", channel.message_encoding)));
+            return Err(invalid(format!(
+                "encoding {:?} is not json",
+                channel.message_encoding
+            )));
         }
     } else if channel.message_encoding != "json" {
         return Ok(None);
@@ -370,7 +394,10 @@ fn decode_message(
             let name = topic[FIELDS_TOPIC_PREFIX.len()..].to_string();
             let record: FieldPlaneRecord = parse(data).map_err(invalid)?;
             if record.name != name {
-                return Err(invalid(format!("plane name {:?} differs from the topic", record.name)));
+                return Err(invalid(format!(
+                    "plane name {:?} differs from the topic",
+                    record.name
+                )));
             }
             Decoded::Field(name, record)
         }
@@ -495,6 +522,9 @@ impl BatchError {
     }
 }
 
+/// Receives each batch of messages: a complete chunk, or one message outside chunks.
+pub(crate) type BatchSink<'a> = dyn FnMut(&Tables, &[RawMessage]) -> Result<(), BatchError> + 'a;
+
 /// How strict the scan is.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Mode {
@@ -547,7 +577,8 @@ fn looks_complete(path: &Path) -> Result<bool, LogError> {
     if length < MAGIC.len() as u64 + tail_length {
         return Ok(false);
     }
-    file.seek(SeekFrom::Start(length - tail_length)).map_err(read_error)?;
+    file.seek(SeekFrom::Start(length - tail_length))
+        .map_err(read_error)?;
     let mut tail = [0u8; (FOOTER_RECORD_BYTES as usize) + 8];
     file.read_exact(&mut tail).map_err(read_error)?;
     Ok(tail[0] == op::FOOTER && tail[1..9] == 20u64.to_le_bytes() && &tail[29..] == MAGIC)
@@ -595,7 +626,9 @@ impl RecordSource {
             return Ok(None);
         }
         if remaining < 9 {
-            return Err(format!("the file ends inside a record header at byte {offset}"));
+            return Err(format!(
+                "the file ends inside a record header at byte {offset}"
+            ));
         }
         let mut header = [0u8; 9];
         self.read_exact(&mut header)?;
@@ -612,7 +645,8 @@ impl RecordSource {
         let mut body = vec![0u8; body_length as usize];
         self.read_exact(&mut body)?;
         if opcode == op::DATA_END {
-            self.hash(&header);
+            // The data section CRC stops before the data end record; the summary CRC starts
+            // after it.
             self.in_summary = true;
         } else if opcode == op::FOOTER {
             self.summary_crc.update(&header);
@@ -621,7 +655,11 @@ impl RecordSource {
             self.hash(&header);
             self.hash(&body);
         }
-        Ok(Some(RawRecord { opcode, offset, body }))
+        Ok(Some(RawRecord {
+            opcode,
+            offset,
+            body,
+        }))
     }
 }
 
@@ -653,7 +691,11 @@ fn parse(opcode: u8, offset: u64, body: &[u8]) -> Result<Record<'_>, String> {
         return Err(format!("unexpected attachment record at byte {offset}"));
     }
     mcap::parse_record(opcode, body).map_err(|error| {
-        format!("{} record at byte {offset} does not parse: {}", record_name(opcode), super::one_line(&error.to_string()))
+        format!(
+            "{} record at byte {offset} does not parse: {}",
+            record_name(opcode),
+            super::one_line(&error.to_string())
+        )
     })
 }
 
@@ -670,7 +712,7 @@ struct SummaryFacts {
 pub(crate) fn scan_segment(
     path: &Path,
     mode: Mode,
-    on_batch: &mut dyn FnMut(&Tables, &[RawMessage]) -> Result<(), BatchError>,
+    on_batch: &mut BatchSink<'_>,
 ) -> Result<Scan, LogError> {
     let read_error = |error| LogError::io(path, "read the log segment", error);
     let file = File::open(path).map_err(read_error)?;
@@ -694,10 +736,14 @@ pub(crate) fn scan_segment(
     };
     let magic_present = (length as usize).min(MAGIC.len());
     let mut magic = vec![0u8; magic_present];
-    source.read_exact(&mut magic).map_err(|reason| LogError::corrupt(path, reason))?;
+    source
+        .read_exact(&mut magic)
+        .map_err(|reason| LogError::corrupt(path, reason))?;
     source.data_crc.update(&magic);
     if magic[..] != MAGIC[..magic_present] {
-        return Err(LogError::NotMcap { path: path.to_path_buf() });
+        return Err(LogError::NotMcap {
+            path: path.to_path_buf(),
+        });
     }
     if mode == Mode::Verify && !complete_tail {
         return Err(LogError::corrupt(
@@ -734,11 +780,14 @@ fn scan_records(
     source: &mut RecordSource,
     mode: Mode,
     scan: &mut Scan,
-    on_batch: &mut dyn FnMut(&Tables, &[RawMessage]) -> Result<(), BatchError>,
+    on_batch: &mut BatchSink<'_>,
 ) -> Result<(), BatchError> {
     let invalid = BatchError::Invalid;
     if source.length < MAGIC.len() as u64 {
-        return Err(invalid(format!("the file ends inside the opening magic ({} bytes)", source.length)));
+        return Err(invalid(format!(
+            "the file ends inside the opening magic ({} bytes)",
+            source.length
+        )));
     }
     let mut chunk_offsets = BTreeSet::new();
     let mut message_counts: BTreeMap<u16, u64> = BTreeMap::new();
@@ -747,9 +796,16 @@ fn scan_records(
     let mut data_end = false;
     loop {
         let Some(record) = source.next().map_err(invalid)? else {
-            return Err(invalid(format!("the file ends after byte {} without a footer", source.offset)));
+            return Err(invalid(format!(
+                "the file ends after byte {} without a footer",
+                source.offset
+            )));
         };
-        let RawRecord { opcode, offset, body } = record;
+        let RawRecord {
+            opcode,
+            offset,
+            body,
+        } = record;
         if !seen_header {
             if opcode != op::HEADER {
                 return Err(invalid("the first record is not a header".into()));
@@ -767,7 +823,10 @@ fn scan_records(
                 add_definition(&mut scan.tables, record, data_end).map_err(invalid)?;
             }
             op::MESSAGE | op::CHUNK if data_end => {
-                return Err(invalid(format!("{} record in the summary section at byte {offset}", record_name(opcode))));
+                return Err(invalid(format!(
+                    "{} record in the summary section at byte {offset}",
+                    record_name(opcode)
+                )));
             }
             op::MESSAGE => {
                 let message = parse_message(offset, &body).map_err(invalid)?;
@@ -798,8 +857,12 @@ fn scan_records(
                 let Record::DataEnd(end) = parse(opcode, offset, &body).map_err(invalid)? else {
                     return Err(invalid(format!("bad data end record at byte {offset}")));
                 };
-                let computed = std::mem::replace(&mut source.data_crc, crc32fast::Hasher::new()).finalize();
-                if mode == Mode::Verify && end.data_section_crc != 0 && end.data_section_crc != computed {
+                let computed =
+                    std::mem::replace(&mut source.data_crc, crc32fast::Hasher::new()).finalize();
+                if mode == Mode::Verify
+                    && end.data_section_crc != 0
+                    && end.data_section_crc != computed
+                {
                     return Err(invalid(format!(
                         "data section CRC is {computed:08x}, the data end record says {:08x}",
                         end.data_section_crc
@@ -808,7 +871,9 @@ fn scan_records(
                 data_end = true;
             }
             op::STATISTICS => {
-                if let Record::Statistics(statistics) = parse(opcode, offset, &body).map_err(invalid)? {
+                if let Record::Statistics(statistics) =
+                    parse(opcode, offset, &body).map_err(invalid)?
+                {
                     summary.statistics = Some(statistics);
                 }
             }
@@ -824,22 +889,38 @@ fn scan_records(
                 let mut magic = [0u8; 8];
                 source.read_exact(&mut magic).map_err(invalid)?;
                 if magic != MAGIC || source.offset != source.length {
-                    return Err(invalid("the footer is not followed by the closing magic and the end of the file".into()));
+                    return Err(invalid(
+                        "the footer is not followed by the closing magic and the end of the file"
+                            .into(),
+                    ));
                 }
                 if !data_end {
                     return Err(invalid("the footer comes without a data end record".into()));
                 }
                 if mode == Mode::Verify {
-                    let computed = std::mem::replace(&mut source.summary_crc, crc32fast::Hasher::new()).finalize();
-                    verify_summary(&footer, computed, &summary, &chunk_offsets, &message_counts, scan)
-                        .map_err(invalid)?;
+                    let computed =
+                        std::mem::replace(&mut source.summary_crc, crc32fast::Hasher::new())
+                            .finalize();
+                    verify_summary(
+                        &footer,
+                        computed,
+                        &summary,
+                        &chunk_offsets,
+                        &message_counts,
+                        scan,
+                    )
+                    .map_err(invalid)?;
                 }
                 return Ok(());
             }
             op::ATTACHMENT if mode == Mode::Verify => {
-                return Err(invalid(format!("unexpected attachment record at byte {offset}")));
+                return Err(invalid(format!(
+                    "unexpected attachment record at byte {offset}"
+                )));
             }
-            op::MESSAGE_INDEX | op::METADATA_INDEX | op::SUMMARY_OFFSET | op::ATTACHMENT_INDEX if mode == Mode::Verify => {
+            op::MESSAGE_INDEX | op::METADATA_INDEX | op::SUMMARY_OFFSET | op::ATTACHMENT_INDEX
+                if mode == Mode::Verify =>
+            {
                 parse(opcode, offset, &body).map_err(invalid)?;
             }
             // Indexes outside verify, attachments and unknown records: not needed to read the
@@ -859,24 +940,42 @@ fn verify_summary(
 ) -> Result<(), String> {
     let first = summary.first_record.unwrap_or(0);
     if footer.summary_start != first {
-        return Err(format!("the footer puts the summary at byte {}, it starts at {first}", footer.summary_start));
+        return Err(format!(
+            "the footer puts the summary at byte {}, it starts at {first}",
+            footer.summary_start
+        ));
     }
     if footer.summary_crc != 0 && footer.summary_crc != summary_crc {
-        return Err(format!("summary CRC is {summary_crc:08x}, the footer says {:08x}", footer.summary_crc));
+        return Err(format!(
+            "summary CRC is {summary_crc:08x}, the footer says {:08x}",
+            footer.summary_crc
+        ));
     }
     let Some(statistics) = &summary.statistics else {
         return Err("the summary has no statistics record".into());
     };
     if statistics.message_count != scan.messages {
-        return Err(format!("statistics count {} messages, the file holds {}", statistics.message_count, scan.messages));
+        return Err(format!(
+            "statistics count {} messages, the file holds {}",
+            statistics.message_count, scan.messages
+        ));
     }
     if u64::from(statistics.chunk_count) != scan.chunks {
-        return Err(format!("statistics count {} chunks, the file holds {}", statistics.chunk_count, scan.chunks));
+        return Err(format!(
+            "statistics count {} chunks, the file holds {}",
+            statistics.chunk_count, scan.chunks
+        ));
     }
     for (channel, count) in message_counts {
-        let listed = statistics.channel_message_counts.get(channel).copied().unwrap_or(0);
+        let listed = statistics
+            .channel_message_counts
+            .get(channel)
+            .copied()
+            .unwrap_or(0);
         if listed != *count {
-            return Err(format!("statistics count {listed} messages on channel {channel}, the file holds {count}"));
+            return Err(format!(
+                "statistics count {listed} messages on channel {channel}, the file holds {count}"
+            ));
         }
     }
     let indexed: BTreeSet<u64> = summary.chunk_index_offsets.iter().copied().collect();
@@ -897,13 +996,27 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
             if header.id == 0 {
                 return Err("a schema record has id 0".into());
             }
-            let entry = SchemaEntry { name: header.name, encoding: header.encoding, data: data.into_owned() };
+            let entry = SchemaEntry {
+                name: header.name,
+                encoding: header.encoding,
+                data: data.into_owned(),
+            };
             match tables.schemas.get(&header.id) {
-                Some(known) if known.name != entry.name || known.encoding != entry.encoding || known.data != entry.data => {
-                    Err(format!("schema {} is defined twice, differently", header.id))
+                Some(known)
+                    if known.name != entry.name
+                        || known.encoding != entry.encoding
+                        || known.data != entry.data =>
+                {
+                    Err(format!(
+                        "schema {} is defined twice, differently",
+                        header.id
+                    ))
                 }
                 Some(_) => Ok(()),
-                None if in_summary => Err(format!("the summary lists schema {} that the data never defined", header.id)),
+                None if in_summary => Err(format!(
+                    "the summary lists schema {} that the data never defined",
+                    header.id
+                )),
                 None => {
                     tables.schemas.insert(header.id, entry);
                     Ok(())
@@ -912,7 +1025,10 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
         }
         Record::Channel(channel) => {
             if channel.schema_id != 0 && !tables.schemas.contains_key(&channel.schema_id) {
-                return Err(format!("channel {} refers to unknown schema {}", channel.topic, channel.schema_id));
+                return Err(format!(
+                    "channel {} refers to unknown schema {}",
+                    channel.topic, channel.schema_id
+                ));
             }
             let entry = ChannelEntry {
                 schema_id: channel.schema_id,
@@ -927,10 +1043,16 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
                         || known.message_encoding != entry.message_encoding
                         || known.metadata != entry.metadata =>
                 {
-                    Err(format!("channel {} is defined twice, differently", channel.id))
+                    Err(format!(
+                        "channel {} is defined twice, differently",
+                        channel.id
+                    ))
                 }
                 Some(_) => Ok(()),
-                None if in_summary => Err(format!("the summary lists channel {} that the data never defined", entry.topic)),
+                None if in_summary => Err(format!(
+                    "the summary lists channel {} that the data never defined",
+                    entry.topic
+                )),
                 None => {
                     tables.channels.insert(channel.id, entry);
                     Ok(())
@@ -960,18 +1082,29 @@ fn read_chunk(tables: &mut Tables, offset: u64, body: &[u8]) -> Result<Vec<RawMe
         return Err(format!("bad chunk record at byte {offset}"));
     };
     if header.uncompressed_size > MAX_CHUNK_BYTES {
-        return Err(format!("chunk at byte {offset} claims {} uncompressed bytes", header.uncompressed_size));
+        return Err(format!(
+            "chunk at byte {offset} claims {} uncompressed bytes",
+            header.uncompressed_size
+        ));
     }
     let content = match header.compression.as_str() {
         "" => data.into_owned(),
         "zstd" => {
             let mut content = Vec::new();
             zstd::stream::read::Decoder::with_buffer(&data[..])
-                .and_then(|decoder| decoder.take(header.uncompressed_size + 1).read_to_end(&mut content))
+                .and_then(|decoder| {
+                    decoder
+                        .take(header.uncompressed_size + 1)
+                        .read_to_end(&mut content)
+                })
                 .map_err(|error| format!("chunk at byte {offset} does not decompress: {error}"))?;
             content
         }
-        other => return Err(format!("chunk at byte {offset} uses unsupported compression {other:?}")),
+        other => {
+            return Err(format!(
+                "chunk at byte {offset} uses unsupported compression {other:?}"
+            ));
+        }
     };
     if content.len() as u64 != header.uncompressed_size {
         return Err(format!(
@@ -987,21 +1120,33 @@ fn read_chunk(tables: &mut Tables, offset: u64, body: &[u8]) -> Result<Vec<RawMe
     let mut rest = &content[..];
     while !rest.is_empty() {
         if rest.len() < 9 {
-            return Err(format!("chunk at byte {offset} ends inside a record header"));
+            return Err(format!(
+                "chunk at byte {offset} ends inside a record header"
+            ));
         }
         let opcode = rest[0];
         let mut length_bytes = [0u8; 8];
         length_bytes.copy_from_slice(&rest[1..9]);
         let length = u64::from_le_bytes(length_bytes);
         if length > (rest.len() - 9) as u64 {
-            return Err(format!("chunk at byte {offset} ends inside a {} record", record_name(opcode)));
+            return Err(format!(
+                "chunk at byte {offset} ends inside a {} record",
+                record_name(opcode)
+            ));
         }
         let (record_body, tail) = rest[9..].split_at(length as usize);
         rest = tail;
         match opcode {
-            op::SCHEMA | op::CHANNEL => add_definition(tables, parse(opcode, offset, record_body)?, false)?,
+            op::SCHEMA | op::CHANNEL => {
+                add_definition(tables, parse(opcode, offset, record_body)?, false)?
+            }
             op::MESSAGE => messages.push(parse_message(offset, record_body)?),
-            other => return Err(format!("chunk at byte {offset} holds a {} record", record_name(other))),
+            other => {
+                return Err(format!(
+                    "chunk at byte {offset} holds a {} record",
+                    record_name(other)
+                ));
+            }
         }
     }
     Ok(messages)

@@ -89,7 +89,10 @@ impl SegmentWriter {
         start: &ChannelSequences,
     ) -> Result<SegmentWriter, LogError> {
         check_layout(path, layout)?;
-        if let Some(parent) = path.parent().filter(|parent| !parent.as_os_str().is_empty()) {
+        if let Some(parent) = path
+            .parent()
+            .filter(|parent| !parent.as_os_str().is_empty())
+        {
             std::fs::create_dir_all(parent)
                 .map_err(|error| LogError::io(parent, "create the log folder", error))?;
         }
@@ -98,8 +101,9 @@ impl SegmentWriter {
             .create_new(true)
             .open(path)
             .map_err(|error| LogError::io(path, "create the log segment", error))?;
-        let sync_handle =
-            file.try_clone().map_err(|error| LogError::io(path, "open the log segment", error))?;
+        let sync_handle = file
+            .try_clone()
+            .map_err(|error| LogError::io(path, "open the log segment", error))?;
         let mcap = segment_options(&metadata.version)
             .create(BufWriter::new(file))
             .map_err(|error| LogError::mcap(path, error))?;
@@ -134,7 +138,10 @@ impl SegmentWriter {
             ("squirm.host", &metadata.host_facts),
         ] {
             self.mcap
-                .write_metadata(&Metadata { name: name.to_string(), metadata: entries.clone() })
+                .write_metadata(&Metadata {
+                    name: name.to_string(),
+                    metadata: entries.clone(),
+                })
                 .map_err(|error| LogError::mcap(&self.path, error))?;
         }
         Ok(())
@@ -173,7 +180,11 @@ impl SegmentWriter {
                 .add_channel(schema_id, &topic, "json", &BTreeMap::new())
                 .map_err(|error| LogError::mcap(&self.path, error))?;
             self.by_topic.insert(topic.clone(), self.channels.len());
-            self.channels.push(Channel { next_sequence: start.next(&topic), topic, id });
+            self.channels.push(Channel {
+                next_sequence: start.next(&topic),
+                topic,
+                id,
+            });
         }
         Ok(())
     }
@@ -254,8 +265,7 @@ impl SegmentWriter {
         self.emit(OBSTACLES_TOPIC, record.step, record.time, &payload)?;
         if self.layout.foxglove {
             let log_time = self.log_time(OBSTACLES_TOPIC, record.step, record.time)?;
-            let scene =
-                foxglove::obstacles_scene(record, &self.layout.obstacle_shapes, log_time);
+            let scene = foxglove::obstacles_scene(record, &self.layout.obstacle_shapes, log_time);
             self.emit(SCENE_TOPIC, record.step, record.time, &scene)?;
         }
         Ok(())
@@ -296,7 +306,11 @@ impl SegmentWriter {
     }
 
     /// Decode and check a plane's arrays.
-    fn plane_samples(&self, topic: &str, record: &FieldPlaneRecord) -> Result<PlaneSamples, LogError> {
+    fn plane_samples(
+        &self,
+        topic: &str,
+        record: &FieldPlaneRecord,
+    ) -> Result<PlaneSamples, LogError> {
         let expected = record.size[0] as usize * record.size[1] as usize;
         let mut arrays = Vec::with_capacity(5);
         for (name, text) in [
@@ -327,11 +341,22 @@ impl SegmentWriter {
         }
         let mut arrays = arrays.into_iter();
         let mut next = || arrays.next().unwrap_or_default();
-        Ok(PlaneSamples { u: next(), v: next(), w: next(), p: next(), solid: next() })
+        Ok(PlaneSamples {
+            u: next(),
+            v: next(),
+            w: next(),
+            p: next(),
+            solid: next(),
+        })
     }
 
     fn bad_record(&self, topic: &str, step: u64, reason: String) -> LogError {
-        LogError::BadRecord { path: self.path.clone(), topic: topic.to_string(), step, reason }
+        LogError::BadRecord {
+            path: self.path.clone(),
+            topic: topic.to_string(),
+            step,
+            reason,
+        }
     }
 
     fn log_time(&self, topic: &str, step: u64, time: f64) -> Result<u64, LogError> {
@@ -365,7 +390,9 @@ impl SegmentWriter {
     /// Close the open chunk and sync the file, so that everything logged so far survives a
     /// crash. Call it at every checkpoint.
     pub fn flush(&mut self) -> Result<(), LogError> {
-        self.mcap.flush().map_err(|error| LogError::mcap(&self.path, error))?;
+        self.mcap
+            .flush()
+            .map_err(|error| LogError::mcap(&self.path, error))?;
         self.sync_handle
             .sync_data()
             .map_err(|error| LogError::io(&self.path, "sync the log segment", error))
@@ -383,13 +410,14 @@ impl SegmentWriter {
     /// Write the summary (schemas, channels, statistics, chunk and metadata indexes) and the
     /// footer, and sync the file.
     pub fn finish(mut self) -> Result<(), LogError> {
-        self.mcap.finish().map_err(|error| LogError::mcap(&self.path, error))?;
-        let file = self
-            .mcap
-            .into_inner()
-            .into_inner()
-            .map_err(|error| LogError::io(&self.path, "write the log segment", error.into_error()))?;
-        file.sync_all().map_err(|error| LogError::io(&self.path, "sync the log segment", error))
+        self.mcap
+            .finish()
+            .map_err(|error| LogError::mcap(&self.path, error))?;
+        let file = self.mcap.into_inner().into_inner().map_err(|error| {
+            LogError::io(&self.path, "write the log segment", error.into_error())
+        })?;
+        file.sync_all()
+            .map_err(|error| LogError::io(&self.path, "sync the log segment", error))
     }
 }
 
@@ -405,11 +433,16 @@ pub(crate) fn segment_options(version: &str) -> WriteOptions {
 }
 
 fn check_layout(path: &Path, layout: &ChannelLayout) -> Result<(), LogError> {
-    let bad = |reason: String| LogError::BadLayout { path: path.to_path_buf(), reason };
+    let bad = |reason: String| LogError::BadLayout {
+        path: path.to_path_buf(),
+        reason,
+    };
     let mut seen = std::collections::BTreeSet::new();
     for name in &layout.plane_names {
         if name.is_empty() || name.contains('/') || name.chars().any(char::is_whitespace) {
-            return Err(bad(format!("plane name {name:?} must be non-empty, without '/' or spaces")));
+            return Err(bad(format!(
+                "plane name {name:?} must be non-empty, without '/' or spaces"
+            )));
         }
         if !seen.insert(name) {
             return Err(bad(format!("plane name {name:?} appears twice")));
@@ -447,7 +480,12 @@ struct FiniteCheck<'a> {
 
 impl<'a> FiniteCheck<'a> {
     fn new(path: &'a Path, topic: &'a str, step: u64) -> Self {
-        FiniteCheck { path, topic, step, failure: None }
+        FiniteCheck {
+            path,
+            topic,
+            step,
+            failure: None,
+        }
     }
 
     fn value(&mut self, field: &str, value: f64) {
@@ -468,8 +506,10 @@ impl<'a> FiniteCheck<'a> {
         if self.failure.is_none()
             && let Some(component) = values.iter().position(|value| !value.is_finite())
         {
-            self.failure =
-                Some((format!("{list}[{index}].{field}[{component}]"), values[component]));
+            self.failure = Some((
+                format!("{list}[{index}].{field}[{component}]"),
+                values[component],
+            ));
         }
     }
 
