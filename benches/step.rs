@@ -61,7 +61,9 @@ fn squirmers() {
         0.2 * nz as f64
     );
     let config = config(&text);
-    println!("| threads | step ms | fluid ms | particles ms | collisions ms | particle+collision share | ns per collocation point |");
+    println!(
+        "| threads | step ms | fluid ms | particles ms | collisions ms | particle+collision share | ns per collocation point |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for threads in [1, 2] {
         let (elapsed, stages, points) = pool(threads).install(|| {

@@ -8,6 +8,9 @@
 //! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
 //! `config` and `cli`.
 
+// Index loops mirror the component and axis sums of the equations.
+#![allow(clippy::needless_range_loop)]
+
 pub mod checkpoint;
 pub mod cli;
 pub mod collisions;

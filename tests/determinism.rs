@@ -58,7 +58,8 @@ fn restored_run_continues_bitwise() {
 fn restore_refuses_a_state_of_another_configuration() {
     let config = load_case(CASES[0], &[]);
     let simulation = Simulation::new(&config).unwrap();
-    let parts: Vec<(String, Vec<u8>)> = state_parts(&simulation.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
+    let parts: Vec<(String, Vec<u8>)> =
+        state_parts(&simulation.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
     let other = load_case(CASES[0], &["domain.cells=[32,32,8]"]);
     let error = restore(&other, &parts).err().expect("must refuse");
     assert!(error.contains("shape") || error.contains("bodies"), "{error}");

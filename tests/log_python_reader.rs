@@ -21,11 +21,7 @@ fn check_with_python(path: &std::path::Path, expectations: &[(&str, usize)]) {
     });
     let stdout = String::from_utf8_lossy(&output.stdout);
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        output.status.success(),
-        "check_mcap.py failed ({}):\n{stdout}{stderr}",
-        output.status
-    );
+    assert!(output.status.success(), "check_mcap.py failed ({}):\n{stdout}{stderr}", output.status);
     assert!(stdout.contains("ok: "), "{stdout}");
 }
 
@@ -34,15 +30,7 @@ fn python_mcap_reader_decodes_and_validates_every_channel() {
     let dir = fresh_dir("python_reader_foxglove");
     let path = segment_path(&dir, 0);
     let steps = 9;
-    let (logged, _) = write_segment(
-        &path,
-        (0..steps).map(|k| 10 * k),
-        6,
-        true,
-        false,
-        &ChannelSequences::new(),
-        31,
-    );
+    let (logged, _) = write_segment(&path, (0..steps).map(|k| 10 * k), 6, true, false, &ChannelSequences::new(), 31);
     let fields = logged.fields["mid_z"].len();
     check_with_python(
         &path,
@@ -64,15 +52,8 @@ fn python_mcap_reader_accepts_a_resumed_segment_and_a_repaired_one() {
     // The second segment of a resumed run starts its sequences where the checkpoint left them;
     // a torn segment after repair is a valid file for other readers too.
     let dir = fresh_dir("python_reader_resumed");
-    let (_, sequences) = write_segment(
-        &segment_path(&dir, 0),
-        [0, 10, 20],
-        2,
-        false,
-        true,
-        &ChannelSequences::new(),
-        1,
-    );
+    let (_, sequences) =
+        write_segment(&segment_path(&dir, 0), [0, 10, 20], 2, false, true, &ChannelSequences::new(), 1);
     let second = segment_path(&dir, 1);
     write_segment(&second, [20, 30], 2, false, true, &sequences, 2);
     check_with_python(&second, &[("/particles", 2), ("/fields/mid_z", 1)]);

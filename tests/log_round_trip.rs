@@ -6,8 +6,8 @@ mod log_support;
 
 use log_support::*;
 use squirm::log::{
-    ChannelSequences, LogError, SegmentWriter, describe_log, log_time_nanoseconds, read_run_log,
-    segment_path, verify_segment,
+    ChannelSequences, LogError, SegmentWriter, describe_log, log_time_nanoseconds, read_run_log, segment_path,
+    verify_segment,
 };
 
 #[test]
@@ -16,15 +16,8 @@ fn round_trip_is_bitwise() {
     // are compared by their shortest round-trip text, which differs for any bit change.
     let dir = fresh_dir("round_trip_is_bitwise");
     let steps: Vec<u64> = (0..40).map(|k| 10 * k).collect();
-    let (logged, _) = write_segment(
-        &segment_path(&dir, 0),
-        steps.clone(),
-        7,
-        true,
-        false,
-        &ChannelSequences::new(),
-        11,
-    );
+    let (logged, _) =
+        write_segment(&segment_path(&dir, 0), steps.clone(), 7, true, false, &ChannelSequences::new(), 11);
     let log = read_run_log(&dir).expect("read the log");
     assert!(log.warnings.is_empty(), "{:?}", log.warnings);
     assert_eq!(bits(&log.diagnostics), bits(&logged.diagnostics));
@@ -35,16 +28,8 @@ fn round_trip_is_bitwise() {
         .particles
         .iter()
         .flat_map(|record| &record.particles)
-        .any(|particle| {
-            particle
-                .velocity
-                .iter()
-                .any(|value| *value == 0.0 && value.is_sign_negative())
-        });
-    assert!(
-        negative_zero,
-        "the synthetic records should hold a -0.0 somewhere"
-    );
+        .any(|particle| particle.velocity.iter().any(|value| *value == 0.0 && value.is_sign_negative()));
+    assert!(negative_zero, "the synthetic records should hold a -0.0 somewhere");
     let report = verify_segment(&segment_path(&dir, 0)).expect("verify");
     assert!(report.complete);
     assert_eq!(report.channels["/particles"].messages, 40);
@@ -59,24 +44,10 @@ fn resumed_steps_are_deduplicated_keeping_the_later_copy() {
     // A run logged steps 0..=150 and was resumed from its checkpoint at step 100: the second
     // segment logs 100..=250 again with different (seeded) values, so which copy was kept shows.
     let dir = fresh_dir("resumed_steps_are_deduplicated");
-    let (first, sequences) = write_segment(
-        &segment_path(&dir, 0),
-        (0..=15).map(|k| 10 * k),
-        3,
-        false,
-        true,
-        &ChannelSequences::new(),
-        1,
-    );
-    let (second, resumed_sequences) = write_segment(
-        &segment_path(&dir, 1),
-        (10..=25).map(|k| 10 * k),
-        3,
-        false,
-        true,
-        &sequences,
-        2,
-    );
+    let (first, sequences) =
+        write_segment(&segment_path(&dir, 0), (0..=15).map(|k| 10 * k), 3, false, true, &ChannelSequences::new(), 1);
+    let (second, resumed_sequences) =
+        write_segment(&segment_path(&dir, 1), (10..=25).map(|k| 10 * k), 3, false, true, &sequences, 2);
     let log = read_run_log(&dir).expect("read the log");
     let steps: Vec<u64> = log.diagnostics.iter().map(|record| record.step).collect();
     assert_eq!(steps, (0..=25).map(|k| 10 * k).collect::<Vec<_>>());
@@ -91,15 +62,9 @@ fn resumed_steps_are_deduplicated_keeping_the_later_copy() {
     let info = describe_log(&dir).expect("describe");
     let particles = &info.channels["/particles"];
     assert_eq!((particles.messages, particles.steps), (32, Some(26)));
-    assert_eq!(
-        (particles.first_step, particles.last_step),
-        (Some(0), Some(250))
-    );
+    assert_eq!((particles.first_step, particles.last_step), (Some(0), Some(250)));
     let text = info.to_string();
-    assert!(
-        text.contains("segment-0001.mcap") && text.contains("26 steps from 0 to 250"),
-        "{text}"
-    );
+    assert!(text.contains("segment-0001.mcap") && text.contains("26 steps from 0 to 250"), "{text}");
     let json = serde_json::to_value(&info).expect("info serializes");
     assert_eq!(json["channels"]["/diagnostics"]["steps"], 26);
 }
@@ -125,12 +90,7 @@ fn log_time_and_sequence_follow_the_documented_rule() {
         .diagnostics
         .iter()
         .enumerate()
-        .map(|(k, record)| {
-            (
-                500 + k as u32,
-                log_time_nanoseconds(record.time).expect("time"),
-            )
-        })
+        .map(|(k, record)| (500 + k as u32, log_time_nanoseconds(record.time).expect("time")))
         .collect();
     assert_eq!(diagnostics, expected);
     assert_eq!(log_time_nanoseconds(0.014), Some(14_000_000));
@@ -145,41 +105,22 @@ fn non_finite_values_are_refused_naming_the_field() {
     let path = segment_path(&dir, 0);
     let mut random = Random::new(5);
     let mut writer =
-        SegmentWriter::create(&path, &metadata(), &layout(true), &ChannelSequences::new())
-            .expect("create");
+        SegmentWriter::create(&path, &metadata(), &layout(true), &ChannelSequences::new()).expect("create");
     let mut record = particles(10, 5, &mut random);
     record.particles[3].velocity[1] = f64::NAN;
     let error = writer.write_particles(&record).expect_err("NaN refused");
     assert!(matches!(error, LogError::NonFinite { .. }));
     let text = error.to_string();
-    assert!(
-        text.contains("particles[3].velocity[1]") && text.contains("segment-0000.mcap"),
-        "{text}"
-    );
+    assert!(text.contains("particles[3].velocity[1]") && text.contains("segment-0000.mcap"), "{text}");
     let mut plane = field(10, "mid_z", "z", [2, 2], &mut random);
     plane.p = squirm::log::records::encode_f64s(&[0.0, f64::INFINITY, 0.0, 0.0]);
-    let text = writer
-        .write_field(&plane)
-        .expect_err("infinity refused")
-        .to_string();
+    let text = writer.write_field(&plane).expect_err("infinity refused").to_string();
     assert!(text.contains("p[1]"), "{text}");
     let mut diagnostics_record = diagnostics(10, &mut random);
     diagnostics_record.cfl = f64::NEG_INFINITY;
-    assert!(
-        writer
-            .write_diagnostics(&diagnostics_record)
-            .unwrap_err()
-            .to_string()
-            .contains("cfl")
-    );
+    assert!(writer.write_diagnostics(&diagnostics_record).unwrap_err().to_string().contains("cfl"));
     let unknown_plane = field(10, "nowhere", "z", [2, 2], &mut random);
-    assert!(
-        writer
-            .write_field(&unknown_plane)
-            .unwrap_err()
-            .to_string()
-            .contains("nowhere")
-    );
+    assert!(writer.write_field(&unknown_plane).unwrap_err().to_string().contains("nowhere"));
     let mut short_plane = field(10, "mid_z", "z", [2, 2], &mut random);
     short_plane.size = [3, 2];
     assert!(writer.write_field(&short_plane).is_err());
@@ -194,8 +135,7 @@ fn an_existing_segment_is_never_overwritten() {
     let path = segment_path(&dir, 0);
     write_segment(&path, [0], 1, false, false, &ChannelSequences::new(), 1);
     let before = std::fs::read(&path).expect("read");
-    let result =
-        SegmentWriter::create(&path, &metadata(), &layout(false), &ChannelSequences::new());
+    let result = SegmentWriter::create(&path, &metadata(), &layout(false), &ChannelSequences::new());
     assert!(matches!(result, Err(LogError::Io { .. })));
     assert_eq!(std::fs::read(&path).expect("read"), before);
 }
@@ -209,10 +149,7 @@ fn channel_sequences_bytes_round_trip_and_refuse_damage() {
     let bytes = table.to_bytes();
     assert_eq!(ChannelSequences::from_bytes(&bytes).expect("decode"), table);
     for cut in 0..bytes.len() {
-        assert!(
-            ChannelSequences::from_bytes(&bytes[..cut]).is_err(),
-            "cut at {cut}"
-        );
+        assert!(ChannelSequences::from_bytes(&bytes[..cut]).is_err(), "cut at {cut}");
     }
     let mut longer = bytes.clone();
     longer.push(0);
@@ -227,8 +164,5 @@ fn channel_sequences_bytes_round_trip_and_refuse_damage() {
 fn a_run_folder_without_segments_is_an_error_naming_it() {
     let dir = fresh_dir("no_segments");
     let text = read_run_log(&dir).expect_err("no segments").to_string();
-    assert!(
-        text.contains("log") && text.contains("no log segments"),
-        "{text}"
-    );
+    assert!(text.contains("log") && text.contains("no log segments"), "{text}");
 }

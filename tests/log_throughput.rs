@@ -23,11 +23,7 @@ fn writer_throughput_for_200_squirmers() {
             let step = 10 * k;
             let mut particles_record = particles(step, 200, &mut random);
             for particle in &mut particles_record.particles {
-                for vector in [
-                    &mut particle.position,
-                    &mut particle.velocity,
-                    &mut particle.force_hydro,
-                ] {
+                for vector in [&mut particle.position, &mut particle.velocity, &mut particle.force_hydro] {
                     *vector = [random.unit() * 16.0, random.unit(), random.unit()];
                 }
             }
@@ -38,33 +34,18 @@ fn writer_throughput_for_200_squirmers() {
                     let values: Vec<f64> = (0..256 * 256).map(|_| random.unit()).collect();
                     squirm::log::records::encode_f64s(&values)
                 };
-                (record.u, record.v, record.w, record.p, record.solid) =
-                    (array(), array(), array(), array(), array());
+                (record.u, record.v, record.w, record.p, record.solid) = (array(), array(), array(), array(), array());
                 record
             });
-            records.push((
-                diagnostics(step, &mut random),
-                particles_record,
-                obstacles(step, &mut random),
-                plane,
-            ));
+            records.push((diagnostics(step, &mut random), particles_record, obstacles(step, &mut random), plane));
         }
         let mut payload_bytes = 0usize;
         let started = Instant::now();
-        let mut writer = SegmentWriter::create(
-            &path,
-            &metadata(),
-            &layout(foxglove),
-            &ChannelSequences::new(),
-        )
-        .expect("create");
+        let mut writer =
+            SegmentWriter::create(&path, &metadata(), &layout(foxglove), &ChannelSequences::new()).expect("create");
         let mut particle_seconds = 0.0;
-        for (k, (diagnostics_record, particles_record, obstacles_record, plane)) in
-            records.iter().enumerate()
-        {
-            writer
-                .write_diagnostics(diagnostics_record)
-                .expect("diagnostics");
+        for (k, (diagnostics_record, particles_record, obstacles_record, plane)) in records.iter().enumerate() {
+            writer.write_diagnostics(diagnostics_record).expect("diagnostics");
             let particle_start = Instant::now();
             writer.write_particles(particles_record).expect("particles");
             particle_seconds += particle_start.elapsed().as_secs_f64();

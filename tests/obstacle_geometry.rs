@@ -35,45 +35,28 @@ fn wedge(opening_degrees: f64) -> BodyShape {
 fn sphere_and_cylinder_distances_match_their_formulas() {
     let mut random = SplitMix64(11);
     let sphere = BodyShape::Sphere { radius: 2.5 };
-    let cylinder = BodyShape::Cylinder {
-        radius: 3.0,
-        height: 2.0,
-    };
+    let cylinder = BodyShape::Cylinder { radius: 3.0, height: 2.0 };
     for _ in 0..2000 {
         let p = random_point(&mut random, 6.0);
         let length = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
         assert!((sphere.signed_distance(p) - (length - 2.5)).abs() < 1e-12);
         let radial = (p[0] * p[0] + p[1] * p[1]).sqrt() - 3.0;
         let axial = p[2].abs() - 1.0;
-        let expected = if radial > 0.0 && axial > 0.0 {
-            (radial * radial + axial * axial).sqrt()
-        } else {
-            radial.max(axial)
-        };
-        assert!(
-            (cylinder.signed_distance(p) - expected).abs() < 1e-12,
-            "cylinder at {p:?}"
-        );
+        let expected =
+            if radial > 0.0 && axial > 0.0 { (radial * radial + axial * axial).sqrt() } else { radial.max(axial) };
+        assert!((cylinder.signed_distance(p) - expected).abs() < 1e-12, "cylinder at {p:?}");
     }
 }
 
 #[test]
 fn normals_are_unit_and_match_the_distance_gradient() {
     let mut random = SplitMix64(12);
-    let shapes = [
-        BodyShape::Sphere { radius: 2.0 },
-        BodyShape::Cylinder {
-            radius: 3.0,
-            height: 2.0,
-        },
-        wedge(60.0),
-    ];
+    let shapes = [BodyShape::Sphere { radius: 2.0 }, BodyShape::Cylinder { radius: 3.0, height: 2.0 }, wedge(60.0)];
     for shape in shapes {
         for _ in 0..500 {
             let p = random_point(&mut random, 8.0);
             let normal = shape.outward_normal(p);
-            let length =
-                (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+            let length = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
             assert!((length - 1.0).abs() < 1e-12, "{shape:?} at {p:?}");
             // Central differences agree away from kinks of the distance (where they would not).
             let h = 1e-6;
@@ -82,16 +65,12 @@ fn normals_are_unit_and_match_the_distance_gradient() {
                 let (mut plus, mut minus) = (p, p);
                 plus[axis] += h;
                 minus[axis] -= h;
-                gradient[axis] =
-                    (shape.signed_distance(plus) - shape.signed_distance(minus)) / (2.0 * h);
+                gradient[axis] = (shape.signed_distance(plus) - shape.signed_distance(minus)) / (2.0 * h);
             }
             let gradient_length = (gradient.iter().map(|g| g * g).sum::<f64>()).sqrt();
             if shape.signed_distance(p) > 0.0 && (gradient_length - 1.0).abs() < 1e-6 {
                 for axis in 0..3 {
-                    assert!(
-                        (gradient[axis] - normal[axis]).abs() < 1e-4,
-                        "{shape:?} at {p:?}"
-                    );
+                    assert!((gradient[axis] - normal[axis]).abs() < 1e-4, "{shape:?} at {p:?}");
                 }
             }
         }
@@ -104,15 +83,9 @@ fn wedge_volume_is_its_analytic_area_times_height() {
         let shape = wedge(opening);
         let half = (0.5 * opening).to_radians();
         let area = 1.0 * (2.0 * 6.0 - 1.0 / half.tan());
-        assert!(
-            (shape.volume() - area * 2.0).abs() < 1e-10 * area,
-            "opening {opening}"
-        );
+        assert!((shape.volume() - area * 2.0).abs() < 1e-10 * area, "opening {opening}");
     }
-    let cylinder = BodyShape::Cylinder {
-        radius: 3.0,
-        height: 2.0,
-    };
+    let cylinder = BodyShape::Cylinder { radius: 3.0, height: 2.0 };
     assert!((cylinder.volume() - std::f64::consts::PI * 18.0).abs() < 1e-12);
 }
 
@@ -120,14 +93,8 @@ fn wedge_volume_is_its_analytic_area_times_height() {
 fn wedge_apex_points_along_minus_x_and_opens_towards_plus_x() {
     let shape = wedge(60.0);
     let outline = shape.in_plane_outline(0);
-    let apex = outline.iter().fold(
-        [f64::INFINITY, 0.0],
-        |best, v| if v[0] < best[0] { *v } else { best },
-    );
-    assert!(
-        apex[1].abs() < 1e-12,
-        "the apex lies on the axis of symmetry"
-    );
+    let apex = outline.iter().fold([f64::INFINITY, 0.0], |best, v| if v[0] < best[0] { *v } else { best });
+    assert!(apex[1].abs() < 1e-12, "the apex lies on the axis of symmetry");
     // Along -x beyond the apex the nearest surface point is the apex itself.
     let probe = [apex[0] - 2.0, 0.0, 0.0];
     assert!((shape.signed_distance(probe) - 2.0).abs() < 1e-12);
@@ -135,15 +102,8 @@ fn wedge_apex_points_along_minus_x_and_opens_towards_plus_x() {
     let extent = shape.in_plane_extent();
     assert!(shape.signed_distance([apex[0] + 0.5 * extent + 2.0, 0.0, 0.0]) > 0.0);
     let half = 30.0_f64.to_radians();
-    let arm_middle = [
-        apex[0] + 3.0 * half.cos() + 0.5 * half.sin(),
-        3.0 * half.sin() - 0.5 * half.cos(),
-        0.0,
-    ];
-    assert!(
-        (shape.signed_distance(arm_middle) + 0.5).abs() < 1e-12,
-        "mid-arm is half a thickness deep"
-    );
+    let arm_middle = [apex[0] + 3.0 * half.cos() + 0.5 * half.sin(), 3.0 * half.sin() - 0.5 * half.cos(), 0.0];
+    assert!((shape.signed_distance(arm_middle) + 0.5).abs() < 1e-12, "mid-arm is half a thickness deep");
     // The body origin is the centroid: the cap samples' first moment vanishes.
     let samples = shape.surface_samples(0.2);
     let (mut moment, mut area) = ([0.0; 2], 0.0);
@@ -152,10 +112,7 @@ fn wedge_apex_points_along_minus_x_and_opens_towards_plus_x() {
         moment[1] += sample.point[1] * sample.area;
         area += sample.area;
     }
-    assert!(
-        moment[0].abs() < 1e-2 * area && moment[1].abs() < 1e-9 * area,
-        "centroid {moment:?} / {area}"
-    );
+    assert!(moment[0].abs() < 1e-2 * area && moment[1].abs() < 1e-9 * area, "centroid {moment:?} / {area}");
 }
 
 #[test]
@@ -168,14 +125,7 @@ fn surface_samples_cover_the_analytic_areas_with_unit_normals() {
     let wedge_area = thickness * (2.0 * arm - cusp_depth);
     let pi = std::f64::consts::PI;
     let cases = [
-        (
-            BodyShape::Cylinder {
-                radius: 3.0,
-                height,
-            },
-            2.0 * pi * 3.0 * height,
-            2.0 * pi * 9.0,
-        ),
+        (BodyShape::Cylinder { radius: 3.0, height }, 2.0 * pi * 3.0 * height, 2.0 * pi * 9.0),
         (wedge(opening), wedge_perimeter * height, 2.0 * wedge_area),
         (BodyShape::Sphere { radius: 2.0 }, 0.0, 4.0 * pi * 4.0),
     ];
@@ -197,25 +147,13 @@ fn surface_samples_cover_the_analytic_areas_with_unit_normals() {
                     flux[axis] += n[axis] * sample.area;
                 }
                 // Every sample lies on the surface.
-                assert!(
-                    shape.signed_distance(sample.point).abs() < 1e-9,
-                    "{shape:?}: {sample:?}"
-                );
+                assert!(shape.signed_distance(sample.point).abs() < 1e-9, "{shape:?}: {sample:?}");
             }
-            assert!(
-                (side_sum - side).abs() <= 0.01 * side.max(1e-300),
-                "{shape:?} side {side_sum} vs {side}"
-            );
-            assert!(
-                (cap_sum - caps).abs() <= 0.01 * caps,
-                "{shape:?} caps/sphere {cap_sum} vs {caps}"
-            );
+            assert!((side_sum - side).abs() <= 0.01 * side.max(1e-300), "{shape:?} side {side_sum} vs {side}");
+            assert!((cap_sum - caps).abs() <= 0.01 * caps, "{shape:?} caps/sphere {cap_sum} vs {caps}");
             let total = side + caps;
             for component in flux {
-                assert!(
-                    component.abs() < 0.01 * total,
-                    "{shape:?}: closed surface flux {flux:?}"
-                );
+                assert!(component.abs() < 0.01 * total, "{shape:?}: closed surface flux {flux:?}");
             }
         }
     }
@@ -235,21 +173,12 @@ fn bad_wedge_configurations_name_their_key() {
         thickness: Some(1.0),
         opening_angle: Some(180.0),
     };
-    assert_eq!(
-        BodyShape::from_config(&config).unwrap_err().key,
-        "obstacles.opening_angle"
-    );
+    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.opening_angle");
     config.opening_angle = Some(20.0);
     config.arm_length = Some(2.0);
-    assert_eq!(
-        BodyShape::from_config(&config).unwrap_err().key,
-        "obstacles.arm_length"
-    );
+    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.arm_length");
     config.arm_length = None;
-    assert_eq!(
-        BodyShape::from_config(&config).unwrap_err().key,
-        "obstacles.arm_length"
-    );
+    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.arm_length");
     config.arm_length = Some(f64::NAN);
     assert!(BodyShape::from_config(&config).is_err());
 }

@@ -16,32 +16,18 @@ use replay_support::synthetic_input;
 fn replay_of_ten_thousand_frames_of_two_hundred_squirmers() {
     let built = Instant::now();
     let input = synthetic_input(10_000, 200, 10, 64, 42);
-    println!(
-        "built the synthetic log in {:.1} s",
-        built.elapsed().as_secs_f64()
-    );
+    println!("built the synthetic log in {:.1} s", built.elapsed().as_secs_f64());
     let keep = std::env::var_os("SQUIRM_BENCHMARK_OUT");
     let out = keep
         .clone()
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::env::temp_dir().join(format!("squirm-replay-benchmark-{}", std::process::id()))
-        });
+        .unwrap_or_else(|| std::env::temp_dir().join(format!("squirm-replay-benchmark-{}", std::process::id())));
     let started = Instant::now();
     let mut last = Instant::now();
-    let summary = replay::replay(
-        &input,
-        &out,
-        &[],
-        TimeWindow::default(),
-        &mut |done, total| {
-            println!(
-                "  {done}/{total} after {:.2} s",
-                last.elapsed().as_secs_f64()
-            );
-            last = Instant::now();
-        },
-    )
+    let summary = replay::replay(&input, &out, &[], TimeWindow::default(), &mut |done, total| {
+        println!("  {done}/{total} after {:.2} s", last.elapsed().as_secs_f64());
+        last = Instant::now();
+    })
     .unwrap();
     let elapsed = started.elapsed().as_secs_f64();
     println!(
@@ -54,8 +40,5 @@ fn replay_of_ten_thousand_frames_of_two_hundred_squirmers() {
     if keep.is_none() {
         let _ = std::fs::remove_dir_all(&out);
     }
-    assert!(
-        elapsed < 60.0,
-        "replay took {elapsed:.1} s, the target is under a minute"
-    );
+    assert!(elapsed < 60.0, "replay took {elapsed:.1} s, the target is under a minute");
 }

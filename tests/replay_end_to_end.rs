@@ -9,8 +9,7 @@ mod replay_support;
 use replay_support::*;
 
 fn scratch(name: &str) -> PathBuf {
-    let path =
-        std::env::temp_dir().join(format!("squirm-replay-test-{}-{name}", std::process::id()));
+    let path = std::env::temp_dir().join(format!("squirm-replay-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&path);
     path
 }
@@ -20,10 +19,7 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|entry| {
             let entry = entry.unwrap();
-            (
-                entry.file_name().to_string_lossy().into_owned(),
-                std::fs::read(entry.path()).unwrap(),
-            )
+            (entry.file_name().to_string_lossy().into_owned(), std::fs::read(entry.path()).unwrap())
         })
         .collect();
     entries.sort();
@@ -33,25 +29,16 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 const HEADERS: [(&str, &str); 13] = [
     ("trajectory", "body,id,time,x,y,z"),
     ("speed", "time,mean_speed,speed_0"),
-    (
-        "separation",
-        "time,separation,force_hydro_y_0,force_hydro_y_1",
-    ),
+    ("separation", "time,separation,force_hydro_y_0,force_hydro_y_1"),
     ("c_uu", "r,c_uu,c_uu_along_x,c_uu_along_y"),
     ("g_r", "r,g"),
     ("i_p", "r,i_p,pairs"),
     ("q6", "q6_squared,probability_density"),
     ("pdf_u", "u_over_sigma,sigma_times_pdf,gaussian"),
     ("pdf_speed", "speed,probability_density"),
-    (
-        "mean_speeds",
-        "area_fraction,mean_fluid_speed,mean_particle_speed,fluid_frames,particle_frames",
-    ),
+    ("mean_speeds", "area_fraction,mean_fluid_speed,mean_particle_speed,fluid_frames,particle_frames"),
     ("msd", "obstacle,lag_time,msd,local_slope"),
-    (
-        "p_theta",
-        "theta,p_velocity,p_force_hydro,p_force_collision,p_force_surface",
-    ),
+    ("p_theta", "theta,p_velocity,p_force_hydro,p_force_collision,p_force_surface"),
     ("density", "x,y,density,inside"),
 ];
 
@@ -61,16 +48,9 @@ fn every_statistic_is_written_and_twice_gives_identical_bytes() {
     assert_eq!(replay::available_stats(&input), StatName::ALL.to_vec());
     let (first, second) = (scratch("first"), scratch("second"));
     let mut calls = Vec::new();
-    let summary = replay::replay(
-        &input,
-        &first,
-        &[],
-        TimeWindow {
-            from: Some(1.0),
-            to: None,
-        },
-        &mut |done, total| calls.push((done, total)),
-    )
+    let summary = replay::replay(&input, &first, &[], TimeWindow { from: Some(1.0), to: None }, &mut |done, total| {
+        calls.push((done, total))
+    })
     .unwrap();
     assert_eq!(calls.first(), Some(&(0, 13)));
     assert_eq!(calls.last(), Some(&(13, 13)));
@@ -86,20 +66,9 @@ fn every_statistic_is_written_and_twice_gives_identical_bytes() {
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
     }
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["stats"].as_array().unwrap().len(), 13);
-    replay::replay(
-        &input,
-        &second,
-        &[],
-        TimeWindow {
-            from: Some(1.0),
-            to: None,
-        },
-        &mut |_, _| {},
-    )
-    .unwrap();
+    replay::replay(&input, &second, &[], TimeWindow { from: Some(1.0), to: None }, &mut |_, _| {}).unwrap();
     let (a, b) = (files(&first), files(&second));
     assert_eq!(a.len(), 27);
     for ((name_a, bytes_a), (name_b, bytes_b)) in a.iter().zip(&b) {
@@ -162,24 +131,12 @@ fn unknown_and_unavailable_statistics_are_named() {
         &mut |_, _| {},
     )
     .unwrap_err();
-    assert!(
-        matches!(
-            error,
-            ReplayError::Unavailable {
-                stat: StatName::MeanSquareDisplacement,
-                ..
-            }
-        ),
-        "{error}"
-    );
+    assert!(matches!(error, ReplayError::Unavailable { stat: StatName::MeanSquareDisplacement, .. }), "{error}");
     assert!(error.to_string().contains("msd"));
     input.particles.truncate(1);
     input.particles[0].particles.truncate(1);
     let available = replay::available_stats(&input);
-    assert!(
-        !available.contains(&StatName::Separation)
-            && !available.contains(&StatName::PairDistribution)
-    );
+    assert!(!available.contains(&StatName::Separation) && !available.contains(&StatName::PairDistribution));
 }
 
 #[test]
@@ -187,69 +144,37 @@ fn bad_data_is_an_error_naming_the_record() {
     let mut input = synthetic_input(40, 10, 10, 8, 4);
     input.fields.get_mut("mid_z").unwrap()[1].u = "not base64!".into();
     let out = scratch("bad-field");
-    let error = replay::replay(
-        &input,
-        &out,
-        &[StatName::FluidVelocityCorrelation],
-        TimeWindow::default(),
-        &mut |_, _| {},
-    )
-    .unwrap_err();
-    assert!(
-        error.to_string().contains("/fields/mid_z at step 100"),
-        "{error}"
-    );
+    let error =
+        replay::replay(&input, &out, &[StatName::FluidVelocityCorrelation], TimeWindow::default(), &mut |_, _| {})
+            .unwrap_err();
+    assert!(error.to_string().contains("/fields/mid_z at step 100"), "{error}");
 
     let mut input = synthetic_input(40, 10, 10, 8, 4);
     input.fields.get_mut("mid_z").unwrap()[2].size = [9, 8];
-    let error = replay::replay(
-        &input,
-        &out,
-        &[StatName::FluidVelocityPdf],
-        TimeWindow::default(),
-        &mut |_, _| {},
-    )
-    .unwrap_err();
+    let error =
+        replay::replay(&input, &out, &[StatName::FluidVelocityPdf], TimeWindow::default(), &mut |_, _| {}).unwrap_err();
     assert!(error.to_string().contains("step 200"), "{error}");
 
     let mut input = synthetic_input(40, 10, 10, 8, 4);
     input.particles[5].particles.pop();
-    let error =
-        replay::replay(&input, &out, &[], TimeWindow::default(), &mut |_, _| {}).unwrap_err();
-    assert!(
-        error.to_string().contains("/particles at step 50"),
-        "{error}"
-    );
+    let error = replay::replay(&input, &out, &[], TimeWindow::default(), &mut |_, _| {}).unwrap_err();
+    assert!(error.to_string().contains("/particles at step 50"), "{error}");
 
     let mut input = synthetic_input(40, 10, 10, 8, 4);
     input.obstacles[0].obstacles[0].shape = "sphere".into();
-    input
-        .obstacles
-        .iter_mut()
-        .for_each(|frame| frame.obstacles[0].shape = "sphere".into());
-    let error = replay::replay(
-        &input,
-        &out,
-        &[StatName::Density],
-        TimeWindow::default(),
-        &mut |_, _| {},
-    )
-    .unwrap_err();
+    input.obstacles.iter_mut().for_each(|frame| frame.obstacles[0].shape = "sphere".into());
+    let error = replay::replay(&input, &out, &[StatName::Density], TimeWindow::default(), &mut |_, _| {}).unwrap_err();
     assert!(error.to_string().contains("obstacle 0"), "{error}");
 
     let mut input = synthetic_input(40, 10, 10, 8, 4);
     input.particles[3].particles[2].velocity = [f64::NAN, f64::INFINITY, 0.0];
     input.obstacles[4].obstacles[0].quaternion = [f64::NAN; 4];
-    replay::replay(&input, &out, &[], TimeWindow::default(), &mut |_, _| {})
-        .expect("non-finite values do not panic");
+    replay::replay(&input, &out, &[], TimeWindow::default(), &mut |_, _| {}).expect("non-finite values do not panic");
     let empty = replay::replay(
         &input,
         &out,
         &[StatName::PairDistribution],
-        TimeWindow {
-            from: Some(100.0),
-            to: None,
-        },
+        TimeWindow { from: Some(100.0), to: None },
         &mut |_, _| {},
     )
     .unwrap_err();

@@ -12,22 +12,11 @@ mod replay_support;
 use replay_support::*;
 
 fn planar_box(length: [f64; 2]) -> PeriodicBox {
-    PeriodicBox {
-        length: [length[0], length[1], 10.0],
-        periodic: [true, true, false],
-    }
+    PeriodicBox { length: [length[0], length[1], 10.0], periodic: [true, true, false] }
 }
 
 fn lattice_frame(points: &[[f64; 3]]) -> squirm::log::records::ParticlesRecord {
-    particles_frame(
-        0,
-        0.0,
-        points
-            .iter()
-            .enumerate()
-            .map(|(id, p)| particle(id as u32, *p, [0.0; 3]))
-            .collect(),
-    )
+    particles_frame(0, 0.0, points.iter().enumerate().map(|(id, p)| particle(id as u32, *p, [0.0; 3])).collect())
 }
 
 /// On a perfect hexagonal lattice of bond length s = 2 the only distances below 4.1 are s,
@@ -39,16 +28,10 @@ fn pair_distribution_of_a_hexagonal_lattice_peaks_at_one_root_three_and_two_spac
     let spacing = 2.0;
     let (points, length) = hexagonal_lattice(12, 14, spacing, 5.0);
     let periodic = planar_box(length);
-    let bins = DistanceBins {
-        width: 0.07,
-        max_distance: 0.5 * length[0].min(length[1]),
-        planar: true,
-    };
+    let bins = DistanceBins { width: 0.07, max_distance: 0.5 * length[0].min(length[1]), planar: true };
     let distribution = g_r::compute(&[lattice_frame(&points)], &periodic, &bins);
-    let expected: Vec<usize> = [spacing, 3.0_f64.sqrt() * spacing, 2.0 * spacing]
-        .iter()
-        .map(|r| (r / 0.07) as usize)
-        .collect();
+    let expected: Vec<usize> =
+        [spacing, 3.0_f64.sqrt() * spacing, 2.0 * spacing].iter().map(|r| (r / 0.07) as usize).collect();
     for (index, (r, g)) in distribution.r.iter().zip(&distribution.g).enumerate() {
         if *r > 4.1 {
             break;
@@ -60,14 +43,9 @@ fn pair_distribution_of_a_hexagonal_lattice_peaks_at_one_root_three_and_two_spac
         }
     }
     let density = points.len() as f64 / (length[0] * length[1]);
-    let ring =
-        PI * ((expected[0] + 1) as f64 * 0.07).powi(2) - PI * (expected[0] as f64 * 0.07).powi(2);
-    let neighbours = density * distribution.g[expected[0]] * ring * (points.len() as f64 - 1.0)
-        / points.len() as f64;
-    assert!(
-        (neighbours - 6.0).abs() < 1e-9,
-        "first shell holds {neighbours}"
-    );
+    let ring = PI * ((expected[0] + 1) as f64 * 0.07).powi(2) - PI * (expected[0] as f64 * 0.07).powi(2);
+    let neighbours = density * distribution.g[expected[0]] * ring * (points.len() as f64 - 1.0) / points.len() as f64;
+    assert!((neighbours - 6.0).abs() < 1e-9, "first shell holds {neighbours}");
 }
 
 /// Every site of a perfect hexagonal lattice has its six neighbours at multiples of 60 degrees:
@@ -83,10 +61,7 @@ fn bond_order_of_a_hexagonal_lattice_is_one() {
     }
     let order = q6::compute(&[lattice_frame(&points)], &periodic);
     assert!((order.mean - 1.0).abs() < 1e-12);
-    assert_eq!(
-        *order.distribution.counts.last().unwrap(),
-        points.len() as u64
-    );
+    assert_eq!(*order.distribution.counts.last().unwrap(), points.len() as u64);
 }
 
 fn obstacle_path(times: &[f64], positions: &[[f64; 3]]) -> Vec<ObstaclesRecord> {
@@ -98,13 +73,7 @@ fn obstacle_path(times: &[f64], positions: &[[f64; 3]]) -> Vec<ObstaclesRecord> 
             obstacles_frame(
                 step as u64,
                 *time,
-                vec![obstacle(
-                    0,
-                    "cylinder",
-                    *position,
-                    [1.0, 0.0, 0.0, 0.0],
-                    [0.0; 3],
-                )],
+                vec![obstacle(0, "cylinder", *position, [1.0, 0.0, 0.0, 0.0], [0.0; 3])],
             )
         })
         .collect()
@@ -119,20 +88,11 @@ fn msd_of_a_straight_path_across_periodic_boundaries_is_ballistic() {
     let times: Vec<f64> = (0..300).map(|k| 0.5 * k as f64).collect();
     let wrapped: Vec<[f64; 3]> = times
         .iter()
-        .map(|t| {
-            [
-                (1.0 + velocity[0] * t).rem_euclid(10.0),
-                (9.0 + velocity[1] * t).rem_euclid(10.0),
-                5.0,
-            ]
-        })
+        .map(|t| [(1.0 + velocity[0] * t).rem_euclid(10.0), (9.0 + velocity[1] * t).rem_euclid(10.0), 5.0])
         .collect();
     let unwrapped = periodic.unwrap(&wrapped);
     for (t, p) in times.iter().zip(&unwrapped) {
-        assert!(
-            (p[0] - (1.0 + velocity[0] * t)).abs() < 1e-9
-                && (p[1] - (9.0 + velocity[1] * t)).abs() < 1e-9
-        );
+        assert!((p[0] - (1.0 + velocity[0] * t)).abs() < 1e-9 && (p[1] - (9.0 + velocity[1] * t)).abs() < 1e-9);
     }
     let curves = msd::compute(&obstacle_path(&times, &wrapped), &periodic, true);
     let speed_squared = velocity[0] * velocity[0] + velocity[1] * velocity[1];
@@ -186,23 +146,14 @@ fn velocity_correlation_of_a_single_fourier_mode_is_its_cosine() {
         }
     }
     let zeros = vec![0.0; u.len()];
-    let records: Vec<_> = (0..3)
-        .map(|k| plane(k, k as f64, size, spacing, &u, &zeros, &zeros))
-        .collect();
+    let records: Vec<_> = (0..3).map(|k| plane(k, k as f64, size, spacing, &u, &zeros, &zeros)).collect();
     let correlation = c_uu::compute(&records).unwrap();
     assert!((correlation.radial[0] - 1.0).abs() < 1e-12);
     for (k, r) in correlation.r.iter().enumerate() {
-        assert!(
-            (correlation.along_x[k] - (wavenumber * r).cos()).abs() < 1e-10,
-            "r = {r}"
-        );
+        assert!((correlation.along_x[k] - (wavenumber * r).cos()).abs() < 1e-10, "r = {r}");
         if k > 0 && k <= 8 {
             let bessel = libm::j0(wavenumber * r);
-            assert!(
-                (correlation.radial[k] - bessel).abs() < 0.12,
-                "r = {r}: {} vs J0 {bessel}",
-                correlation.radial[k]
-            );
+            assert!((correlation.radial[k] - bessel).abs() < 0.12, "r = {r}: {} vs J0 {bessel}", correlation.radial[k]);
         }
     }
 }
@@ -223,30 +174,17 @@ fn direction_distribution_of_a_constant_direction_fills_one_bin() {
             obstacles_frame(step, step as f64, vec![record])
         })
         .collect();
-    let shape = BodyShape::Cylinder {
-        radius: 3.0,
-        height: 2.0,
-    };
+    let shape = BodyShape::Cylinder { radius: 3.0, height: 2.0 };
     let periodic = planar_box([20.0, 20.0]);
     let result = p_theta::compute(&frames, &[], 0, &shape, &periodic, 1.0, 1.0);
-    for histogram in [
-        &result.velocity,
-        &result.force_hydro,
-        &result.force_collision,
-    ] {
+    for histogram in [&result.velocity, &result.force_hydro, &result.force_collision] {
         let density = histogram.density();
         for (bin, p) in density.iter().enumerate() {
             let expected = if bin == 7 { 1.0 } else { 0.0 };
-            assert!(
-                (p * histogram.width() - expected).abs() < 1e-12,
-                "bin {bin}: {p}"
-            );
+            assert!((p * histogram.width() - expected).abs() < 1e-12, "bin {bin}: {p}");
         }
     }
-    assert_eq!(
-        result.force_surface.total, 0,
-        "no squirmers, no surface force"
-    );
+    assert_eq!(result.force_surface.total, 0, "no squirmers, no surface force");
 }
 
 fn lattice_around(half: f64, spacing: f64) -> Vec<[f64; 3]> {
@@ -254,11 +192,7 @@ fn lattice_around(half: f64, spacing: f64) -> Vec<[f64; 3]> {
     let mut points = Vec::new();
     for j in 0..count {
         for i in 0..count {
-            points.push([
-                -half + (i as f64 + 0.5) * spacing,
-                -half + (j as f64 + 0.31) * spacing,
-                0.0,
-            ]);
+            points.push([-half + (i as f64 + 0.5) * spacing, -half + (j as f64 + 0.31) * spacing, 0.0]);
         }
     }
     points
@@ -271,47 +205,20 @@ fn lattice_around(half: f64, spacing: f64) -> Vec<[f64; 3]> {
 /// Squirmers piled in the wedge's inner cusp push it towards its apex, body -x.
 #[test]
 fn surface_force_of_a_uniform_density_vanishes() {
-    let cylinder = BodyShape::Cylinder {
-        radius: 3.0,
-        height: 2.0,
-    };
+    let cylinder = BodyShape::Cylinder { radius: 3.0, height: 2.0 };
     let points = lattice_around(8.0, 0.05);
-    let counted = points
-        .iter()
-        .filter(|p| cylinder.signed_distance(**p) < 2.0)
-        .count() as f64;
+    let counted = points.iter().filter(|p| cylinder.signed_distance(**p) < 2.0).count() as f64;
     let force = p_theta::surface_force(&cylinder, &points, 1.0, 1.0);
-    assert!(
-        force[0].abs() < 1e-9 * counted && force[1].abs() < 1e-2 * counted,
-        "{force:?} of {counted}"
-    );
+    assert!(force[0].abs() < 1e-9 * counted && force[1].abs() < 1e-2 * counted, "{force:?} of {counted}");
 
-    let wedge = BodyShape::Wedge {
-        arm_length: 6.0,
-        thickness: 1.0,
-        opening_angle_radians: PI / 3.0,
-        height: 2.0,
-    };
+    let wedge = BodyShape::Wedge { arm_length: 6.0, thickness: 1.0, opening_angle_radians: PI / 3.0, height: 2.0 };
     let points = lattice_around(9.0, 0.03);
-    let counted = points
-        .iter()
-        .filter(|p| wedge.signed_distance(**p) < 2.0)
-        .count() as f64;
+    let counted = points.iter().filter(|p| wedge.signed_distance(**p) < 2.0).count() as f64;
     let force = p_theta::surface_force(&wedge, &points, 1.0, 1.0);
-    assert!(
-        (force[0] * force[0] + force[1] * force[1]).sqrt() < 1e-2 * counted,
-        "{force:?} of {counted}"
-    );
+    assert!((force[0] * force[0] + force[1] * force[1]).sqrt() < 1e-2 * counted, "{force:?} of {counted}");
 
-    let apex_x = wedge
-        .in_plane_outline(0)
-        .iter()
-        .map(|v| v[0])
-        .fold(f64::INFINITY, f64::min);
+    let apex_x = wedge.in_plane_outline(0).iter().map(|v| v[0]).fold(f64::INFINITY, f64::min);
     let pile = [[apex_x + 3.0, 0.05, 0.0], [apex_x + 3.0, -0.05, 0.0]];
     let force = p_theta::surface_force(&wedge, &pile, 1.0, 1.0);
-    assert!(
-        force[0] < -0.9 && force[1].abs() < 1e-12,
-        "cusp push {force:?}"
-    );
+    assert!(force[0] < -0.9 && force[1].abs() < 1e-12, "cusp push {force:?}");
 }

@@ -80,7 +80,11 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
         .iter()
         .map(|(name, bytes)| {
             raw.extend_from_slice(bytes);
-            PartEntry { name: (*name).to_string(), length: bytes.len() as u64, blake3: blake3::hash(bytes).to_hex().to_string() }
+            PartEntry {
+                name: (*name).to_string(),
+                length: bytes.len() as u64,
+                blake3: blake3::hash(bytes).to_hex().to_string(),
+            }
         })
         .collect();
     let body = zstd::bulk::compress(&raw, ZSTD_LEVEL).expect("in-memory zstd compression does not fail");
@@ -169,7 +173,11 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
     if body.len() as u64 != header.compressed_length {
         return Err(corrupt(
             path,
-            format!("body is {} bytes, the header says {} (truncated or appended)", body.len(), header.compressed_length),
+            format!(
+                "body is {} bytes, the header says {} (truncated or appended)",
+                body.len(),
+                header.compressed_length
+            ),
         ));
     }
     let raw_length: u64 = header.parts.iter().map(|p| p.length).fold(0u64, |sum, l| sum.saturating_add(l));
@@ -213,7 +221,7 @@ pub fn list(directory: &Path) -> Vec<(u64, PathBuf)> {
             Some((step, entry.path()))
         })
         .collect();
-    found.sort_by(|a, b| b.0.cmp(&a.0));
+    found.sort_by_key(|entry| std::cmp::Reverse(entry.0));
     found
 }
 

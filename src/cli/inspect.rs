@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use crate::checkpoint;
 use crate::log::describe_log;
-use crate::log::verify_segment;
 use crate::log::segment_paths;
+use crate::log::verify_segment;
 
 use super::{CliError, newest_valid_checkpoint};
 
@@ -95,7 +95,13 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
         if json {
             println!("{}", serde_json::to_string_pretty(&header).expect("header serializes"));
         } else {
-            println!("checkpoint {}: step {} t={} state {}", path.display(), header.step, header.time, header.state_hash);
+            println!(
+                "checkpoint {}: step {} t={} state {}",
+                path.display(),
+                header.step,
+                header.time,
+                header.state_hash
+            );
         }
         return Ok(());
     }
@@ -137,7 +143,14 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
         println!("run {}", path.display());
         println!(
             "  grid {}x{}x{} over {:?}, z {}; Re = {}, dt = {}, {} steps",
-            d.cells[0], d.cells[1], d.cells[2], d.length, d.boundary[2].name(), config.fluid.re, config.time.dt, config.time.steps
+            d.cells[0],
+            d.cells[1],
+            d.cells[2],
+            d.length,
+            d.boundary[2].name(),
+            config.fluid.re,
+            config.time.dt,
+            config.time.steps
         );
         println!("  squirmers {squirmers} (beta = {}), obstacles {}", config.squirmers.beta, config.obstacles.len());
         print!("{log}");

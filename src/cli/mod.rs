@@ -19,7 +19,7 @@ use crate::simulation::serialize::restore;
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
 use args::{Cli, Command, ResumeArgs, RunArgs};
-use session::{LOG_SEQUENCES_PART, Session, config_hash};
+use session::{LOG_SEQUENCES_PART, SegmentStart, Session, config_hash};
 
 /// A failure, mapped to an exit code in one place.
 #[derive(Debug)]
@@ -91,7 +91,8 @@ fn holds_run(dir: &Path) -> bool {
 fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     let (text, source) = match &args.config {
         Some(path) => (
-            std::fs::read_to_string(path).map_err(|e| CliError::Usage(format!("{}: cannot read ({e})", path.display())))?,
+            std::fs::read_to_string(path)
+                .map_err(|e| CliError::Usage(format!("{}: cannot read ({e})", path.display())))?,
             path.display().to_string(),
         ),
         None => (QUICKSTART_TOML.to_string(), "embedded runs/quickstart.toml".to_string()),
@@ -100,7 +101,8 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     if let Some(steps) = args.steps {
         overrides.push(format!("time.steps={steps}"));
     }
-    let config = Config::from_toml_with_overrides(&text, &overrides).map_err(|e| CliError::Usage(format!("{source}: {e}")))?;
+    let config =
+        Config::from_toml_with_overrides(&text, &overrides).map_err(|e| CliError::Usage(format!("{source}: {e}")))?;
     Ok((config, source))
 }
 
@@ -132,11 +134,20 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         }
     }
     let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
-    std::fs::create_dir_all(&run_dir).map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
+    std::fs::create_dir_all(&run_dir)
+        .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
     let config_text = config.to_toml();
     let run_toml = run_dir.join("run.toml");
-    std::fs::write(&run_toml, &config_text).map_err(|e| CliError::Failure(format!("{}: cannot write ({e})", run_toml.display())))?;
-    let session = Session::open(&run_dir, &config, &config_text, 0, &ChannelSequences::new(), 0, config.time.steps, args.quiet)?;
+    std::fs::write(&run_toml, &config_text)
+        .map_err(|e| CliError::Failure(format!("{}: cannot write ({e})", run_toml.display())))?;
+    let start = SegmentStart {
+        segment: 0,
+        sequences: ChannelSequences::new(),
+        start_step: 0,
+        end_step: config.time.steps,
+        quiet: args.quiet,
+    };
+    let session = Session::open(&run_dir, &config, &config_text, &start)?;
     drive(&mut simulation, session, config.time.steps, args.quiet)
 }
 
@@ -228,6 +239,8 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         Some(steps) => start + steps,
         None => config.time.steps.max(start),
     };
-    let session = Session::open(&args.dir, &config, &config_text, next_segment, &sequences, start, end_step, args.quiet)?;
+    let segment_start =
+        SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
+    let session = Session::open(&args.dir, &config, &config_text, &segment_start)?;
     drive(&mut simulation, session, end_step, args.quiet)
 }

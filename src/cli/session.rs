@@ -22,6 +22,15 @@ use super::CliError;
 /// Name of the checkpoint part holding the log's per-channel sequence counters.
 pub const LOG_SEQUENCES_PART: &str = "log_sequences";
 
+/// Where a session starts: its segment number, the log's sequence counters, and its steps.
+pub struct SegmentStart {
+    pub segment: u32,
+    pub sequences: ChannelSequences,
+    pub start_step: u64,
+    pub end_step: u64,
+    pub quiet: bool,
+}
+
 pub struct Session {
     pub run_dir: PathBuf,
     config_hash: String,
@@ -65,16 +74,9 @@ fn wedge_apex(shape: &BodyShape) -> [f64; 3] {
 
 impl Session {
     /// Open the next log segment of `run_dir` and a progress bar up to `end_step`.
-    pub fn open(
-        run_dir: &Path,
-        config: &Config,
-        config_text: &str,
-        segment: u32,
-        sequences: &ChannelSequences,
-        start_step: u64,
-        end_step: u64,
-        quiet: bool,
-    ) -> Result<Self, CliError> {
+    pub fn open(run_dir: &Path, config: &Config, config_text: &str, start: &SegmentStart) -> Result<Self, CliError> {
+        let SegmentStart { segment, sequences, start_step, end_step, quiet } = start;
+        let (segment, start_step, end_step, quiet) = (*segment, *start_step, *end_step, *quiet);
         let metadata = LogMetadata {
             config_toml: config_text.to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -129,8 +131,10 @@ impl Session {
         let hash = state_hash(parts.iter().copied()).to_hex().to_string();
         let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, &self.config_hash, &hash, &parts);
         let directory = self.run_dir.join("checkpoints");
-        let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes).map_err(|e| CliError::Failure(e.to_string()))?;
-        checkpoint::prune(&directory, simulation.config.output.keep_checkpoints).map_err(|e| CliError::Failure(e.to_string()))?;
+        let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes)
+            .map_err(|e| CliError::Failure(e.to_string()))?;
+        checkpoint::prune(&directory, simulation.config.output.keep_checkpoints)
+            .map_err(|e| CliError::Failure(e.to_string()))?;
         self.last_checkpoint_step = Some(simulation.state.step);
         Ok(path)
     }
@@ -150,7 +154,7 @@ impl Session {
     fn write_scheduled(&mut self, simulation: &Simulation) -> Result<(), crate::log::LogError> {
         let output = &simulation.config.output;
         let step = simulation.state.step;
-        if step % output.log_every == 0 {
+        if step.is_multiple_of(output.log_every) {
             let writer = self.writer();
             writer.write_diagnostics(&observe::diagnostics(simulation))?;
             writer.write_particles(&observe::particles(simulation))?;
@@ -158,7 +162,7 @@ impl Session {
                 writer.write_obstacles(&observe::obstacles(simulation))?;
             }
         }
-        if step % output.field_every == 0 {
+        if step.is_multiple_of(output.field_every) {
             for plane in observe::field_planes(simulation) {
                 self.writer().write_field(&plane)?;
             }
@@ -172,7 +176,7 @@ impl Observer for Session {
 
     fn after_step(&mut self, simulation: &Simulation) -> Result<(), CliError> {
         self.write_scheduled(simulation).map_err(|e| CliError::Failure(e.to_string()))?;
-        if simulation.state.step % simulation.config.output.checkpoint_every == 0 {
+        if simulation.state.step.is_multiple_of(simulation.config.output.checkpoint_every) {
             self.checkpoint(simulation)?;
         }
         self.progress.inc(1);

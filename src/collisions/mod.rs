@@ -15,7 +15,9 @@
 use rayon::prelude::*;
 
 use crate::obstacles::geometry::BodyShape;
-use crate::particles::{Body, BodyKind, Mobility, Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub};
+use crate::particles::{
+    Body, BodyKind, Mobility, Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub,
+};
 
 /// Fixed parameters of the collision model.
 #[derive(Debug, Clone)]
@@ -81,7 +83,8 @@ impl CellList {
     }
 
     fn cell_of(counts: [usize; 3], size: [f64; 3], position: Vector) -> usize {
-        let c: [usize; 3] = std::array::from_fn(|axis| ((position[axis] / size[axis]).floor().max(0.0) as usize).min(counts[axis] - 1));
+        let c: [usize; 3] =
+            std::array::from_fn(|axis| ((position[axis] / size[axis]).floor().max(0.0) as usize).min(counts[axis] - 1));
         c[0] + counts[0] * (c[1] + counts[1] * c[2])
     }
 
@@ -95,7 +98,8 @@ impl CellList {
             for dy in -1..=1 {
                 for dx in -1..=1 {
                     let c: [i64; 3] = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
-                    let wrapped: [usize; 3] = std::array::from_fn(|axis| c[axis].rem_euclid(self.counts[axis] as i64) as usize);
+                    let wrapped: [usize; 3] =
+                        std::array::from_fn(|axis| c[axis].rem_euclid(self.counts[axis] as i64) as usize);
                     cells.push(wrapped[0] + self.counts[0] * (wrapped[1] + self.counts[1] * wrapped[2]));
                 }
             }
@@ -150,7 +154,10 @@ pub fn collision_loads(model: &CollisionModel, bodies: &[Body]) -> (Vec<(Vector,
                 }
             }
             if let Some((bottom, top)) = model.walls_z {
-                for (gap, normal) in [(position[2] - bottom - model.squirmer_radius, 1.0), (top - position[2] - model.squirmer_radius, -1.0)] {
+                for (gap, normal) in [
+                    (position[2] - bottom - model.squirmer_radius, 1.0),
+                    (top - position[2] - model.squirmer_radius, -1.0),
+                ] {
                     let magnitude = model.repulsion(gap);
                     if magnitude > 0.0 {
                         force[2] += normal * magnitude;

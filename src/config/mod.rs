@@ -31,11 +31,7 @@ impl ConfigError {
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.key.is_empty() {
-            write!(f, "{}", self.message)
-        } else {
-            write!(f, "{}: {}", self.key, self.message)
-        }
+        if self.key.is_empty() { write!(f, "{}", self.message) } else { write!(f, "{}: {}", self.key, self.message) }
     }
 }
 
@@ -353,9 +349,8 @@ pub const QUICKSTART_TOML: &str = include_str!("../../runs/quickstart.toml");
 impl Config {
     /// Parse TOML text, apply `KEY=VALUE` overrides, resolve defaults and validate.
     pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|error: toml::de::Error| ConfigError::new("", one_line(error.message())))?;
+        let table: toml::Table =
+            text.parse().map_err(|error: toml::de::Error| ConfigError::new("", one_line(error.message())))?;
         let mut tree = toml::Value::Table(table);
         for assignment in overrides {
             apply_override(&mut tree, assignment)?;
@@ -418,10 +413,7 @@ fn one_line(message: &str) -> String {
 /// A numeric segment indexes an array (`obstacles.0.center`).
 fn apply_override(tree: &mut toml::Value, assignment: &str) -> Result<(), ConfigError> {
     let Some((path, raw_value)) = assignment.split_once('=') else {
-        return Err(ConfigError::new(
-            assignment,
-            "--set needs KEY=VALUE, e.g. --set fluid.re=0.1",
-        ));
+        return Err(ConfigError::new(assignment, "--set needs KEY=VALUE, e.g. --set fluid.re=0.1"));
     };
     let path = path.trim();
     let value = parse_override_value(raw_value.trim());
@@ -438,14 +430,12 @@ fn apply_override(tree: &mut toml::Value, assignment: &str) -> Result<(), Config
                     table.insert((*segment).to_string(), value);
                     return Ok(());
                 }
-                table
-                    .entry((*segment).to_string())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                table.entry((*segment).to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()))
             }
             toml::Value::Array(array) => {
-                let index: usize = segment.parse().map_err(|_| {
-                    ConfigError::new(path, format!("`{segment}` must be an array index"))
-                })?;
+                let index: usize = segment
+                    .parse()
+                    .map_err(|_| ConfigError::new(path, format!("`{segment}` must be an array index")))?;
                 let length = array.len();
                 let Some(element) = array.get_mut(index) else {
                     return Err(ConfigError::new(
@@ -460,10 +450,7 @@ fn apply_override(tree: &mut toml::Value, assignment: &str) -> Result<(), Config
                 element
             }
             _ => {
-                return Err(ConfigError::new(
-                    path,
-                    format!("`{segment}` is inside a value that is not a table"),
-                ));
+                return Err(ConfigError::new(path, format!("`{segment}` is inside a value that is not a table")));
             }
         };
     }

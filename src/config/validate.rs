@@ -18,11 +18,7 @@ fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
 }
 
 fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError::new(key, format!("{value} must be finite")))
-    }
+    if value.is_finite() { Ok(()) } else { Err(ConfigError::new(key, format!("{value} must be finite"))) }
 }
 
 fn finite_vector(key: &str, vector: &[f64]) -> Result<(), ConfigError> {
@@ -50,7 +46,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         }
     }
     for axis in 0..2 {
-        if domain.cells[axis] % 2 != 0 {
+        if !domain.cells[axis].is_multiple_of(2) {
             return Err(ConfigError::new(
                 format!("domain.cells[{axis}]"),
                 format!("{} must be even (x and y are transformed by real FFTs)", domain.cells[axis]),
@@ -138,10 +134,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     if let Some(random) = &squirmers.random {
         match (random.count, random.area_fraction) {
             (Some(_), Some(_)) => {
-                return Err(ConfigError::new(
-                    "squirmers.random",
-                    "give either count or area_fraction, not both",
-                ));
+                return Err(ConfigError::new("squirmers.random", "give either count or area_fraction, not both"));
             }
             (None, None) => {
                 return Err(ConfigError::new("squirmers.random", "needs count or area_fraction"));
@@ -261,8 +254,8 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 format!("{} is outside [0, {}]", plane.coordinate, domain.length[axis]),
             ));
         }
-        let valid_name = !plane.name.is_empty()
-            && plane.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        let valid_name =
+            !plane.name.is_empty() && plane.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
         if !valid_name {
             return Err(ConfigError::new(
                 format!("{key}.name"),

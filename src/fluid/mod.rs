@@ -3,10 +3,10 @@
 //! projection, on the MAC grid of `grid`.
 //!
 //! Stage by stage, one call of [`FluidSolver::advance`]:
-//! 1. `momentum_right_hand_side`: u^n + dt [-grad p^n - (3 H^n - H^{n-1})/2 + lap(u^n)/(2 Re)
-//!    + f + lambda^n], H = (u . grad) u in divergence form (Eq. 18, right side). On the very first
-//!    step there is no H^{n-1}; we take H^{-1} = H^0 (a forward-Euler convection step), the usual
-//!    start of AB2, whose O(dt) error enters once.
+//! 1. `momentum_right_hand_side`: u^n + dt [-grad p^n - (3 H^n - H^{n-1})/2 + lap(u^n)/(2 Re) +
+//!    f + lambda^n], H = (u . grad) u in divergence form (Eq. 18, right side). On the very first
+//!    step there is no H^{n-1}; we take H^{-1} = H^0 (a forward-Euler convection step), the
+//!    usual start of AB2, whose O(dt) error enters once.
 //! 2. `helmholtz`: (1 - dt/(2 Re) lap) u# = rhs, per component (Eq. 18).
 //! 3. `pressure_poisson`: lap(phi) = div(u#)/dt (Eq. 19).
 //! 4. `project`: u* = u# - dt grad(phi), p^{n+1} = p^n + phi (Eq. 20).
@@ -183,7 +183,12 @@ impl FluidSolver {
 
     /// Stage 4: u* = u# - dt grad(phi), p^{n+1} = p^n + phi (Eq. 20).
     fn project(&mut self, state: &mut FluidState) {
-        operators::subtract_gradient(&self.grid, &self.pressure_increment, self.parameters.dt, &mut state.velocity.components);
+        operators::subtract_gradient(
+            &self.grid,
+            &self.pressure_increment,
+            self.parameters.dt,
+            &mut state.velocity.components,
+        );
         state.pressure.data.iter_mut().zip(&self.pressure_increment.data).for_each(|(p, phi)| *p += phi);
     }
 

@@ -18,13 +18,7 @@ pub enum ObstacleDrawing {
     Cylinder { radius: f64, height: f64 },
     /// Two straight arms (boxes of `arm_length` x `thickness` x `height`) from the vertex
     /// `apex` (body frame) at +-`opening_angle_degrees`/2 about body +x, in the body x-y plane.
-    Wedge {
-        arm_length: f64,
-        thickness: f64,
-        opening_angle_degrees: f64,
-        height: f64,
-        apex: [f64; 3],
-    },
+    Wedge { arm_length: f64, thickness: f64, opening_angle_degrees: f64, height: f64, apex: [f64; 3] },
 }
 
 impl ObstacleDrawing {
@@ -33,16 +27,8 @@ impl ObstacleDrawing {
     pub(crate) fn problem(&self) -> Option<String> {
         let (sizes, apex): (Vec<(&str, f64)>, [f64; 3]) = match self {
             ObstacleDrawing::Sphere { radius } => (vec![("radius", *radius)], [0.0; 3]),
-            ObstacleDrawing::Cylinder { radius, height } => {
-                (vec![("radius", *radius), ("height", *height)], [0.0; 3])
-            }
-            ObstacleDrawing::Wedge {
-                arm_length,
-                thickness,
-                opening_angle_degrees,
-                height,
-                apex,
-            } => (
+            ObstacleDrawing::Cylinder { radius, height } => (vec![("radius", *radius), ("height", *height)], [0.0; 3]),
+            ObstacleDrawing::Wedge { arm_length, thickness, opening_angle_degrees, height, apex } => (
                 vec![
                     ("arm_length", *arm_length),
                     ("thickness", *thickness),
@@ -52,37 +38,22 @@ impl ObstacleDrawing {
                 *apex,
             ),
         };
-        if let Some((name, value)) = sizes
-            .iter()
-            .find(|(_, value)| !(value.is_finite() && *value > 0.0))
-        {
+        if let Some((name, value)) = sizes.iter().find(|(_, value)| !(value.is_finite() && *value > 0.0)) {
             return Some(format!("{name} = {value} must be a finite positive number"));
         }
-        apex.iter()
-            .any(|value| !value.is_finite())
-            .then(|| format!("apex {apex:?} is not finite"))
+        apex.iter().any(|value| !value.is_finite()).then(|| format!("apex {apex:?} is not finite"))
     }
 
     /// The drawing as primitives posed in the body frame.
     fn parts(&self) -> Vec<Part> {
         match self {
             ObstacleDrawing::Sphere { radius } => {
-                vec![Part::Sphere {
-                    pose: Pose::identity(),
-                    diameter: 2.0 * radius,
-                }]
+                vec![Part::Sphere { pose: Pose::identity(), diameter: 2.0 * radius }]
             }
-            ObstacleDrawing::Cylinder { radius, height } => vec![Part::Cylinder {
-                pose: Pose::identity(),
-                size: [2.0 * radius, 2.0 * radius, *height],
-            }],
-            ObstacleDrawing::Wedge {
-                arm_length,
-                thickness,
-                opening_angle_degrees,
-                height,
-                apex,
-            } => {
+            ObstacleDrawing::Cylinder { radius, height } => {
+                vec![Part::Cylinder { pose: Pose::identity(), size: [2.0 * radius, 2.0 * radius, *height] }]
+            }
+            ObstacleDrawing::Wedge { arm_length, thickness, opening_angle_degrees, height, apex } => {
                 let half = 0.5 * opening_angle_degrees.to_radians();
                 [1.0, -1.0]
                     .iter()
@@ -94,13 +65,9 @@ impl ObstacleDrawing {
                             apex[1] + 0.5 * arm_length * direction[1],
                             apex[2],
                         ];
-                        let orientation =
-                            [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)];
+                        let orientation = [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)];
                         Part::Cube {
-                            pose: Pose {
-                                position: centre,
-                                orientation,
-                            },
+                            pose: Pose { position: centre, orientation },
                             size: [*arm_length, *thickness, *height],
                         }
                     })
@@ -126,21 +93,14 @@ struct Pose {
 
 impl Pose {
     fn identity() -> Self {
-        Pose {
-            position: [0.0; 3],
-            orientation: [1.0, 0.0, 0.0, 0.0],
-        }
+        Pose { position: [0.0; 3], orientation: [1.0, 0.0, 0.0, 0.0] }
     }
 
     /// This pose (a body's, in the lab) applied to `inner` (a part's, in the body).
     fn compose(&self, inner: &Pose) -> Pose {
         let rotated = rotate(self.orientation, inner.position);
         Pose {
-            position: [
-                self.position[0] + rotated[0],
-                self.position[1] + rotated[1],
-                self.position[2] + rotated[2],
-            ],
+            position: [self.position[0] + rotated[0], self.position[1] + rotated[1], self.position[2] + rotated[2]],
             orientation: multiply(self.orientation, inner.orientation),
         }
     }
@@ -148,11 +108,7 @@ impl Pose {
     fn to_json(self) -> JsonPose {
         let [w, x, y, z] = self.orientation;
         JsonPose {
-            position: Vector3 {
-                x: self.position[0],
-                y: self.position[1],
-                z: self.position[2],
-            },
+            position: Vector3 { x: self.position[0], y: self.position[1], z: self.position[2] },
             orientation: Quaternion { x, y, z, w },
         }
     }
@@ -171,11 +127,7 @@ fn multiply(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
     let [w, x, y, z] = q;
     // t = 2 (q_vec x v); v' = v + w t + q_vec x t
-    let t = [
-        2.0 * (y * v[2] - z * v[1]),
-        2.0 * (z * v[0] - x * v[2]),
-        2.0 * (x * v[1] - y * v[0]),
-    ];
+    let t = [2.0 * (y * v[2] - z * v[1]), 2.0 * (z * v[0] - x * v[2]), 2.0 * (x * v[1] - y * v[0])];
     [
         v[0] + w * t[0] + (y * t[2] - z * t[1]),
         v[1] + w * t[1] + (z * t[0] - x * t[2]),
@@ -211,10 +163,7 @@ struct Time {
 
 impl Time {
     fn from_nanoseconds(nanoseconds: u64) -> Self {
-        Time {
-            sec: nanoseconds / 1_000_000_000,
-            nsec: (nanoseconds % 1_000_000_000) as u32,
-        }
+        Time { sec: nanoseconds / 1_000_000_000, nsec: (nanoseconds % 1_000_000_000) as u32 }
     }
 }
 
@@ -259,24 +208,9 @@ struct Color {
     a: f64,
 }
 
-const SQUIRMER_COLOR: Color = Color {
-    r: 0.25,
-    g: 0.55,
-    b: 0.95,
-    a: 0.6,
-};
-const ARROW_COLOR: Color = Color {
-    r: 1.0,
-    g: 0.5,
-    b: 0.1,
-    a: 1.0,
-};
-const OBSTACLE_COLOR: Color = Color {
-    r: 0.6,
-    g: 0.6,
-    b: 0.6,
-    a: 0.85,
-};
+const SQUIRMER_COLOR: Color = Color { r: 0.25, g: 0.55, b: 0.95, a: 0.6 };
+const ARROW_COLOR: Color = Color { r: 1.0, g: 0.5, b: 0.1, a: 1.0 };
+const OBSTACLE_COLOR: Color = Color { r: 0.6, g: 0.6, b: 0.6, a: 0.85 };
 
 #[derive(Serialize)]
 struct Sphere {
@@ -371,24 +305,12 @@ pub(crate) fn particles_scene(record: &ParticlesRecord, radius: f64, log_time: u
     for particle in &record.particles {
         let position = particle.position;
         entity.spheres.push(Sphere {
-            pose: Pose {
-                position,
-                orientation: [1.0, 0.0, 0.0, 0.0],
-            }
-            .to_json(),
-            size: Vector3 {
-                x: 2.0 * radius,
-                y: 2.0 * radius,
-                z: 2.0 * radius,
-            },
+            pose: Pose { position, orientation: [1.0, 0.0, 0.0, 0.0] }.to_json(),
+            size: Vector3 { x: 2.0 * radius, y: 2.0 * radius, z: 2.0 * radius },
             color: SQUIRMER_COLOR,
         });
         entity.arrows.push(Arrow {
-            pose: Pose {
-                position,
-                orientation: quaternion_from_x_to(particle.orientation),
-            }
-            .to_json(),
+            pose: Pose { position, orientation: quaternion_from_x_to(particle.orientation) }.to_json(),
             shaft_length: 1.1 * radius,
             shaft_diameter: 0.2 * radius,
             head_length: 0.5 * radius,
@@ -396,63 +318,38 @@ pub(crate) fn particles_scene(record: &ParticlesRecord, radius: f64, log_time: u
             color: ARROW_COLOR,
         });
     }
-    serialize(&SceneUpdate {
-        deletions: Vec::new(),
-        entities: vec![entity],
-    })
+    serialize(&SceneUpdate { deletions: Vec::new(), entities: vec![entity] })
 }
 
 /// `/foxglove/scene` update replacing entity `obstacles`; `drawings[i]` draws
 /// `record.obstacles[i]` (the caller checks the counts agree).
-pub(crate) fn obstacles_scene(
-    record: &ObstaclesRecord,
-    drawings: &[ObstacleDrawing],
-    log_time: u64,
-) -> Vec<u8> {
+pub(crate) fn obstacles_scene(record: &ObstaclesRecord, drawings: &[ObstacleDrawing], log_time: u64) -> Vec<u8> {
     let mut entity = SceneEntity::new("obstacles", log_time);
     for (obstacle, drawing) in record.obstacles.iter().zip(drawings) {
-        let body = Pose {
-            position: obstacle.position,
-            orientation: obstacle.quaternion,
-        };
+        let body = Pose { position: obstacle.position, orientation: obstacle.quaternion };
         for part in drawing.parts() {
             match part {
                 Part::Sphere { pose, diameter } => entity.spheres.push(Sphere {
                     pose: body.compose(&pose).to_json(),
-                    size: Vector3 {
-                        x: diameter,
-                        y: diameter,
-                        z: diameter,
-                    },
+                    size: Vector3 { x: diameter, y: diameter, z: diameter },
                     color: OBSTACLE_COLOR,
                 }),
                 Part::Cylinder { pose, size } => entity.cylinders.push(Cylinder {
                     pose: body.compose(&pose).to_json(),
-                    size: Vector3 {
-                        x: size[0],
-                        y: size[1],
-                        z: size[2],
-                    },
+                    size: Vector3 { x: size[0], y: size[1], z: size[2] },
                     bottom_scale: 1.0,
                     top_scale: 1.0,
                     color: OBSTACLE_COLOR,
                 }),
                 Part::Cube { pose, size } => entity.cubes.push(Cube {
                     pose: body.compose(&pose).to_json(),
-                    size: Vector3 {
-                        x: size[0],
-                        y: size[1],
-                        z: size[2],
-                    },
+                    size: Vector3 { x: size[0], y: size[1], z: size[2] },
                     color: OBSTACLE_COLOR,
                 }),
             }
         }
     }
-    serialize(&SceneUpdate {
-        deletions: Vec::new(),
-        entities: vec![entity],
-    })
+    serialize(&SceneUpdate { deletions: Vec::new(), entities: vec![entity] })
 }
 
 #[derive(Serialize)]
@@ -492,11 +389,7 @@ pub(crate) struct PlaneSamples {
 /// (the record's index order is already Foxglove's row-major order), each cell holding
 /// float64 `u, v, w, p, solid`. The pose puts the grid's corner half a cell before sample
 /// (0, 0) and turns the grid's x-y plane onto the record's plane.
-pub(crate) fn plane_grid(
-    record: &FieldPlaneRecord,
-    samples: &PlaneSamples,
-    log_time: u64,
-) -> Vec<u8> {
+pub(crate) fn plane_grid(record: &FieldPlaneRecord, samples: &PlaneSamples, log_time: u64) -> Vec<u8> {
     const FIELDS: [&str; 5] = ["u", "v", "w", "p", "solid"];
     let half = std::f64::consts::FRAC_1_SQRT_2;
     // Quaternions [w, x, y, z] taking grid (x, y) onto the plane's (first, second) axes.
@@ -523,26 +416,15 @@ pub(crate) fn plane_grid(
     let grid = Grid {
         timestamp: Time::from_nanoseconds(log_time),
         frame_id: FRAME,
-        pose: Pose {
-            position: corner,
-            orientation,
-        }
-        .to_json(),
+        pose: Pose { position: corner, orientation }.to_json(),
         column_count: record.size[0],
-        cell_size: Vector2 {
-            x: record.spacing,
-            y: record.spacing,
-        },
+        cell_size: Vector2 { x: record.spacing, y: record.spacing },
         row_stride: cell_stride.saturating_mul(record.size[0]),
         cell_stride,
         fields: FIELDS
             .iter()
             .enumerate()
-            .map(|(slot, name)| PackedElementField {
-                name,
-                offset: 8 * slot as u32,
-                numeric_type: FLOAT64,
-            })
+            .map(|(slot, name)| PackedElementField { name, offset: 8 * slot as u32, numeric_type: FLOAT64 })
             .collect(),
         data: encode_f64s(&cells),
     };
@@ -565,17 +447,8 @@ mod tests {
     #[test]
     fn arrow_quaternion_turns_x_onto_the_direction() {
         // Tolerance 1e-12: a few roundings of unit-size numbers.
-        for e in [
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, -1.0],
-            [-1.0, 0.0, 0.0],
-            [0.6, -0.8, 0.0],
-        ] {
-            assert!(
-                close(rotate(quaternion_from_x_to(e), [1.0, 0.0, 0.0]), e),
-                "{e:?}"
-            );
+        for e in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.6, -0.8, 0.0]] {
+            assert!(close(rotate(quaternion_from_x_to(e), [1.0, 0.0, 0.0]), e), "{e:?}");
         }
     }
 

@@ -2,9 +2,7 @@
 //! and step ranges, as text or (through `Serialize`) JSON. Reads only each message's `step`,
 //! not the whole record.
 
-use super::reader::{
-    BatchError, ChannelReport, Mode, SegmentReport, Tables, expected_schema, scan_segment,
-};
+use super::reader::{BatchError, ChannelReport, Mode, SegmentReport, Tables, expected_schema, scan_segment};
 use super::{FOXGLOVE_TOPICS_PREFIX, LogError, log_dir, segment_paths};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -47,9 +45,7 @@ struct StepOnly {
 pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
     let segment_list = segment_paths(run_dir)?;
     if segment_list.is_empty() {
-        return Err(LogError::NoSegments {
-            path: log_dir(run_dir),
-        });
+        return Err(LogError::NoSegments { path: log_dir(run_dir) });
     }
     let mut segments = Vec::new();
     let mut warnings = Vec::new();
@@ -59,10 +55,7 @@ pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
         let scan = scan_segment(&path, Mode::Read, &mut |tables, batch| {
             let mut found = Vec::with_capacity(batch.len());
             for message in batch {
-                found.push((
-                    message.channel_id,
-                    step_of(tables, message.channel_id, &message.data)?,
-                ));
+                found.push((message.channel_id, step_of(tables, message.channel_id, &message.data)?));
             }
             for (channel_id, step) in found {
                 let entry = channel_steps.entry(channel_id).or_default();
@@ -83,17 +76,10 @@ pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
         };
         for (id, channel) in &scan.tables.channels {
             let (messages, channel_steps) = channel_steps.remove(id).unwrap_or_default();
-            let schema = scan
-                .tables
-                .schemas
-                .get(&channel.schema_id)
-                .map(|schema| schema.name.clone())
-                .unwrap_or_default();
+            let schema =
+                scan.tables.schemas.get(&channel.schema_id).map(|schema| schema.name.clone()).unwrap_or_default();
             if is_squirm_topic(&channel.topic) {
-                steps
-                    .entry(channel.topic.clone())
-                    .or_default()
-                    .extend(&channel_steps);
+                steps.entry(channel.topic.clone()).or_default().extend(&channel_steps);
             }
             report.channels.insert(
                 channel.topic.clone(),
@@ -111,15 +97,13 @@ pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
     let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
     for segment in &segments {
         for (topic, report) in &segment.channels {
-            let info = channels
-                .entry(topic.clone())
-                .or_insert_with(|| ChannelInfo {
-                    schema: report.schema.clone(),
-                    messages: 0,
-                    steps: None,
-                    first_step: None,
-                    last_step: None,
-                });
+            let info = channels.entry(topic.clone()).or_insert_with(|| ChannelInfo {
+                schema: report.schema.clone(),
+                messages: 0,
+                steps: None,
+                first_step: None,
+                last_step: None,
+            });
             info.messages += report.messages;
         }
     }
@@ -130,12 +114,7 @@ pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
             info.last_step = topic_steps.last().copied();
         }
     }
-    Ok(LogInfo {
-        log_dir: log_dir(run_dir),
-        segments,
-        channels,
-        warnings,
-    })
+    Ok(LogInfo { log_dir: log_dir(run_dir), segments, channels, warnings })
 }
 
 fn is_squirm_topic(topic: &str) -> bool {
@@ -148,32 +127,23 @@ fn step_of(tables: &Tables, channel_id: u16, data: &[u8]) -> Result<Option<u64>,
     if !is_squirm_topic(&channel.topic) {
         return Ok(None);
     }
-    serde_json::from_slice::<StepOnly>(data)
-        .map(|record| Some(record.step))
-        .map_err(|error| {
-            BatchError::Invalid(format!(
-                "{} message has no readable step: {}",
-                channel.topic,
-                super::one_line(&error.to_string())
-            ))
-        })
+    serde_json::from_slice::<StepOnly>(data).map(|record| Some(record.step)).map_err(|error| {
+        BatchError::Invalid(format!(
+            "{} message has no readable step: {}",
+            channel.topic,
+            super::one_line(&error.to_string())
+        ))
+    })
 }
 
 fn file_name(path: &Path) -> String {
-    path.file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default()
+    path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
 impl fmt::Display for LogInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let bytes: u64 = self.segments.iter().map(|segment| segment.bytes).sum();
-        writeln!(
-            f,
-            "log: {} ({} segments, {bytes} bytes)",
-            self.log_dir.display(),
-            self.segments.len()
-        )?;
+        writeln!(f, "log: {} ({} segments, {bytes} bytes)", self.log_dir.display(), self.segments.len())?;
         for segment in &self.segments {
             let state = if segment.complete { "complete" } else { "torn" };
             writeln!(
@@ -189,15 +159,9 @@ impl fmt::Display for LogInfo {
         writeln!(f, "channels:")?;
         let width = self.channels.keys().map(String::len).max().unwrap_or(0);
         for (topic, info) in &self.channels {
-            write!(
-                f,
-                "  {topic:width$}  {:22}  {:>7} messages",
-                info.schema, info.messages
-            )?;
+            write!(f, "  {topic:width$}  {:22}  {:>7} messages", info.schema, info.messages)?;
             match (info.steps, info.first_step, info.last_step) {
-                (Some(steps), Some(first), Some(last)) => {
-                    writeln!(f, "  {steps} steps from {first} to {last}")?
-                }
+                (Some(steps), Some(first), Some(last)) => writeln!(f, "  {steps} steps from {first} to {last}")?,
                 _ => writeln!(f)?,
             }
         }

@@ -27,10 +27,7 @@ use std::path::{Path, PathBuf};
 
 pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, describe_log};
-pub use reader::{
-    ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, repair_segment,
-    verify_segment,
-};
+pub use reader::{ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, repair_segment, verify_segment};
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
 
 /// Topic of the `/diagnostics` channel.
@@ -97,14 +94,8 @@ pub const GRID_SCHEMA: ChannelSchema = ChannelSchema {
 };
 
 /// Every schema the writer can emit.
-pub const ALL_SCHEMAS: [ChannelSchema; 6] = [
-    DIAGNOSTICS_SCHEMA,
-    PARTICLES_SCHEMA,
-    OBSTACLES_SCHEMA,
-    FIELD_PLANE_SCHEMA,
-    SCENE_UPDATE_SCHEMA,
-    GRID_SCHEMA,
-];
+pub const ALL_SCHEMAS: [ChannelSchema; 6] =
+    [DIAGNOSTICS_SCHEMA, PARTICLES_SCHEMA, OBSTACLES_SCHEMA, FIELD_PLANE_SCHEMA, SCENE_UPDATE_SCHEMA, GRID_SCHEMA];
 
 /// What went wrong with a log file. Every message is one line naming the file.
 #[derive(Debug, thiserror::Error)]
@@ -122,21 +113,10 @@ pub enum LogError {
     Mcap { path: PathBuf, reason: String },
     /// A record holds a NaN or an infinity; it is refused before it reaches the file.
     #[error("{}: {topic} at step {step}: {field} is {value}, not a finite number; it is not logged", path.display())]
-    NonFinite {
-        path: PathBuf,
-        topic: String,
-        step: u64,
-        field: String,
-        value: f64,
-    },
+    NonFinite { path: PathBuf, topic: String, step: u64, field: String, value: f64 },
     /// A record does not fit the channel layout (unknown plane, wrong array length, ...).
     #[error("{}: {topic} at step {step}: {reason}", path.display())]
-    BadRecord {
-        path: PathBuf,
-        topic: String,
-        step: u64,
-        reason: String,
-    },
+    BadRecord { path: PathBuf, topic: String, step: u64, reason: String },
     /// The channel layout given to the writer is unusable.
     #[error("{}: bad channel layout: {reason}", path.display())]
     BadLayout { path: PathBuf, reason: String },
@@ -157,25 +137,15 @@ pub enum LogError {
 
 impl LogError {
     pub(crate) fn io(path: &Path, action: &'static str, source: std::io::Error) -> Self {
-        LogError::Io {
-            path: path.to_path_buf(),
-            action,
-            source,
-        }
+        LogError::Io { path: path.to_path_buf(), action, source }
     }
 
     pub(crate) fn corrupt(path: &Path, reason: impl Into<String>) -> Self {
-        LogError::Corrupt {
-            path: path.to_path_buf(),
-            reason: reason.into(),
-        }
+        LogError::Corrupt { path: path.to_path_buf(), reason: reason.into() }
     }
 
     pub(crate) fn mcap(path: &Path, error: mcap::McapError) -> Self {
-        LogError::Mcap {
-            path: path.to_path_buf(),
-            reason: one_line(&error.to_string()),
-        }
+        LogError::Mcap { path: path.to_path_buf(), reason: one_line(&error.to_string()) }
     }
 }
 
@@ -209,9 +179,7 @@ impl ChannelSequences {
 
     /// Topics and their next sequence numbers, sorted by topic.
     pub fn iter(&self) -> impl Iterator<Item = (&str, u32)> {
-        self.next
-            .iter()
-            .map(|(topic, next)| (topic.as_str(), *next))
+        self.next.iter().map(|(topic, next)| (topic.as_str(), *next))
     }
 
     /// Canonical bytes for checkpoint state: entry count (u32 LE), then per topic in sorted
@@ -231,9 +199,7 @@ impl ChannelSequences {
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, LogError> {
         fn take<'a>(bytes: &mut &'a [u8], count: usize) -> Result<&'a [u8], LogError> {
             if bytes.len() < count {
-                return Err(LogError::BadSequences {
-                    reason: "it ends early".into(),
-                });
+                return Err(LogError::BadSequences { reason: "it ends early".into() });
             }
             let (head, tail) = bytes.split_at(count);
             *bytes = tail;
@@ -250,23 +216,17 @@ impl ChannelSequences {
         for _ in 0..count {
             let length = take_u32(&mut rest)? as usize;
             let topic = std::str::from_utf8(take(&mut rest, length)?)
-                .map_err(|_| LogError::BadSequences {
-                    reason: "a topic is not UTF-8".into(),
-                })?
+                .map_err(|_| LogError::BadSequences { reason: "a topic is not UTF-8".into() })?
                 .to_string();
             if previous.as_ref().is_some_and(|previous| *previous >= topic) {
-                return Err(LogError::BadSequences {
-                    reason: "topics are not sorted".into(),
-                });
+                return Err(LogError::BadSequences { reason: "topics are not sorted".into() });
             }
             let next = take_u32(&mut rest)?;
             table.next.insert(topic.clone(), next);
             previous = Some(topic);
         }
         if !rest.is_empty() {
-            return Err(LogError::BadSequences {
-                reason: format!("{} bytes follow the table", rest.len()),
-            });
+            return Err(LogError::BadSequences { reason: format!("{} bytes follow the table", rest.len()) });
         }
         Ok(table)
     }

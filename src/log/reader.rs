@@ -15,9 +15,9 @@
 use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use super::writer::segment_options;
 use super::{
-    DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX, GRID_SCHEMA,
-    GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA,
-    PARTICLES_TOPIC, SCENE_TOPIC, SCENE_UPDATE_SCHEMA, log_dir, segment_paths,
+    DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX, GRID_SCHEMA, GRID_TOPIC_PREFIX,
+    LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC, SCENE_TOPIC, SCENE_UPDATE_SCHEMA,
+    log_dir, segment_paths,
 };
 use mcap::records::{MessageHeader, Metadata, Record, op};
 use serde::Serialize;
@@ -89,9 +89,7 @@ pub struct RepairReport {
 pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
     let segments = segment_paths(run_dir)?;
     if segments.is_empty() {
-        return Err(LogError::NoSegments {
-            path: log_dir(run_dir),
-        });
+        return Err(LogError::NoSegments { path: log_dir(run_dir) });
     }
     let mut diagnostics = BTreeMap::new();
     let mut particles = BTreeMap::new();
@@ -104,10 +102,7 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
             let mut decoded = Vec::with_capacity(batch.len());
             for message in batch {
                 let channel = tables.channel(message.channel_id)?;
-                decoded.push((
-                    message.channel_id,
-                    decode_message(tables, channel, message)?,
-                ));
+                decoded.push((message.channel_id, decode_message(tables, channel, message)?));
             }
             // The whole batch decoded: only now does it count.
             for (channel_id, item) in &decoded {
@@ -139,10 +134,7 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
     log.diagnostics = diagnostics.into_values().collect();
     log.particles = particles.into_values().collect();
     log.obstacles = obstacles.into_values().collect();
-    log.fields = fields
-        .into_iter()
-        .map(|(name, steps)| (name, steps.into_values().collect()))
-        .collect();
+    log.fields = fields.into_iter().map(|(name, steps)| (name, steps.into_values().collect())).collect();
     Ok(log)
 }
 
@@ -179,21 +171,14 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
             dropped: None,
         });
     }
-    let name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
     let temporary = path.with_file_name(format!("{name}.repair.tmp"));
     let mut output = RepairOutput::create(&temporary)?;
-    let written = scan_segment(path, Mode::Read, &mut |tables, batch| {
-        output.write_batch(tables, batch)
-    })
-    .and_then(|scan| {
-        output
-            .declare(&scan.tables)
-            .map_err(BatchError::into_log_error(&temporary))?;
-        Ok(scan)
-    });
+    let written =
+        scan_segment(path, Mode::Read, &mut |tables, batch| output.write_batch(tables, batch)).and_then(|scan| {
+            output.declare(&scan.tables).map_err(BatchError::into_log_error(&temporary))?;
+            Ok(scan)
+        });
     let (chunks_kept, messages_kept) = (output.chunks, output.messages);
     let scan = match written.and_then(|scan| output.finish().map(|()| scan)) {
         Ok(scan) => scan,
@@ -205,10 +190,7 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
     };
     std::fs::rename(&temporary, path)
         .map_err(|error| LogError::io(path, "replace the torn segment with its repair", error))?;
-    if let Some(parent) = path
-        .parent()
-        .filter(|parent| !parent.as_os_str().is_empty())
-    {
+    if let Some(parent) = path.parent().filter(|parent| !parent.as_os_str().is_empty()) {
         File::open(parent)
             .and_then(|folder| folder.sync_all())
             .map_err(|error| LogError::io(parent, "sync the log folder", error))?;
@@ -237,8 +219,7 @@ struct RepairOutput {
 
 impl RepairOutput {
     fn create(path: &Path) -> Result<Self, LogError> {
-        let file = File::create(path)
-            .map_err(|error| LogError::io(path, "create the repaired segment", error))?;
+        let file = File::create(path).map_err(|error| LogError::io(path, "create the repaired segment", error))?;
         let writer = segment_options(env!("CARGO_PKG_VERSION"))
             .create(std::io::BufWriter::new(file))
             .map_err(|error| LogError::mcap(path, error))?;
@@ -263,9 +244,7 @@ impl RepairOutput {
         let mut declared = false;
         for (id, schema) in &tables.schemas {
             if self.schemas.insert(*id) {
-                self.writer
-                    .add_schema_with_id(*id, &schema.name, &schema.encoding, &schema.data)
-                    .map_err(fatal)?;
+                self.writer.add_schema_with_id(*id, &schema.name, &schema.encoding, &schema.data).map_err(fatal)?;
                 declared = true;
             }
         }
@@ -303,23 +282,20 @@ impl RepairOutput {
                 .write_to_known_channel(&header, &message.data)
                 .map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
         }
-        self.writer
-            .flush()
-            .map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
+        self.writer.flush().map_err(|error| BatchError::Fatal(LogError::mcap(&self.path, error)))?;
         self.chunks += 1;
         self.messages += batch.len() as u64;
         Ok(())
     }
 
     fn finish(mut self) -> Result<(), LogError> {
-        self.writer
-            .finish()
-            .map_err(|error| LogError::mcap(&self.path, error))?;
-        let file = self.writer.into_inner().into_inner().map_err(|error| {
-            LogError::io(&self.path, "write the repaired segment", error.into_error())
-        })?;
-        file.sync_all()
-            .map_err(|error| LogError::io(&self.path, "sync the repaired segment", error))
+        self.writer.finish().map_err(|error| LogError::mcap(&self.path, error))?;
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|error| LogError::io(&self.path, "write the repaired segment", error.into_error()))?;
+        file.sync_all().map_err(|error| LogError::io(&self.path, "sync the repaired segment", error))
     }
 }
 
@@ -366,18 +342,14 @@ fn decode_message(
     message: &RawMessage,
 ) -> Result<Option<Decoded>, BatchError> {
     let topic = channel.topic.as_str();
-    let invalid =
-        |what: String| BatchError::Invalid(format!("{topic} message {}: {what}", message.sequence));
+    let invalid = |what: String| BatchError::Invalid(format!("{topic} message {}: {what}", message.sequence));
     if let Some(expected) = expected_schema(topic) {
         let schema = tables.schemas.get(&channel.schema_id);
         if schema.map(|schema| schema.name.as_str()) != Some(expected) {
             return Err(invalid(format!("channel schema is not {expected}")));
         }
         if channel.message_encoding != "json" {
-            return Err(invalid(format!(
-                "encoding {:?} is not json",
-                channel.message_encoding
-            )));
+            return Err(invalid(format!("encoding {:?} is not json", channel.message_encoding)));
         }
     } else if channel.message_encoding != "json" {
         return Ok(None);
@@ -394,10 +366,7 @@ fn decode_message(
             let name = topic[FIELDS_TOPIC_PREFIX.len()..].to_string();
             let record: FieldPlaneRecord = parse(data).map_err(invalid)?;
             if record.name != name {
-                return Err(invalid(format!(
-                    "plane name {:?} differs from the topic",
-                    record.name
-                )));
+                return Err(invalid(format!("plane name {:?} differs from the topic", record.name)));
             }
             Decoded::Field(name, record)
         }
@@ -434,12 +403,8 @@ impl ChannelCounts {
             .iter()
             .map(|(id, channel)| {
                 let (messages, steps) = self.by_channel.get(id).copied().unwrap_or((0, None));
-                let schema = scan
-                    .tables
-                    .schemas
-                    .get(&channel.schema_id)
-                    .map(|schema| schema.name.clone())
-                    .unwrap_or_default();
+                let schema =
+                    scan.tables.schemas.get(&channel.schema_id).map(|schema| schema.name.clone()).unwrap_or_default();
                 let report = ChannelReport {
                     schema,
                     messages,
@@ -499,9 +464,7 @@ pub(crate) struct Tables {
 
 impl Tables {
     pub(crate) fn channel(&self, id: u16) -> Result<&ChannelEntry, BatchError> {
-        self.channels
-            .get(&id)
-            .ok_or_else(|| BatchError::Invalid(format!("a message refers to unknown channel {id}")))
+        self.channels.get(&id).ok_or_else(|| BatchError::Invalid(format!("a message refers to unknown channel {id}")))
     }
 }
 
@@ -577,8 +540,7 @@ fn looks_complete(path: &Path) -> Result<bool, LogError> {
     if length < MAGIC.len() as u64 + tail_length {
         return Ok(false);
     }
-    file.seek(SeekFrom::Start(length - tail_length))
-        .map_err(read_error)?;
+    file.seek(SeekFrom::Start(length - tail_length)).map_err(read_error)?;
     let mut tail = [0u8; (FOOTER_RECORD_BYTES as usize) + 8];
     file.read_exact(&mut tail).map_err(read_error)?;
     Ok(tail[0] == op::FOOTER && tail[1..9] == 20u64.to_le_bytes() && &tail[29..] == MAGIC)
@@ -603,9 +565,7 @@ struct RawRecord {
 
 impl RecordSource {
     fn read_exact(&mut self, buffer: &mut [u8]) -> Result<(), String> {
-        self.reader
-            .read_exact(buffer)
-            .map_err(|error| format!("read failed at byte {}: {error}", self.offset))?;
+        self.reader.read_exact(buffer).map_err(|error| format!("read failed at byte {}: {error}", self.offset))?;
         self.offset += buffer.len() as u64;
         Ok(())
     }
@@ -626,9 +586,7 @@ impl RecordSource {
             return Ok(None);
         }
         if remaining < 9 {
-            return Err(format!(
-                "the file ends inside a record header at byte {offset}"
-            ));
+            return Err(format!("the file ends inside a record header at byte {offset}"));
         }
         let mut header = [0u8; 9];
         self.read_exact(&mut header)?;
@@ -637,10 +595,7 @@ impl RecordSource {
         length_bytes.copy_from_slice(&header[1..]);
         let body_length = u64::from_le_bytes(length_bytes);
         if body_length > remaining - 9 {
-            return Err(format!(
-                "the file ends inside a {} record that starts at byte {offset}",
-                record_name(opcode)
-            ));
+            return Err(format!("the file ends inside a {} record that starts at byte {offset}", record_name(opcode)));
         }
         let mut body = vec![0u8; body_length as usize];
         self.read_exact(&mut body)?;
@@ -655,11 +610,7 @@ impl RecordSource {
             self.hash(&header);
             self.hash(&body);
         }
-        Ok(Some(RawRecord {
-            opcode,
-            offset,
-            body,
-        }))
+        Ok(Some(RawRecord { opcode, offset, body }))
     }
 }
 
@@ -709,11 +660,7 @@ struct SummaryFacts {
 
 /// Scan a segment record by record, handing every complete chunk's messages (or a message
 /// outside chunks) to `on_batch` as one batch.
-pub(crate) fn scan_segment(
-    path: &Path,
-    mode: Mode,
-    on_batch: &mut BatchSink<'_>,
-) -> Result<Scan, LogError> {
+pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>) -> Result<Scan, LogError> {
     let read_error = |error| LogError::io(path, "read the log segment", error);
     let file = File::open(path).map_err(read_error)?;
     let length = file.metadata().map_err(read_error)?.len();
@@ -726,24 +673,14 @@ pub(crate) fn scan_segment(
         summary_crc: crc32fast::Hasher::new(),
         in_summary: false,
     };
-    let mut scan = Scan {
-        tables: Tables::default(),
-        complete: false,
-        bytes: length,
-        chunks: 0,
-        messages: 0,
-        warning: None,
-    };
+    let mut scan =
+        Scan { tables: Tables::default(), complete: false, bytes: length, chunks: 0, messages: 0, warning: None };
     let magic_present = (length as usize).min(MAGIC.len());
     let mut magic = vec![0u8; magic_present];
-    source
-        .read_exact(&mut magic)
-        .map_err(|reason| LogError::corrupt(path, reason))?;
+    source.read_exact(&mut magic).map_err(|reason| LogError::corrupt(path, reason))?;
     source.data_crc.update(&magic);
     if magic[..] != MAGIC[..magic_present] {
-        return Err(LogError::NotMcap {
-            path: path.to_path_buf(),
-        });
+        return Err(LogError::NotMcap { path: path.to_path_buf() });
     }
     if mode == Mode::Verify && !complete_tail {
         return Err(LogError::corrupt(
@@ -784,10 +721,7 @@ fn scan_records(
 ) -> Result<(), BatchError> {
     let invalid = BatchError::Invalid;
     if source.length < MAGIC.len() as u64 {
-        return Err(invalid(format!(
-            "the file ends inside the opening magic ({} bytes)",
-            source.length
-        )));
+        return Err(invalid(format!("the file ends inside the opening magic ({} bytes)", source.length)));
     }
     let mut chunk_offsets = BTreeSet::new();
     let mut message_counts: BTreeMap<u16, u64> = BTreeMap::new();
@@ -796,16 +730,9 @@ fn scan_records(
     let mut data_end = false;
     loop {
         let Some(record) = source.next().map_err(invalid)? else {
-            return Err(invalid(format!(
-                "the file ends after byte {} without a footer",
-                source.offset
-            )));
+            return Err(invalid(format!("the file ends after byte {} without a footer", source.offset)));
         };
-        let RawRecord {
-            opcode,
-            offset,
-            body,
-        } = record;
+        let RawRecord { opcode, offset, body } = record;
         if !seen_header {
             if opcode != op::HEADER {
                 return Err(invalid("the first record is not a header".into()));
@@ -823,10 +750,7 @@ fn scan_records(
                 add_definition(&mut scan.tables, record, data_end).map_err(invalid)?;
             }
             op::MESSAGE | op::CHUNK if data_end => {
-                return Err(invalid(format!(
-                    "{} record in the summary section at byte {offset}",
-                    record_name(opcode)
-                )));
+                return Err(invalid(format!("{} record in the summary section at byte {offset}", record_name(opcode))));
             }
             op::MESSAGE => {
                 let message = parse_message(offset, &body).map_err(invalid)?;
@@ -857,12 +781,8 @@ fn scan_records(
                 let Record::DataEnd(end) = parse(opcode, offset, &body).map_err(invalid)? else {
                     return Err(invalid(format!("bad data end record at byte {offset}")));
                 };
-                let computed =
-                    std::mem::replace(&mut source.data_crc, crc32fast::Hasher::new()).finalize();
-                if mode == Mode::Verify
-                    && end.data_section_crc != 0
-                    && end.data_section_crc != computed
-                {
+                let computed = std::mem::replace(&mut source.data_crc, crc32fast::Hasher::new()).finalize();
+                if mode == Mode::Verify && end.data_section_crc != 0 && end.data_section_crc != computed {
                     return Err(invalid(format!(
                         "data section CRC is {computed:08x}, the data end record says {:08x}",
                         end.data_section_crc
@@ -871,9 +791,7 @@ fn scan_records(
                 data_end = true;
             }
             op::STATISTICS => {
-                if let Record::Statistics(statistics) =
-                    parse(opcode, offset, &body).map_err(invalid)?
-                {
+                if let Record::Statistics(statistics) = parse(opcode, offset, &body).map_err(invalid)? {
                     summary.statistics = Some(statistics);
                 }
             }
@@ -890,33 +808,21 @@ fn scan_records(
                 source.read_exact(&mut magic).map_err(invalid)?;
                 if magic != MAGIC || source.offset != source.length {
                     return Err(invalid(
-                        "the footer is not followed by the closing magic and the end of the file"
-                            .into(),
+                        "the footer is not followed by the closing magic and the end of the file".into(),
                     ));
                 }
                 if !data_end {
                     return Err(invalid("the footer comes without a data end record".into()));
                 }
                 if mode == Mode::Verify {
-                    let computed =
-                        std::mem::replace(&mut source.summary_crc, crc32fast::Hasher::new())
-                            .finalize();
-                    verify_summary(
-                        &footer,
-                        computed,
-                        &summary,
-                        &chunk_offsets,
-                        &message_counts,
-                        scan,
-                    )
-                    .map_err(invalid)?;
+                    let computed = std::mem::replace(&mut source.summary_crc, crc32fast::Hasher::new()).finalize();
+                    verify_summary(&footer, computed, &summary, &chunk_offsets, &message_counts, scan)
+                        .map_err(invalid)?;
                 }
                 return Ok(());
             }
             op::ATTACHMENT if mode == Mode::Verify => {
-                return Err(invalid(format!(
-                    "unexpected attachment record at byte {offset}"
-                )));
+                return Err(invalid(format!("unexpected attachment record at byte {offset}")));
             }
             op::MESSAGE_INDEX | op::METADATA_INDEX | op::SUMMARY_OFFSET | op::ATTACHMENT_INDEX
                 if mode == Mode::Verify =>
@@ -940,16 +846,10 @@ fn verify_summary(
 ) -> Result<(), String> {
     let first = summary.first_record.unwrap_or(0);
     if footer.summary_start != first {
-        return Err(format!(
-            "the footer puts the summary at byte {}, it starts at {first}",
-            footer.summary_start
-        ));
+        return Err(format!("the footer puts the summary at byte {}, it starts at {first}", footer.summary_start));
     }
     if footer.summary_crc != 0 && footer.summary_crc != summary_crc {
-        return Err(format!(
-            "summary CRC is {summary_crc:08x}, the footer says {:08x}",
-            footer.summary_crc
-        ));
+        return Err(format!("summary CRC is {summary_crc:08x}, the footer says {:08x}", footer.summary_crc));
     }
     let Some(statistics) = &summary.statistics else {
         return Err("the summary has no statistics record".into());
@@ -961,21 +861,12 @@ fn verify_summary(
         ));
     }
     if u64::from(statistics.chunk_count) != scan.chunks {
-        return Err(format!(
-            "statistics count {} chunks, the file holds {}",
-            statistics.chunk_count, scan.chunks
-        ));
+        return Err(format!("statistics count {} chunks, the file holds {}", statistics.chunk_count, scan.chunks));
     }
     for (channel, count) in message_counts {
-        let listed = statistics
-            .channel_message_counts
-            .get(channel)
-            .copied()
-            .unwrap_or(0);
+        let listed = statistics.channel_message_counts.get(channel).copied().unwrap_or(0);
         if listed != *count {
-            return Err(format!(
-                "statistics count {listed} messages on channel {channel}, the file holds {count}"
-            ));
+            return Err(format!("statistics count {listed} messages on channel {channel}, the file holds {count}"));
         }
     }
     let indexed: BTreeSet<u64> = summary.chunk_index_offsets.iter().copied().collect();
@@ -996,27 +887,17 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
             if header.id == 0 {
                 return Err("a schema record has id 0".into());
             }
-            let entry = SchemaEntry {
-                name: header.name,
-                encoding: header.encoding,
-                data: data.into_owned(),
-            };
+            let entry = SchemaEntry { name: header.name, encoding: header.encoding, data: data.into_owned() };
             match tables.schemas.get(&header.id) {
                 Some(known)
-                    if known.name != entry.name
-                        || known.encoding != entry.encoding
-                        || known.data != entry.data =>
+                    if known.name != entry.name || known.encoding != entry.encoding || known.data != entry.data =>
                 {
-                    Err(format!(
-                        "schema {} is defined twice, differently",
-                        header.id
-                    ))
+                    Err(format!("schema {} is defined twice, differently", header.id))
                 }
                 Some(_) => Ok(()),
-                None if in_summary => Err(format!(
-                    "the summary lists schema {} that the data never defined",
-                    header.id
-                )),
+                None if in_summary => {
+                    Err(format!("the summary lists schema {} that the data never defined", header.id))
+                }
                 None => {
                     tables.schemas.insert(header.id, entry);
                     Ok(())
@@ -1025,10 +906,7 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
         }
         Record::Channel(channel) => {
             if channel.schema_id != 0 && !tables.schemas.contains_key(&channel.schema_id) {
-                return Err(format!(
-                    "channel {} refers to unknown schema {}",
-                    channel.topic, channel.schema_id
-                ));
+                return Err(format!("channel {} refers to unknown schema {}", channel.topic, channel.schema_id));
             }
             let entry = ChannelEntry {
                 schema_id: channel.schema_id,
@@ -1043,16 +921,12 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
                         || known.message_encoding != entry.message_encoding
                         || known.metadata != entry.metadata =>
                 {
-                    Err(format!(
-                        "channel {} is defined twice, differently",
-                        channel.id
-                    ))
+                    Err(format!("channel {} is defined twice, differently", channel.id))
                 }
                 Some(_) => Ok(()),
-                None if in_summary => Err(format!(
-                    "the summary lists channel {} that the data never defined",
-                    entry.topic
-                )),
+                None if in_summary => {
+                    Err(format!("the summary lists channel {} that the data never defined", entry.topic))
+                }
                 None => {
                     tables.channels.insert(channel.id, entry);
                     Ok(())
@@ -1082,28 +956,19 @@ fn read_chunk(tables: &mut Tables, offset: u64, body: &[u8]) -> Result<Vec<RawMe
         return Err(format!("bad chunk record at byte {offset}"));
     };
     if header.uncompressed_size > MAX_CHUNK_BYTES {
-        return Err(format!(
-            "chunk at byte {offset} claims {} uncompressed bytes",
-            header.uncompressed_size
-        ));
+        return Err(format!("chunk at byte {offset} claims {} uncompressed bytes", header.uncompressed_size));
     }
     let content = match header.compression.as_str() {
         "" => data.into_owned(),
         "zstd" => {
             let mut content = Vec::new();
             zstd::stream::read::Decoder::with_buffer(&data[..])
-                .and_then(|decoder| {
-                    decoder
-                        .take(header.uncompressed_size + 1)
-                        .read_to_end(&mut content)
-                })
+                .and_then(|decoder| decoder.take(header.uncompressed_size + 1).read_to_end(&mut content))
                 .map_err(|error| format!("chunk at byte {offset} does not decompress: {error}"))?;
             content
         }
         other => {
-            return Err(format!(
-                "chunk at byte {offset} uses unsupported compression {other:?}"
-            ));
+            return Err(format!("chunk at byte {offset} uses unsupported compression {other:?}"));
         }
     };
     if content.len() as u64 != header.uncompressed_size {
@@ -1120,32 +985,22 @@ fn read_chunk(tables: &mut Tables, offset: u64, body: &[u8]) -> Result<Vec<RawMe
     let mut rest = &content[..];
     while !rest.is_empty() {
         if rest.len() < 9 {
-            return Err(format!(
-                "chunk at byte {offset} ends inside a record header"
-            ));
+            return Err(format!("chunk at byte {offset} ends inside a record header"));
         }
         let opcode = rest[0];
         let mut length_bytes = [0u8; 8];
         length_bytes.copy_from_slice(&rest[1..9]);
         let length = u64::from_le_bytes(length_bytes);
         if length > (rest.len() - 9) as u64 {
-            return Err(format!(
-                "chunk at byte {offset} ends inside a {} record",
-                record_name(opcode)
-            ));
+            return Err(format!("chunk at byte {offset} ends inside a {} record", record_name(opcode)));
         }
         let (record_body, tail) = rest[9..].split_at(length as usize);
         rest = tail;
         match opcode {
-            op::SCHEMA | op::CHANNEL => {
-                add_definition(tables, parse(opcode, offset, record_body)?, false)?
-            }
+            op::SCHEMA | op::CHANNEL => add_definition(tables, parse(opcode, offset, record_body)?, false)?,
             op::MESSAGE => messages.push(parse_message(offset, record_body)?),
             other => {
-                return Err(format!(
-                    "chunk at byte {offset} holds a {} record",
-                    record_name(other)
-                ));
+                return Err(format!("chunk at byte {offset} holds a {} record", record_name(other)));
             }
         }
     }

@@ -9,14 +9,11 @@
 //! crash loses only messages after the newest checkpoint, which a resume writes again.
 
 use super::foxglove::{self, ObstacleDrawing, PlaneSamples};
-use super::records::{
-    DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s,
-};
+use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s};
 use super::{
-    ChannelSchema, ChannelSequences, DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA,
-    FIELDS_TOPIC_PREFIX, GRID_SCHEMA, GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA,
-    OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC, SCENE_TOPIC, SCENE_UPDATE_SCHEMA,
-    log_time_nanoseconds,
+    ChannelSchema, ChannelSequences, DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX,
+    GRID_SCHEMA, GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC,
+    SCENE_TOPIC, SCENE_UPDATE_SCHEMA, log_time_nanoseconds,
 };
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
@@ -89,21 +86,15 @@ impl SegmentWriter {
         start: &ChannelSequences,
     ) -> Result<SegmentWriter, LogError> {
         check_layout(path, layout)?;
-        if let Some(parent) = path
-            .parent()
-            .filter(|parent| !parent.as_os_str().is_empty())
-        {
-            std::fs::create_dir_all(parent)
-                .map_err(|error| LogError::io(parent, "create the log folder", error))?;
+        if let Some(parent) = path.parent().filter(|parent| !parent.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|error| LogError::io(parent, "create the log folder", error))?;
         }
         let file = OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(path)
             .map_err(|error| LogError::io(path, "create the log segment", error))?;
-        let sync_handle = file
-            .try_clone()
-            .map_err(|error| LogError::io(path, "open the log segment", error))?;
+        let sync_handle = file.try_clone().map_err(|error| LogError::io(path, "open the log segment", error))?;
         let mcap = segment_options(&metadata.version)
             .create(BufWriter::new(file))
             .map_err(|error| LogError::mcap(path, error))?;
@@ -132,16 +123,11 @@ impl SegmentWriter {
             ("version".to_string(), metadata.version.clone()),
             ("config".to_string(), metadata.config_toml.clone()),
         ]);
-        for (name, entries) in [
-            ("squirm", &run),
-            ("squirm.build", &metadata.build),
-            ("squirm.host", &metadata.host_facts),
-        ] {
+        for (name, entries) in
+            [("squirm", &run), ("squirm.build", &metadata.build), ("squirm.host", &metadata.host_facts)]
+        {
             self.mcap
-                .write_metadata(&Metadata {
-                    name: name.to_string(),
-                    metadata: entries.clone(),
-                })
+                .write_metadata(&Metadata { name: name.to_string(), metadata: entries.clone() })
                 .map_err(|error| LogError::mcap(&self.path, error))?;
         }
         Ok(())
@@ -180,11 +166,7 @@ impl SegmentWriter {
                 .add_channel(schema_id, &topic, "json", &BTreeMap::new())
                 .map_err(|error| LogError::mcap(&self.path, error))?;
             self.by_topic.insert(topic.clone(), self.channels.len());
-            self.channels.push(Channel {
-                next_sequence: start.next(&topic),
-                topic,
-                id,
-            });
+            self.channels.push(Channel { next_sequence: start.next(&topic), topic, id });
         }
         Ok(())
     }
@@ -306,30 +288,18 @@ impl SegmentWriter {
     }
 
     /// Decode and check a plane's arrays.
-    fn plane_samples(
-        &self,
-        topic: &str,
-        record: &FieldPlaneRecord,
-    ) -> Result<PlaneSamples, LogError> {
+    fn plane_samples(&self, topic: &str, record: &FieldPlaneRecord) -> Result<PlaneSamples, LogError> {
         let expected = record.size[0] as usize * record.size[1] as usize;
         let mut arrays = Vec::with_capacity(5);
-        for (name, text) in [
-            ("u", &record.u),
-            ("v", &record.v),
-            ("w", &record.w),
-            ("p", &record.p),
-            ("solid", &record.solid),
-        ] {
+        for (name, text) in
+            [("u", &record.u), ("v", &record.v), ("w", &record.w), ("p", &record.p), ("solid", &record.solid)]
+        {
             let Some(values) = decode_f64s(text) else {
                 let reason = format!("{name} is not base64 of little-endian f64 values");
                 return Err(self.bad_record(topic, record.step, reason));
             };
             if values.len() != expected {
-                let reason = format!(
-                    "{name} holds {} values, size {:?} needs {expected}",
-                    values.len(),
-                    record.size
-                );
+                let reason = format!("{name} holds {} values, size {:?} needs {expected}", values.len(), record.size);
                 return Err(self.bad_record(topic, record.step, reason));
             }
             let mut check = FiniteCheck::new(&self.path, topic, record.step);
@@ -341,31 +311,16 @@ impl SegmentWriter {
         }
         let mut arrays = arrays.into_iter();
         let mut next = || arrays.next().unwrap_or_default();
-        Ok(PlaneSamples {
-            u: next(),
-            v: next(),
-            w: next(),
-            p: next(),
-            solid: next(),
-        })
+        Ok(PlaneSamples { u: next(), v: next(), w: next(), p: next(), solid: next() })
     }
 
     fn bad_record(&self, topic: &str, step: u64, reason: String) -> LogError {
-        LogError::BadRecord {
-            path: self.path.clone(),
-            topic: topic.to_string(),
-            step,
-            reason,
-        }
+        LogError::BadRecord { path: self.path.clone(), topic: topic.to_string(), step, reason }
     }
 
     fn log_time(&self, topic: &str, step: u64, time: f64) -> Result<u64, LogError> {
         log_time_nanoseconds(time).ok_or_else(|| {
-            self.bad_record(
-                topic,
-                step,
-                format!("time {time} is outside 0 <= time < 1.8e10, the range of a log time"),
-            )
+            self.bad_record(topic, step, format!("time {time} is outside 0 <= time < 1.8e10, the range of a log time"))
         })
     }
 
@@ -375,27 +330,17 @@ impl SegmentWriter {
             return Err(self.bad_record(topic, step, "no such channel in this segment".into()));
         };
         let channel = &mut self.channels[index];
-        let header = MessageHeader {
-            channel_id: channel.id,
-            sequence: channel.next_sequence,
-            log_time,
-            publish_time: log_time,
-        };
+        let header =
+            MessageHeader { channel_id: channel.id, sequence: channel.next_sequence, log_time, publish_time: log_time };
         channel.next_sequence = channel.next_sequence.wrapping_add(1);
-        self.mcap
-            .write_to_known_channel(&header, payload)
-            .map_err(|error| LogError::mcap(&self.path, error))
+        self.mcap.write_to_known_channel(&header, payload).map_err(|error| LogError::mcap(&self.path, error))
     }
 
     /// Close the open chunk and sync the file, so that everything logged so far survives a
     /// crash. Call it at every checkpoint.
     pub fn flush(&mut self) -> Result<(), LogError> {
-        self.mcap
-            .flush()
-            .map_err(|error| LogError::mcap(&self.path, error))?;
-        self.sync_handle
-            .sync_data()
-            .map_err(|error| LogError::io(&self.path, "sync the log segment", error))
+        self.mcap.flush().map_err(|error| LogError::mcap(&self.path, error))?;
+        self.sync_handle.sync_data().map_err(|error| LogError::io(&self.path, "sync the log segment", error))
     }
 
     /// The next sequence number of every channel, for the checkpoint.
@@ -410,14 +355,13 @@ impl SegmentWriter {
     /// Write the summary (schemas, channels, statistics, chunk and metadata indexes) and the
     /// footer, and sync the file.
     pub fn finish(mut self) -> Result<(), LogError> {
-        self.mcap
-            .finish()
-            .map_err(|error| LogError::mcap(&self.path, error))?;
-        let file = self.mcap.into_inner().into_inner().map_err(|error| {
-            LogError::io(&self.path, "write the log segment", error.into_error())
-        })?;
-        file.sync_all()
-            .map_err(|error| LogError::io(&self.path, "sync the log segment", error))
+        self.mcap.finish().map_err(|error| LogError::mcap(&self.path, error))?;
+        let file = self
+            .mcap
+            .into_inner()
+            .into_inner()
+            .map_err(|error| LogError::io(&self.path, "write the log segment", error.into_error()))?;
+        file.sync_all().map_err(|error| LogError::io(&self.path, "sync the log segment", error))
     }
 }
 
@@ -433,16 +377,11 @@ pub(crate) fn segment_options(version: &str) -> WriteOptions {
 }
 
 fn check_layout(path: &Path, layout: &ChannelLayout) -> Result<(), LogError> {
-    let bad = |reason: String| LogError::BadLayout {
-        path: path.to_path_buf(),
-        reason,
-    };
+    let bad = |reason: String| LogError::BadLayout { path: path.to_path_buf(), reason };
     let mut seen = std::collections::BTreeSet::new();
     for name in &layout.plane_names {
         if name.is_empty() || name.contains('/') || name.chars().any(char::is_whitespace) {
-            return Err(bad(format!(
-                "plane name {name:?} must be non-empty, without '/' or spaces"
-            )));
+            return Err(bad(format!("plane name {name:?} must be non-empty, without '/' or spaces")));
         }
         if !seen.insert(name) {
             return Err(bad(format!("plane name {name:?} appears twice")));
@@ -450,10 +389,7 @@ fn check_layout(path: &Path, layout: &ChannelLayout) -> Result<(), LogError> {
     }
     if layout.foxglove {
         if !(layout.squirmer_radius.is_finite() && layout.squirmer_radius > 0.0) {
-            return Err(bad(format!(
-                "squirmer radius {} must be a finite positive number",
-                layout.squirmer_radius
-            )));
+            return Err(bad(format!("squirmer radius {} must be a finite positive number", layout.squirmer_radius)));
         }
         for (index, drawing) in layout.obstacle_shapes.iter().enumerate() {
             if let Some(problem) = drawing.problem() {
@@ -480,12 +416,7 @@ struct FiniteCheck<'a> {
 
 impl<'a> FiniteCheck<'a> {
     fn new(path: &'a Path, topic: &'a str, step: u64) -> Self {
-        FiniteCheck {
-            path,
-            topic,
-            step,
-            failure: None,
-        }
+        FiniteCheck { path, topic, step, failure: None }
     }
 
     fn value(&mut self, field: &str, value: f64) {
@@ -506,10 +437,7 @@ impl<'a> FiniteCheck<'a> {
         if self.failure.is_none()
             && let Some(component) = values.iter().position(|value| !value.is_finite())
         {
-            self.failure = Some((
-                format!("{list}[{index}].{field}[{component}]"),
-                values[component],
-            ));
+            self.failure = Some((format!("{list}[{index}].{field}[{component}]"), values[component]));
         }
     }
 

@@ -32,12 +32,7 @@ pub enum BodyShape {
     /// A short circular cylinder with its axis along body z.
     Cylinder { radius: f64, height: f64 },
     /// A wedge-like cylinder (chevron cross section extruded along body z), apex towards -x.
-    Wedge {
-        arm_length: f64,
-        thickness: f64,
-        opening_angle_radians: f64,
-        height: f64,
-    },
+    Wedge { arm_length: f64, thickness: f64, opening_angle_radians: f64, height: f64 },
 }
 
 /// One element of a sampled surface: its centre, unit outward normal and area.
@@ -54,14 +49,10 @@ pub struct SurfaceSample {
 fn required(value: Option<f64>, key: &str, shape: &str) -> Result<f64, ConfigError> {
     match value {
         Some(value) if value.is_finite() && value > 0.0 => Ok(value),
-        Some(value) => Err(ConfigError::new(
-            format!("obstacles.{key}"),
-            format!("{value} must be a finite number > 0"),
-        )),
-        None => Err(ConfigError::new(
-            format!("obstacles.{key}"),
-            format!("a {shape} needs `{key}`"),
-        )),
+        Some(value) => {
+            Err(ConfigError::new(format!("obstacles.{key}"), format!("{value} must be a finite number > 0")))
+        }
+        None => Err(ConfigError::new(format!("obstacles.{key}"), format!("a {shape} needs `{key}`"))),
     }
 }
 
@@ -70,9 +61,7 @@ impl BodyShape {
     pub fn from_config(config: &ObstacleConfig) -> Result<BodyShape, ConfigError> {
         let shape = config.shape.name();
         match config.shape {
-            ObstacleShape::Sphere => Ok(BodyShape::Sphere {
-                radius: required(config.radius, "radius", shape)?,
-            }),
+            ObstacleShape::Sphere => Ok(BodyShape::Sphere { radius: required(config.radius, "radius", shape)? }),
             ObstacleShape::Cylinder => Ok(BodyShape::Cylinder {
                 radius: required(config.radius, "radius", shape)?,
                 height: required(config.height, "height", shape)?,
@@ -99,12 +88,7 @@ impl BodyShape {
                         ),
                     ));
                 }
-                Ok(BodyShape::Wedge {
-                    arm_length,
-                    thickness,
-                    opening_angle_radians,
-                    height,
-                })
+                Ok(BodyShape::Wedge { arm_length, thickness, opening_angle_radians, height })
             }
         }
     }
@@ -131,11 +115,7 @@ impl BodyShape {
     pub fn in_plane_extent(&self) -> f64 {
         match *self {
             BodyShape::Sphere { radius } | BodyShape::Cylinder { radius, .. } => radius,
-            BodyShape::Wedge { .. } => self
-                .wedge_outline()
-                .iter()
-                .map(|v| libm::hypot(v[0], v[1]))
-                .fold(0.0, f64::max),
+            BodyShape::Wedge { .. } => self.wedge_outline().iter().map(|v| libm::hypot(v[0], v[1])).fold(0.0, f64::max),
         }
     }
 
@@ -172,20 +152,12 @@ impl BodyShape {
         match *self {
             BodyShape::Sphere { radius } => {
                 let length = norm3(p);
-                let normal = if length > 0.0 {
-                    scale3(p, 1.0 / length)
-                } else {
-                    [1.0, 0.0, 0.0]
-                };
+                let normal = if length > 0.0 { scale3(p, 1.0 / length) } else { [1.0, 0.0, 0.0] };
                 (length - radius, normal)
             }
             BodyShape::Cylinder { radius, height } => {
                 let planar = libm::hypot(p[0], p[1]);
-                let direction = if planar > 0.0 {
-                    [p[0] / planar, p[1] / planar]
-                } else {
-                    [1.0, 0.0]
-                };
+                let direction = if planar > 0.0 { [p[0] / planar, p[1] / planar] } else { [1.0, 0.0] };
                 extrude(planar - radius, direction, p[2], height)
             }
             BodyShape::Wedge { height, .. } => {
@@ -201,11 +173,7 @@ impl BodyShape {
     /// equal-area elements. The areas sum to the exact surface area (side faces and caps are cut
     /// into straight-edged pieces whose areas are exact); `sum(normal * area)` vanishes.
     pub fn surface_samples(&self, spacing: f64) -> Vec<SurfaceSample> {
-        let spacing = if spacing.is_finite() && spacing > 0.0 {
-            spacing
-        } else {
-            1.0
-        };
+        let spacing = if spacing.is_finite() && spacing > 0.0 { spacing } else { 1.0 };
         match *self {
             BodyShape::Sphere { radius } => sphere_samples(radius, spacing),
             BodyShape::Cylinder { radius, height } => {
@@ -235,29 +203,11 @@ impl BodyShape {
                 let outline = self.wedge_outline();
                 let mut samples = side_samples(&outline, height, spacing);
                 // The chevron is two convex trapezoids meeting along the axis: apex, cusp and an arm.
-                let [
-                    apex,
-                    lower_outer,
-                    lower_inner,
-                    cusp,
-                    upper_inner,
-                    upper_outer,
-                ] = [
-                    outline[0], outline[1], outline[2], outline[3], outline[4], outline[5],
-                ];
+                let [apex, lower_outer, lower_inner, cusp, upper_inner, upper_outer] =
+                    [outline[0], outline[1], outline[2], outline[3], outline[4], outline[5]];
                 for (z, normal_z) in [(0.5 * height, 1.0), (-0.5 * height, -1.0)] {
-                    samples.extend(quad_samples(
-                        [apex, lower_outer, lower_inner, cusp],
-                        spacing,
-                        z,
-                        normal_z,
-                    ));
-                    samples.extend(quad_samples(
-                        [apex, cusp, upper_inner, upper_outer],
-                        spacing,
-                        z,
-                        normal_z,
-                    ));
+                    samples.extend(quad_samples([apex, lower_outer, lower_inner, cusp], spacing, z, normal_z));
+                    samples.extend(quad_samples([apex, cusp, upper_inner, upper_outer], spacing, z, normal_z));
                 }
                 samples
             }
@@ -267,13 +217,7 @@ impl BodyShape {
     /// The wedge's cross section, counter-clockwise, centroid at the origin: apex, lower outer end,
     /// lower inner end, cusp, upper inner end, upper outer end. Empty for other shapes.
     fn wedge_outline(&self) -> Vec<[f64; 2]> {
-        let BodyShape::Wedge {
-            arm_length,
-            thickness,
-            opening_angle_radians,
-            ..
-        } = *self
-        else {
+        let BodyShape::Wedge { arm_length, thickness, opening_angle_radians, .. } = *self else {
             return Vec::new();
         };
         let half = 0.5 * opening_angle_radians;
@@ -284,10 +228,7 @@ impl BodyShape {
         let upper_inward = [sin, -cos];
         let lower_inward = [sin, cos];
         let at = |direction: [f64; 2], length: f64, inward: [f64; 2], depth: f64| {
-            [
-                direction[0] * length + inward[0] * depth,
-                direction[1] * length + inward[1] * depth,
-            ]
+            [direction[0] * length + inward[0] * depth, direction[1] * length + inward[1] * depth]
         };
         let raw = vec![
             [0.0, 0.0],
@@ -298,9 +239,7 @@ impl BodyShape {
             at(upper, arm_length, upper_inward, 0.0),
         ];
         let centroid = polygon_centroid(&raw);
-        raw.iter()
-            .map(|v| [v[0] - centroid[0], v[1] - centroid[1]])
-            .collect()
+        raw.iter().map(|v| [v[0] - centroid[0], v[1] - centroid[1]]).collect()
     }
 }
 
@@ -319,11 +258,8 @@ fn extrude(planar: f64, direction: [f64; 2], z: f64, height: f64) -> (f64, [f64;
     let axial_sign = if z < 0.0 { -1.0 } else { 1.0 };
     if planar > 0.0 && axial > 0.0 {
         let distance = libm::hypot(planar, axial);
-        let normal = [
-            direction[0] * planar / distance,
-            direction[1] * planar / distance,
-            axial_sign * axial / distance,
-        ];
+        let normal =
+            [direction[0] * planar / distance, direction[1] * planar / distance, axial_sign * axial / distance];
         (distance, normal)
     } else if planar >= axial {
         (planar, [direction[0], direction[1], 0.0])
@@ -404,11 +340,7 @@ fn sphere_samples(radius: f64, spacing: f64) -> Vec<SurfaceSample> {
             let ring = (1.0 - z * z).max(0.0).sqrt();
             let angle = golden_angle * k as f64;
             let normal = [ring * libm::cos(angle), ring * libm::sin(angle), z];
-            SurfaceSample {
-                point: scale3(normal, radius),
-                normal,
-                area: area / count as f64,
-            }
+            SurfaceSample { point: scale3(normal, radius), normal, area: area / count as f64 }
         })
         .collect()
 }
@@ -482,14 +414,8 @@ fn quad_samples(corners: [[f64; 2]; 4], spacing: f64, z: f64, normal_z: f64) -> 
     let mut samples = Vec::new();
     for i in 0..cells_along {
         for j in 0..cells_across {
-            let (s0, s1) = (
-                i as f64 / cells_along as f64,
-                (i + 1) as f64 / cells_along as f64,
-            );
-            let (t0, t1) = (
-                j as f64 / cells_across as f64,
-                (j + 1) as f64 / cells_across as f64,
-            );
+            let (s0, s1) = (i as f64 / cells_along as f64, (i + 1) as f64 / cells_along as f64);
+            let (t0, t1) = (j as f64 / cells_across as f64, (j + 1) as f64 / cells_across as f64);
             let cell = [map(s0, t0), map(s1, t0), map(s1, t1), map(s0, t1)];
             let centre = map(0.5 * (s0 + s1), 0.5 * (t0 + t1));
             samples.push(SurfaceSample {

@@ -156,7 +156,12 @@ pub fn correct_velocity(
             samples
                 .par_iter()
                 .map(|sample| {
-                    sample.positions.iter().zip(&sample.active).map(|(p, ua)| sub(delta::interpolate(grid, field, *p), *ua)).collect()
+                    sample
+                        .positions
+                        .iter()
+                        .zip(&sample.active)
+                        .map(|(p, ua)| sub(delta::interpolate(grid, field, *p), *ua))
+                        .collect()
                 })
                 .collect()
         };

@@ -159,7 +159,9 @@ impl PointSet {
 pub enum BodyKind {
     Squirmer,
     /// Index into the configuration's `obstacles`.
-    Obstacle { index: usize },
+    Obstacle {
+        index: usize,
+    },
 }
 
 /// A rigid body with its Lagrangian forcing.

@@ -7,7 +7,9 @@ use std::sync::Arc;
 use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
 use crate::obstacles::geometry::BodyShape;
 
-use super::{Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_from_z, rotate_inverse};
+use super::{
+    Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_from_z, rotate_inverse,
+};
 
 /// Attempts per requested squirmer before a random placement gives up.
 const ATTEMPTS_PER_SQUIRMER: usize = 2000;

@@ -45,7 +45,9 @@ pub fn max_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
             max
         })
         .collect();
-    partial.iter().fold(f64::NEG_INFINITY, |max, part| if part.is_nan() || max.is_nan() { f64::NAN } else { max.max(*part) })
+    partial
+        .iter()
+        .fold(f64::NEG_INFINITY, |max, part| if part.is_nan() || max.is_nan() { f64::NAN } else { max.max(*part) })
 }
 
 /// Plain left-to-right sum of a short slice (per-particle integrals over collocation points).

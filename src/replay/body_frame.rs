@@ -25,11 +25,7 @@ fn rotate(quaternion: [f64; 4], v: [f64; 3]) -> [f64; 3] {
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// The quaternion of a rotation by `angle` radians about z (for building test data and configs).
@@ -65,11 +61,6 @@ pub fn particles_in_body_frame(
     particles
         .particles
         .iter()
-        .map(|particle| {
-            lab_to_body(
-                obstacle.quaternion,
-                periodic.separation(obstacle.position, particle.position),
-            )
-        })
+        .map(|particle| lab_to_body(obstacle.quaternion, periodic.separation(obstacle.position, particle.position)))
         .collect()
 }

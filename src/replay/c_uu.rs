@@ -92,9 +92,7 @@ impl PlaneTransform {
 
 /// C_uu from every record of one z plane.
 pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, ReplayError> {
-    let first = planes.first().ok_or_else(|| ReplayError::BadData {
-        what: "no field plane samples".into(),
-    })?;
+    let first = planes.first().ok_or_else(|| ReplayError::BadData { what: "no field plane samples".into() })?;
     let first = decode_plane(first)?;
     let [nx, ny] = first.size;
     let spacing = first.spacing;
@@ -114,19 +112,12 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
         transform.add_autocorrelation(&plane.v, &mut sum);
     }
     let zero = sum[0];
-    let normalized: Vec<f64> = sum
-        .iter()
-        .map(|s| if zero > 0.0 { s / zero } else { f64::NAN })
-        .collect();
+    let normalized: Vec<f64> = sum.iter().map(|s| if zero > 0.0 { s / zero } else { f64::NAN }).collect();
     let rings = nx.min(ny) / 2 + 1;
     let mut ring_sum = vec![0.0; rings];
     let mut ring_count = vec![0usize; rings];
     let signed = |index: usize, n: usize| {
-        if index < n.div_ceil(2) {
-            index as f64
-        } else {
-            index as f64 - n as f64
-        }
+        if index < n.div_ceil(2) { index as f64 } else { index as f64 - n as f64 }
     };
     for j in 0..ny {
         for i in 0..nx {
@@ -139,42 +130,17 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
         }
     }
     let r = (0..rings).map(|k| k as f64 * spacing).collect();
-    let radial = ring_sum
-        .iter()
-        .zip(&ring_count)
-        .map(|(s, c)| if *c > 0 { s / *c as f64 } else { f64::NAN })
-        .collect();
-    let along_x = (0..rings)
-        .map(|k| if k <= nx / 2 { normalized[k] } else { f64::NAN })
-        .collect();
-    let along_y = (0..rings)
-        .map(|k| {
-            if k <= ny / 2 {
-                normalized[nx * k]
-            } else {
-                f64::NAN
-            }
-        })
-        .collect();
-    Ok(VelocityCorrelation {
-        r,
-        radial,
-        along_x,
-        along_y,
-        frames: planes.len(),
-    })
+    let radial = ring_sum.iter().zip(&ring_count).map(|(s, c)| if *c > 0 { s / *c as f64 } else { f64::NAN }).collect();
+    let along_x = (0..rings).map(|k| if k <= nx / 2 { normalized[k] } else { f64::NAN }).collect();
+    let along_y = (0..rings).map(|k| if k <= ny / 2 { normalized[nx * k] } else { f64::NAN }).collect();
+    Ok(VelocityCorrelation { r, radial, along_x, along_y, frames: planes.len() })
 }
 
 /// Table `r,c_uu,c_uu_along_x,c_uu_along_y` and C_uu(r).
 pub fn output(correlation: &VelocityCorrelation) -> StatOutput {
     let mut table = Table::new(&["r", "c_uu", "c_uu_along_x", "c_uu_along_y"]);
     for (k, r) in correlation.r.iter().enumerate() {
-        table.push_numbers(&[
-            *r,
-            correlation.radial[k],
-            correlation.along_x[k],
-            correlation.along_y[k],
-        ]);
+        table.push_numbers(&[*r, correlation.radial[k], correlation.along_x[k], correlation.along_y[k]]);
     }
     let panel = LinePanel {
         title: "Fluid velocity correlation C_uu (Eq. 30, Fig. 6)".into(),
@@ -184,18 +150,10 @@ pub fn output(correlation: &VelocityCorrelation) -> StatOutput {
         y_log: false,
         series: vec![Series {
             label: "C_uu".into(),
-            points: correlation
-                .r
-                .iter()
-                .zip(&correlation.radial)
-                .map(|(r, c)| [*r, *c])
-                .collect(),
+            points: correlation.r.iter().zip(&correlation.radial).map(|(r, c)| [*r, *c]).collect(),
             style: SeriesStyle::Line,
         }],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

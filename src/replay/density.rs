@@ -63,19 +63,11 @@ pub fn compute(
         }
     }
     let bulk = squirmers as f64 / (periodic.length[0] * periodic.length[1]);
-    let scale = if frames > 0 && bulk > 0.0 {
-        1.0 / (frames as f64 * cell * cell * bulk)
-    } else {
-        0.0
-    };
+    let scale = if frames > 0 && bulk > 0.0 { 1.0 / (frames as f64 * cell * cell * bulk) } else { 0.0 };
     let mut inside = Vec::with_capacity(cells * cells);
     for j in 0..cells {
         for i in 0..cells {
-            let centre = [
-                origin[0] + (i as f64 + 0.5) * cell,
-                origin[1] + (j as f64 + 0.5) * cell,
-                0.0,
-            ];
+            let centre = [origin[0] + (i as f64 + 0.5) * cell, origin[1] + (j as f64 + 0.5) * cell, 0.0];
             inside.push(shape.signed_distance(centre) < 0.0);
         }
     }
@@ -105,12 +97,7 @@ pub fn output(map: &DensityMap) -> StatOutput {
             ]);
         }
     }
-    let values = map
-        .density
-        .iter()
-        .zip(&map.inside)
-        .map(|(d, inside)| if *inside { f64::NAN } else { *d })
-        .collect();
+    let values = map.density.iter().zip(&map.inside).map(|(d, inside)| if *inside { f64::NAN } else { *d }).collect();
     let panel = MapPanel {
         title: "Squirmer density n / n0 around the obstacle (Fig. 13)".into(),
         x_label: "body x / a".into(),
@@ -122,8 +109,5 @@ pub fn output(map: &DensityMap) -> StatOutput {
         values,
         outline: map.outline.clone(),
     };
-    StatOutput {
-        table,
-        figure: Figure::Maps(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Maps(vec![panel]) }
 }

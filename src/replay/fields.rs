@@ -56,14 +56,10 @@ pub fn monolayer_plane<'a>(
 
 /// Decode one z-plane record, checking its layout.
 pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayError> {
-    let bad = |what: &str| ReplayError::BadData {
-        what: format!("/fields/{} at step {}: {what}", record.name, record.step),
-    };
+    let bad =
+        |what: &str| ReplayError::BadData { what: format!("/fields/{} at step {}: {what}", record.name, record.step) };
     if record.normal != "z" {
-        return Err(bad(&format!(
-            "normal \"{}\" where \"z\" is needed",
-            record.normal
-        )));
+        return Err(bad(&format!("normal \"{}\" where \"z\" is needed", record.normal)));
     }
     let size = [record.size[0] as usize, record.size[1] as usize];
     let count = size[0] * size[1];
@@ -71,19 +67,12 @@ pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayErro
         return Err(bad("empty plane"));
     }
     if !(record.spacing.is_finite() && record.spacing > 0.0) {
-        return Err(bad(&format!(
-            "spacing {} is not a positive number",
-            record.spacing
-        )));
+        return Err(bad(&format!("spacing {} is not a positive number", record.spacing)));
     }
     let decode = |name: &str, text: &str| -> Result<Vec<f64>, ReplayError> {
-        let values = decode_f64s(text)
-            .ok_or_else(|| bad(&format!("`{name}` is not base64 of f64 values")))?;
+        let values = decode_f64s(text).ok_or_else(|| bad(&format!("`{name}` is not base64 of f64 values")))?;
         if values.len() != count {
-            return Err(bad(&format!(
-                "`{name}` has {} values, size says {count}",
-                values.len()
-            )));
+            return Err(bad(&format!("`{name}` has {} values, size says {count}", values.len())));
         }
         Ok(values)
     };

@@ -55,11 +55,7 @@ pub struct PairDistribution {
 }
 
 /// g(r) time-averaged over `particles` (frames with at least two squirmers).
-pub fn compute(
-    particles: &[ParticlesRecord],
-    periodic: &PeriodicBox,
-    bins: &DistanceBins,
-) -> PairDistribution {
+pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox, bins: &DistanceBins) -> PairDistribution {
     let rings = bins.count();
     let mut g = vec![0.0; rings];
     let mut frames = 0;
@@ -77,11 +73,8 @@ pub fn compute(
         counts.iter_mut().for_each(|c| *c = 0);
         for (m, first) in frame.particles.iter().enumerate() {
             for second in &frame.particles[m + 1..] {
-                if let Some(index) = bins.index(periodic.distance_squared(
-                    first.position,
-                    second.position,
-                    bins.planar,
-                )) {
+                if let Some(index) = bins.index(periodic.distance_squared(first.position, second.position, bins.planar))
+                {
                     counts[index] += 2;
                 }
             }
@@ -101,11 +94,7 @@ pub fn compute(
     if frames > 0 {
         g.iter_mut().for_each(|value| *value /= frames as f64);
     }
-    PairDistribution {
-        r: (0..rings).map(|k| bins.centre(k)).collect(),
-        g,
-        frames,
-    }
+    PairDistribution { r: (0..rings).map(|k| bins.centre(k)).collect(), g, frames }
 }
 
 /// Table `r,g` and g(r).
@@ -122,18 +111,10 @@ pub fn output(distribution: &PairDistribution) -> StatOutput {
         y_log: false,
         series: vec![Series {
             label: "g(r)".into(),
-            points: distribution
-                .r
-                .iter()
-                .zip(&distribution.g)
-                .map(|(r, g)| [*r, *g])
-                .collect(),
+            points: distribution.r.iter().zip(&distribution.g).map(|(r, g)| [*r, *g]).collect(),
             style: SeriesStyle::Line,
         }],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -18,12 +18,7 @@ pub struct Histogram {
 impl Histogram {
     /// `bins` empty bins over `[low, high)`.
     pub fn new(low: f64, high: f64, bins: usize) -> Histogram {
-        Histogram {
-            low,
-            high,
-            counts: vec![0; bins.max(1)],
-            total: 0,
-        }
+        Histogram { low, high, counts: vec![0; bins.max(1)], total: 0 }
     }
 
     /// Bin width.
@@ -46,18 +41,12 @@ impl Histogram {
 
     /// Bin centres.
     pub fn centres(&self) -> Vec<f64> {
-        (0..self.counts.len())
-            .map(|k| self.low + (k as f64 + 0.5) * self.width())
-            .collect()
+        (0..self.counts.len()).map(|k| self.low + (k as f64 + 0.5) * self.width()).collect()
     }
 
     /// Probability density of each bin: count / (total * width); zero when empty.
     pub fn density(&self) -> Vec<f64> {
-        let scale = if self.total > 0 {
-            1.0 / (self.total as f64 * self.width())
-        } else {
-            0.0
-        };
+        let scale = if self.total > 0 { 1.0 / (self.total as f64 * self.width()) } else { 0.0 };
         self.counts.iter().map(|c| *c as f64 * scale).collect()
     }
 }

@@ -29,11 +29,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// I_p over all frames.
-pub fn compute(
-    particles: &[ParticlesRecord],
-    periodic: &PeriodicBox,
-    bins: &DistanceBins,
-) -> VelocityCorrelation {
+pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox, bins: &DistanceBins) -> VelocityCorrelation {
     let rings = bins.count();
     let mut products = vec![0.0; rings];
     let mut pairs = vec![0u64; rings];
@@ -43,11 +39,8 @@ pub fn compute(
             squares += dot(first.velocity, first.velocity);
             samples += 1;
             for second in &frame.particles[m + 1..] {
-                if let Some(index) = bins.index(periodic.distance_squared(
-                    first.position,
-                    second.position,
-                    bins.planar,
-                )) {
+                if let Some(index) = bins.index(periodic.distance_squared(first.position, second.position, bins.planar))
+                {
                     products[index] += dot(first.velocity, second.velocity);
                     pairs[index] += 1;
                 }
@@ -58,19 +51,9 @@ pub fn compute(
     let correlation = products
         .iter()
         .zip(&pairs)
-        .map(|(sum, count)| {
-            if *count > 0 && mean_square > 0.0 {
-                sum / *count as f64 / mean_square
-            } else {
-                f64::NAN
-            }
-        })
+        .map(|(sum, count)| if *count > 0 && mean_square > 0.0 { sum / *count as f64 / mean_square } else { f64::NAN })
         .collect();
-    VelocityCorrelation {
-        r: (0..rings).map(|k| bins.centre(k)).collect(),
-        correlation,
-        pairs,
-    }
+    VelocityCorrelation { r: (0..rings).map(|k| bins.centre(k)).collect(), correlation, pairs }
 }
 
 /// Table `r,i_p,pairs` and I_p(r).
@@ -87,18 +70,10 @@ pub fn output(correlation: &VelocityCorrelation) -> StatOutput {
         y_log: false,
         series: vec![Series {
             label: "I_p".into(),
-            points: correlation
-                .r
-                .iter()
-                .zip(&correlation.correlation)
-                .map(|(r, c)| [*r, *c])
-                .collect(),
+            points: correlation.r.iter().zip(&correlation.correlation).map(|(r, c)| [*r, *c]).collect(),
             style: SeriesStyle::Line,
         }],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

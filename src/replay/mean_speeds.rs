@@ -35,20 +35,13 @@ pub fn mean_particle_speed(particles: &[ParticlesRecord]) -> f64 {
             .particles
             .iter()
             .map(|p| {
-                (p.velocity[0] * p.velocity[0]
-                    + p.velocity[1] * p.velocity[1]
-                    + p.velocity[2] * p.velocity[2])
-                    .sqrt()
+                (p.velocity[0] * p.velocity[0] + p.velocity[1] * p.velocity[1] + p.velocity[2] * p.velocity[2]).sqrt()
             })
             .sum();
         total += sum / frame.particles.len() as f64;
         frames += 1;
     }
-    if frames > 0 {
-        total / frames as f64
-    } else {
-        f64::NAN
-    }
+    if frames > 0 { total / frames as f64 } else { f64::NAN }
 }
 
 /// Time mean of the in-plane fluid speed averaged over fluid samples.
@@ -68,11 +61,7 @@ pub fn mean_fluid_speed(planes: &[FieldPlaneRecord]) -> Result<f64, ReplayError>
             frames += 1;
         }
     }
-    Ok(if frames > 0 {
-        total / frames as f64
-    } else {
-        f64::NAN
-    })
+    Ok(if frames > 0 { total / frames as f64 } else { f64::NAN })
 }
 
 /// Both averages; `concentration` and `planar` come from the configuration.
@@ -95,18 +84,9 @@ pub fn compute(
 /// One-row table and the two averages against the concentration (compared runs join into
 /// curves, as in Fig. 10).
 pub fn output(speeds: &MeanSpeeds) -> StatOutput {
-    let fraction = if speeds.planar {
-        "area_fraction"
-    } else {
-        "volume_fraction"
-    };
-    let mut table = Table::new(&[
-        fraction,
-        "mean_fluid_speed",
-        "mean_particle_speed",
-        "fluid_frames",
-        "particle_frames",
-    ]);
+    let fraction = if speeds.planar { "area_fraction" } else { "volume_fraction" };
+    let mut table =
+        Table::new(&[fraction, "mean_fluid_speed", "mean_particle_speed", "fluid_frames", "particle_frames"]);
     table.push_numbers(&[
         speeds.concentration,
         speeds.fluid,
@@ -116,11 +96,7 @@ pub fn output(speeds: &MeanSpeeds) -> StatOutput {
     ]);
     let panel = LinePanel {
         title: "Time-averaged mean speeds (Fig. 10)".into(),
-        x_label: if speeds.planar {
-            "area fraction phi".into()
-        } else {
-            "volume fraction phi".into()
-        },
+        x_label: if speeds.planar { "area fraction phi".into() } else { "volume fraction phi".into() },
         y_label: "mean speed".into(),
         x_log: false,
         y_log: false,
@@ -138,8 +114,5 @@ pub fn output(speeds: &MeanSpeeds) -> StatOutput {
         ],
         join_runs: true,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -132,11 +132,7 @@ impl StatName {
     /// A comma-separated list (`--stats g_r,msd`); the error names the first unknown name.
     pub fn parse_list(text: &str) -> Result<Vec<StatName>, ReplayError> {
         let mut names = Vec::new();
-        for part in text
-            .split(',')
-            .map(str::trim)
-            .filter(|part| !part.is_empty())
-        {
+        for part in text.split(',').map(str::trim).filter(|part| !part.is_empty()) {
             let name: StatName = part.parse()?;
             if !names.contains(&name) {
                 names.push(name);
@@ -159,9 +155,7 @@ impl FromStr for StatName {
         StatName::ALL
             .into_iter()
             .find(|stat| stat.name() == text)
-            .ok_or_else(|| ReplayError::UnknownStat {
-                name: text.to_string(),
-            })
+            .ok_or_else(|| ReplayError::UnknownStat { name: text.to_string() })
     }
 }
 
@@ -182,8 +176,7 @@ impl TimeWindow {
 
     /// The contiguous run of `records` (in time order) inside the window.
     pub fn select<'a, T>(&self, records: &'a [T], time: impl Fn(&T) -> f64) -> &'a [T] {
-        let start =
-            records.partition_point(|record| self.from.is_some_and(|from| time(record) < from));
+        let start = records.partition_point(|record| self.from.is_some_and(|from| time(record) < from));
         let end = records.partition_point(|record| self.to.is_none_or(|to| time(record) <= to));
         &records[start..end.max(start)]
     }
@@ -254,64 +247,42 @@ struct Selection<'a> {
 }
 
 fn squirmer_count(input: &ReplayInput) -> usize {
-    input
-        .particles
-        .first()
-        .map_or(0, |frame| frame.particles.len())
+    input.particles.first().map_or(0, |frame| frame.particles.len())
 }
 
 fn obstacle_count(input: &ReplayInput) -> usize {
-    input
-        .obstacles
-        .first()
-        .map_or(0, |frame| frame.obstacles.len())
+    input.obstacles.first().map_or(0, |frame| frame.obstacles.len())
 }
 
 /// Why `stat` cannot be computed from `input`, or `None` when it can.
 fn missing(stat: StatName, input: &ReplayInput) -> Option<String> {
     let squirmers = squirmer_count(input);
     let obstacles = obstacle_count(input);
-    let plane = fields::monolayer_plane(&input.config, &input.fields)
-        .filter(|(_, records)| !records.is_empty());
+    let plane = fields::monolayer_plane(&input.config, &input.fields).filter(|(_, records)| !records.is_empty());
     let need = |ok: bool, reason: &str| if ok { None } else { Some(reason.to_string()) };
     match stat {
-        StatName::Trajectory => need(
-            squirmers + obstacles > 0,
-            "the log has no squirmer or obstacle frames",
-        ),
+        StatName::Trajectory => need(squirmers + obstacles > 0, "the log has no squirmer or obstacle frames"),
         StatName::Speed | StatName::ParticleSpeedPdf | StatName::MeanSpeeds => {
             need(squirmers > 0, "the log has no squirmer frames")
         }
-        StatName::Separation
-        | StatName::PairDistribution
-        | StatName::ParticleVelocityCorrelation => {
+        StatName::Separation | StatName::PairDistribution | StatName::ParticleVelocityCorrelation => {
             need(squirmers >= 2, "it needs at least two squirmers")
         }
-        StatName::BondOrder => need(
-            squirmers > q6::NEIGHBOURS,
-            "it needs at least seven squirmers",
-        ),
+        StatName::BondOrder => need(squirmers > q6::NEIGHBOURS, "it needs at least seven squirmers"),
         StatName::FluidVelocityCorrelation | StatName::FluidVelocityPdf => {
             need(plane.is_some(), "the log has no field plane normal to z")
         }
-        StatName::MeanSquareDisplacement => need(
-            obstacles > 0 && input.obstacles.len() >= 2,
-            "it needs an obstacle logged in at least two frames",
-        ),
+        StatName::MeanSquareDisplacement => {
+            need(obstacles > 0 && input.obstacles.len() >= 2, "it needs an obstacle logged in at least two frames")
+        }
         StatName::DirectionDistribution => need(obstacles > 0, "the run has no obstacle"),
-        StatName::Density => need(
-            obstacles > 0 && squirmers > 0,
-            "it needs an obstacle and squirmers",
-        ),
+        StatName::Density => need(obstacles > 0 && squirmers > 0, "it needs an obstacle and squirmers"),
     }
 }
 
 /// Every statistic the run's content allows, in the contract's order.
 pub fn available_stats(input: &ReplayInput) -> Vec<StatName> {
-    StatName::ALL
-        .into_iter()
-        .filter(|stat| missing(*stat, input).is_none())
-        .collect()
+    StatName::ALL.into_iter().filter(|stat| missing(*stat, input).is_none()).collect()
 }
 
 /// Records must be in time order and list the same bodies, in the same order, in every frame.
@@ -319,38 +290,25 @@ fn check_records(input: &ReplayInput) -> Result<(), ReplayError> {
     let bad = |what: String| Err(ReplayError::BadData { what });
     for pair in input.particles.windows(2) {
         if pair[1].time < pair[0].time {
-            return bad(format!(
-                "/particles at step {} is earlier than step {}",
-                pair[1].step, pair[0].step
-            ));
+            return bad(format!("/particles at step {} is earlier than step {}", pair[1].step, pair[0].step));
         }
     }
     for pair in input.obstacles.windows(2) {
         if pair[1].time < pair[0].time {
-            return bad(format!(
-                "/obstacles at step {} is earlier than step {}",
-                pair[1].step, pair[0].step
-            ));
+            return bad(format!("/obstacles at step {} is earlier than step {}", pair[1].step, pair[0].step));
         }
     }
     for (name, records) in &input.fields {
         for pair in records.windows(2) {
             if pair[1].time < pair[0].time {
-                return bad(format!(
-                    "/fields/{name} at step {} is earlier than step {}",
-                    pair[1].step, pair[0].step
-                ));
+                return bad(format!("/fields/{name} at step {} is earlier than step {}", pair[1].step, pair[0].step));
             }
         }
     }
     if let Some(first) = input.particles.first() {
         for frame in &input.particles {
             let same = frame.particles.len() == first.particles.len()
-                && frame
-                    .particles
-                    .iter()
-                    .zip(&first.particles)
-                    .all(|(a, b)| a.id == b.id);
+                && frame.particles.iter().zip(&first.particles).all(|(a, b)| a.id == b.id);
             if !same {
                 return bad(format!(
                     "/particles at step {} lists other squirmers than step {}",
@@ -362,11 +320,7 @@ fn check_records(input: &ReplayInput) -> Result<(), ReplayError> {
     if let Some(first) = input.obstacles.first() {
         for frame in &input.obstacles {
             let same = frame.obstacles.len() == first.obstacles.len()
-                && frame
-                    .obstacles
-                    .iter()
-                    .zip(&first.obstacles)
-                    .all(|(a, b)| a.id == b.id);
+                && frame.obstacles.iter().zip(&first.obstacles).all(|(a, b)| a.id == b.id);
             if !same {
                 return bad(format!(
                     "/obstacles at step {} lists other obstacles than step {}",
@@ -385,19 +339,10 @@ fn first_obstacle_shape(selection: &Selection) -> Result<BodyShape, ReplayError>
         .obstacles
         .first()
         .and_then(|frame| frame.obstacles.first())
-        .ok_or_else(|| ReplayError::BadData {
-            what: "no obstacle in the time window".into(),
-        })?;
-    let config = selection
-        .config
-        .obstacles
-        .get(record.id as usize)
-        .ok_or_else(|| ReplayError::BadData {
-            what: format!(
-                "/obstacles: obstacle id {} has no [[obstacles]] entry in run.toml",
-                record.id
-            ),
-        })?;
+        .ok_or_else(|| ReplayError::BadData { what: "no obstacle in the time window".into() })?;
+    let config = selection.config.obstacles.get(record.id as usize).ok_or_else(|| ReplayError::BadData {
+        what: format!("/obstacles: obstacle id {} has no [[obstacles]] entry in run.toml", record.id),
+    })?;
     if config.shape.name() != record.shape {
         return Err(ReplayError::BadData {
             what: format!(
@@ -408,9 +353,7 @@ fn first_obstacle_shape(selection: &Selection) -> Result<BodyShape, ReplayError>
             ),
         });
     }
-    BodyShape::from_config(config).map_err(|error| ReplayError::BadData {
-        what: format!("run.toml: {error}"),
-    })
+    BodyShape::from_config(config).map_err(|error| ReplayError::BadData { what: format!("run.toml: {error}") })
 }
 
 /// Area fraction N pi a^2 / (L_x L_y) in a monolayer, else volume fraction.
@@ -425,10 +368,7 @@ fn concentration(config: &Config, squirmers: usize, planar: bool) -> f64 {
 }
 
 fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayError> {
-    let empty = |what: &str| ReplayError::Unavailable {
-        stat,
-        reason: format!("no {what} frames in the time window"),
-    };
+    let empty = |what: &str| ReplayError::Unavailable { stat, reason: format!("no {what} frames in the time window") };
     let config = selection.config;
     let radius = config.squirmers.radius;
     if !(radius.is_finite() && radius > 0.0) {
@@ -436,17 +376,9 @@ fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayE
             what: format!("run.toml: squirmers.radius = {radius} must be a finite number > 0"),
         });
     }
-    if config
-        .domain
-        .length
-        .iter()
-        .any(|l| !(l.is_finite() && *l > 0.0))
-    {
+    if config.domain.length.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
         return Err(ReplayError::BadData {
-            what: format!(
-                "run.toml: domain.length = {:?} must be finite and > 0",
-                config.domain.length
-            ),
+            what: format!("run.toml: domain.length = {:?} must be finite and > 0", config.domain.length),
         });
     }
     let periodic = &selection.periodic;
@@ -461,73 +393,45 @@ fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayE
     if needs_particles && selection.particles.is_empty() {
         return Err(empty("/particles"));
     }
-    let needs_obstacles = matches!(
-        stat,
-        StatName::MeanSquareDisplacement | StatName::DirectionDistribution | StatName::Density
-    );
+    let needs_obstacles =
+        matches!(stat, StatName::MeanSquareDisplacement | StatName::DirectionDistribution | StatName::Density);
     if needs_obstacles && selection.obstacles.is_empty() {
         return Err(empty("/obstacles"));
     }
-    let needs_plane = matches!(
-        stat,
-        StatName::FluidVelocityCorrelation | StatName::FluidVelocityPdf
-    );
+    let needs_plane = matches!(stat, StatName::FluidVelocityCorrelation | StatName::FluidVelocityPdf);
     if needs_plane && selection.plane.is_empty() {
         return Err(empty("/fields"));
     }
     let distance_bins = |width: f64| {
         let [lx, ly, lz] = config.domain.length;
-        let shortest = if selection.planar {
-            lx.min(ly)
-        } else {
-            lx.min(ly).min(lz)
-        };
-        g_r::DistanceBins {
-            width,
-            max_distance: 0.5 * shortest,
-            planar: selection.planar,
-        }
+        let shortest = if selection.planar { lx.min(ly) } else { lx.min(ly).min(lz) };
+        g_r::DistanceBins { width, max_distance: 0.5 * shortest, planar: selection.planar }
     };
     Ok(match stat {
         StatName::Trajectory => {
             if selection.particles.is_empty() && selection.obstacles.is_empty() {
                 return Err(empty("/particles or /obstacles"));
             }
-            trajectory::output(&trajectory::compute(
-                selection.particles,
-                selection.obstacles,
-                periodic,
-            ))
+            trajectory::output(&trajectory::compute(selection.particles, selection.obstacles, periodic))
         }
         StatName::Speed => speed::output(&speed::compute(selection.particles)),
         StatName::Separation => {
-            let pair = separation::compute(selection.particles, periodic).ok_or_else(|| {
-                ReplayError::Unavailable {
-                    stat,
-                    reason: "it needs at least two squirmers".into(),
-                }
-            })?;
+            let pair = separation::compute(selection.particles, periodic)
+                .ok_or_else(|| ReplayError::Unavailable { stat, reason: "it needs at least two squirmers".into() })?;
             separation::output(&pair)
         }
         StatName::FluidVelocityCorrelation => c_uu::output(&c_uu::compute(selection.plane)?),
-        StatName::PairDistribution => g_r::output(&g_r::compute(
-            selection.particles,
-            periodic,
-            &distance_bins(radius / 20.0),
-        )),
-        StatName::ParticleVelocityCorrelation => i_p::output(&i_p::compute(
-            selection.particles,
-            periodic,
-            &distance_bins(radius / 10.0),
-        )),
+        StatName::PairDistribution => {
+            g_r::output(&g_r::compute(selection.particles, periodic, &distance_bins(radius / 20.0)))
+        }
+        StatName::ParticleVelocityCorrelation => {
+            i_p::output(&i_p::compute(selection.particles, periodic, &distance_bins(radius / 10.0)))
+        }
         StatName::BondOrder => q6::output(&q6::compute(selection.particles, periodic)),
         StatName::FluidVelocityPdf => pdf_u::output(&pdf_u::compute(selection.plane)?),
         StatName::ParticleSpeedPdf => pdf_speed::output(&pdf_speed::compute(selection.particles)),
         StatName::MeanSpeeds => {
-            let squirmers = selection
-                .particles
-                .first()
-                .map_or(0, |frame| frame.particles.len());
+            let squirmers = selection.particles.first().map_or(0, |frame| frame.particles.len());
             let fraction = concentration(config, squirmers, selection.planar);
             mean_speeds::output(&mean_speeds::compute(
                 selection.particles,
@@ -536,11 +440,7 @@ fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayE
                 selection.planar,
             )?)
         }
-        StatName::MeanSquareDisplacement => msd::output(&msd::compute(
-            selection.obstacles,
-            periodic,
-            selection.planar,
-        )),
+        StatName::MeanSquareDisplacement => msd::output(&msd::compute(selection.obstacles, periodic, selection.planar)),
         StatName::DirectionDistribution => {
             let shape = first_obstacle_shape(selection)?;
             let contact_gap = radius;
@@ -592,10 +492,7 @@ fn resolve_stats(input: &ReplayInput, stats: &[StatName]) -> Result<Vec<StatName
     let mut chosen = Vec::new();
     for stat in stats {
         if let Some(reason) = missing(*stat, input) {
-            return Err(ReplayError::Unavailable {
-                stat: *stat,
-                reason,
-            });
+            return Err(ReplayError::Unavailable { stat: *stat, reason });
         }
         if !chosen.contains(stat) {
             chosen.push(*stat);
@@ -605,22 +502,14 @@ fn resolve_stats(input: &ReplayInput, stats: &[StatName]) -> Result<Vec<StatName
 }
 
 fn create_dir(path: &Path) -> Result<(), ReplayError> {
-    std::fs::create_dir_all(path).map_err(|source| ReplayError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::create_dir_all(path).map_err(|source| ReplayError::Io { path: path.to_path_buf(), source })
 }
 
 fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), ReplayError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|error| ReplayError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(error),
-    })?;
+    let mut text = serde_json::to_string_pretty(value)
+        .map_err(|error| ReplayError::Io { path: path.to_path_buf(), source: std::io::Error::other(error) })?;
     text.push('\n');
-    std::fs::write(path, text).map_err(|source| ReplayError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::write(path, text).map_err(|source| ReplayError::Io { path: path.to_path_buf(), source })
 }
 
 /// Compute `stats` (every available one when empty) over the frames inside `window` and write
@@ -640,12 +529,8 @@ pub fn replay(
     progress(0, chosen.len());
     for (done, stat) in chosen.iter().enumerate() {
         let output = evaluate(*stat, &selection)?;
-        output
-            .table
-            .write(&out_dir.join(format!("{}.csv", stat.name())))?;
-        output
-            .figure
-            .draw(&out_dir.join(format!("{}.png", stat.name())))?;
+        output.table.write(&out_dir.join(format!("{}.csv", stat.name())))?;
+        output.figure.draw(&out_dir.join(format!("{}.png", stat.name())))?;
         progress(done + 1, chosen.len());
     }
     let summary = summary::compute(input, &selection_view(&selection), window, &chosen)?;
@@ -681,20 +566,13 @@ pub fn compare(
     let chosen: Vec<StatName> = if stats.is_empty() {
         StatName::ALL
             .into_iter()
-            .filter(|stat| {
-                inputs
-                    .iter()
-                    .all(|(_, input)| missing(*stat, input).is_none())
-            })
+            .filter(|stat| inputs.iter().all(|(_, input)| missing(*stat, input).is_none()))
             .collect()
     } else {
         for (case, input) in inputs {
             for stat in stats {
                 if let Some(reason) = missing(*stat, input) {
-                    return Err(ReplayError::Unavailable {
-                        stat: *stat,
-                        reason: format!("{reason} (run {case})"),
-                    });
+                    return Err(ReplayError::Unavailable { stat: *stat, reason: format!("{reason} (run {case})") });
                 }
             }
         }
@@ -706,10 +584,8 @@ pub fn compare(
         }
         unique
     };
-    let selections: Vec<(&str, Selection)> = inputs
-        .iter()
-        .map(|(case, input)| (case.as_str(), select(input, window)))
-        .collect();
+    let selections: Vec<(&str, Selection)> =
+        inputs.iter().map(|(case, input)| (case.as_str(), select(input, window))).collect();
     create_dir(out_dir)?;
     progress(0, chosen.len());
     for (done, stat) in chosen.iter().enumerate() {
@@ -726,10 +602,7 @@ pub fn compare(
     }
     let mut summaries = BTreeMap::new();
     for ((case, input), (_, selection)) in inputs.iter().zip(&selections) {
-        summaries.insert(
-            case.clone(),
-            summary::compute(input, &selection_view(selection), window, &chosen)?,
-        );
+        summaries.insert(case.clone(), summary::compute(input, &selection_view(selection), window, &chosen)?);
     }
     write_json(&out_dir.join("summary.json"), &summaries)
 }
@@ -745,23 +618,16 @@ fn merged_table(tables: &[(String, Table)]) -> Table {
         }
     }
     let mut merged = Table {
-        columns: std::iter::once("case".to_string())
-            .chain(columns.iter().cloned())
-            .collect(),
+        columns: std::iter::once("case".to_string()).chain(columns.iter().cloned()).collect(),
         rows: Vec::new(),
     };
     for (case, table) in tables {
         let case = case.replace([',', '\n', '\r'], ";");
-        let positions: Vec<Option<usize>> = columns
-            .iter()
-            .map(|column| table.columns.iter().position(|c| c == column))
-            .collect();
+        let positions: Vec<Option<usize>> =
+            columns.iter().map(|column| table.columns.iter().position(|c| c == column)).collect();
         for row in &table.rows {
             let mut cells = vec![case.clone()];
-            cells.extend(positions.iter().map(|p| {
-                p.and_then(|index| row.get(index).cloned())
-                    .unwrap_or_default()
-            }));
+            cells.extend(positions.iter().map(|p| p.and_then(|index| row.get(index).cloned()).unwrap_or_default()));
             merged.rows.push(cells);
         }
     }

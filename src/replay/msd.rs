@@ -40,11 +40,7 @@ pub fn lags(frames: usize) -> Vec<usize> {
     let mut lag = 1usize;
     while lag <= largest {
         lags.push(lag);
-        lag = if lag < 20 {
-            lag + 1
-        } else {
-            (lag as f64 * 1.1).ceil() as usize
-        };
+        lag = if lag < 20 { lag + 1 } else { (lag as f64 * 1.1).ceil() as usize };
     }
     lags
 }
@@ -58,25 +54,14 @@ pub fn mean_square_displacement(times: &[f64], path: &[[f64; 3]], planar: bool) 
             let origins = frames - lag;
             let (mut squares, mut elapsed) = (0.0, 0.0);
             for i in 0..origins {
-                let d = [
-                    path[i + lag][0] - path[i][0],
-                    path[i + lag][1] - path[i][1],
-                    path[i + lag][2] - path[i][2],
-                ];
+                let d = [path[i + lag][0] - path[i][0], path[i + lag][1] - path[i][1], path[i + lag][2] - path[i][2]];
                 squares += d[0] * d[0] + d[1] * d[1] + if planar { 0.0 } else { d[2] * d[2] };
                 elapsed += times[i + lag] - times[i];
             }
-            MsdPoint {
-                lag_time: elapsed / origins as f64,
-                msd: squares / origins as f64,
-                local_slope: f64::NAN,
-            }
+            MsdPoint { lag_time: elapsed / origins as f64, msd: squares / origins as f64, local_slope: f64::NAN }
         })
         .collect();
-    let logs: Vec<(f64, f64)> = points
-        .iter()
-        .map(|p| (p.lag_time.ln(), p.msd.ln()))
-        .collect();
+    let logs: Vec<(f64, f64)> = points.iter().map(|p| (p.lag_time.ln(), p.msd.ln())).collect();
     for j in 0..points.len() {
         let (before, after) = (j.saturating_sub(1), (j + 1).min(points.len() - 1));
         let (tau_0, msd_0) = logs[before];
@@ -88,27 +73,15 @@ pub fn mean_square_displacement(times: &[f64], path: &[[f64; 3]], planar: bool) 
 }
 
 /// MSD of every obstacle.
-pub fn compute(
-    obstacles: &[ObstaclesRecord],
-    periodic: &PeriodicBox,
-    planar: bool,
-) -> Vec<ObstacleMsd> {
-    let bodies = obstacles
-        .first()
-        .map(|f| f.obstacles.as_slice())
-        .unwrap_or(&[]);
+pub fn compute(obstacles: &[ObstaclesRecord], periodic: &PeriodicBox, planar: bool) -> Vec<ObstacleMsd> {
+    let bodies = obstacles.first().map(|f| f.obstacles.as_slice()).unwrap_or(&[]);
     bodies
         .iter()
         .enumerate()
         .map(|(index, body)| {
-            let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = obstacles
-                .iter()
-                .filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position)))
-                .unzip();
-            ObstacleMsd {
-                id: body.id,
-                points: mean_square_displacement(&times, &periodic.unwrap(&wrapped), planar),
-            }
+            let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) =
+                obstacles.iter().filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position))).unzip();
+            ObstacleMsd { id: body.id, points: mean_square_displacement(&times, &periodic.unwrap(&wrapped), planar) }
         })
         .collect()
 }
@@ -120,12 +93,7 @@ pub fn output(curves: &[ObstacleMsd]) -> StatOutput {
     let mut series = Vec::new();
     for curve in curves {
         for point in &curve.points {
-            table.push_numbers(&[
-                curve.id as f64,
-                point.lag_time,
-                point.msd,
-                point.local_slope,
-            ]);
+            table.push_numbers(&[curve.id as f64, point.lag_time, point.msd, point.local_slope]);
         }
         series.push(Series {
             label: format!("obstacle {}", curve.id),
@@ -134,11 +102,7 @@ pub fn output(curves: &[ObstacleMsd]) -> StatOutput {
         });
     }
     if let Some(first) = curves.first().and_then(|c| {
-        let positive: Vec<&MsdPoint> = c
-            .points
-            .iter()
-            .filter(|p| p.msd > 0.0 && p.lag_time > 0.0)
-            .collect();
+        let positive: Vec<&MsdPoint> = c.points.iter().filter(|p| p.msd > 0.0 && p.lag_time > 0.0).collect();
         Some((*positive.first()?, *positive.last()?))
     }) {
         let (start, end) = first;
@@ -160,8 +124,5 @@ pub fn output(curves: &[ObstacleMsd]) -> StatOutput {
         series,
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

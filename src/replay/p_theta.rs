@@ -44,12 +44,7 @@ pub struct DirectionDistributions {
 }
 
 /// F_S of Eq. (33) without alpha_0, from squirmer centres in the body frame.
-pub fn surface_force(
-    shape: &BodyShape,
-    centres_body: &[[f64; 3]],
-    radius: f64,
-    contact_gap: f64,
-) -> [f64; 3] {
+pub fn surface_force(shape: &BodyShape, centres_body: &[[f64; 3]], radius: f64, contact_gap: f64) -> [f64; 3] {
     let mut force = [0.0; 3];
     for centre in centres_body {
         let (distance, normal) = shape.distance_and_normal(*centre);
@@ -93,20 +88,16 @@ pub fn compute(
         force_collision: empty(),
         force_surface: empty(),
     };
-    let body_vectors =
-        |pick: fn(&crate::log::records::ObstacleRecord) -> [f64; 3]| -> Vec<[f64; 3]> {
-            obstacles
-                .iter()
-                .filter_map(|frame| frame.obstacles.get(index))
-                .map(|obstacle| lab_to_body(obstacle.quaternion, pick(obstacle)))
-                .collect()
-        };
+    let body_vectors = |pick: fn(&crate::log::records::ObstacleRecord) -> [f64; 3]| -> Vec<[f64; 3]> {
+        obstacles
+            .iter()
+            .filter_map(|frame| frame.obstacles.get(index))
+            .map(|obstacle| lab_to_body(obstacle.quaternion, pick(obstacle)))
+            .collect()
+    };
     add_directions(&mut result.velocity, &body_vectors(|o| o.velocity));
     add_directions(&mut result.force_hydro, &body_vectors(|o| o.force_hydro));
-    add_directions(
-        &mut result.force_collision,
-        &body_vectors(|o| o.force_collision),
-    );
+    add_directions(&mut result.force_collision, &body_vectors(|o| o.force_collision));
     let surface: Vec<[f64; 3]> = matched_frames(obstacles, particles)
         .into_iter()
         .filter_map(|(obstacle_frame, particle_frame)| {
@@ -121,13 +112,7 @@ pub fn compute(
 
 /// Table `theta,p_velocity,p_force_hydro,p_force_collision,p_force_surface` and the four curves.
 pub fn output(distributions: &DirectionDistributions) -> StatOutput {
-    let mut table = Table::new(&[
-        "theta",
-        "p_velocity",
-        "p_force_hydro",
-        "p_force_collision",
-        "p_force_surface",
-    ]);
+    let mut table = Table::new(&["theta", "p_velocity", "p_force_hydro", "p_force_collision", "p_force_surface"]);
     let theta = distributions.velocity.centres();
     let curves = [
         ("U", &distributions.velocity),
@@ -137,13 +122,7 @@ pub fn output(distributions: &DirectionDistributions) -> StatOutput {
     ];
     let densities: Vec<Vec<f64>> = curves.iter().map(|(_, h)| h.density()).collect();
     for (k, angle) in theta.iter().enumerate() {
-        table.push_numbers(&[
-            *angle,
-            densities[0][k],
-            densities[1][k],
-            densities[2][k],
-            densities[3][k],
-        ]);
+        table.push_numbers(&[*angle, densities[0][k], densities[1][k], densities[2][k], densities[3][k]]);
     }
     let series = curves
         .iter()
@@ -163,8 +142,5 @@ pub fn output(distributions: &DirectionDistributions) -> StatOutput {
         series,
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -13,11 +13,7 @@ fn magnitude(v: [f64; 3]) -> f64 {
 
 /// Histogram of |U_p|.
 pub fn compute(particles: &[ParticlesRecord]) -> Histogram {
-    let speeds = || {
-        particles
-            .iter()
-            .flat_map(|frame| frame.particles.iter().map(|p| magnitude(p.velocity)))
-    };
+    let speeds = || particles.iter().flat_map(|frame| frame.particles.iter().map(|p| magnitude(p.velocity)));
     let largest = speeds().filter(|s| s.is_finite()).fold(0.0, f64::max);
     let mut histogram = Histogram::new(0.0, if largest > 0.0 { largest } else { 1.0 }, 50);
     speeds().for_each(|speed| histogram.add(speed));
@@ -40,17 +36,10 @@ pub fn output(histogram: &Histogram) -> StatOutput {
         y_log: false,
         series: vec![Series {
             label: "|U_p|".into(),
-            points: centres
-                .iter()
-                .zip(&density)
-                .map(|(c, d)| [*c, *d])
-                .collect(),
+            points: centres.iter().zip(&density).map(|(c, d)| [*c, *d]).collect(),
             style: SeriesStyle::LineMarkers,
         }],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

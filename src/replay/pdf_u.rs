@@ -45,19 +45,12 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<FluctuationPdf, ReplayErro
     }
     let mut histogram = Histogram::new(-RANGE, RANGE, 60);
     if samples == 0 {
-        return Ok(FluctuationPdf {
-            mean: f64::NAN,
-            sigma: f64::NAN,
-            histogram,
-            samples,
-        });
+        return Ok(FluctuationPdf { mean: f64::NAN, sigma: f64::NAN, histogram, samples });
     }
     let count = samples as f64;
     let mean_shifted = sum / count;
     let mean = shift.unwrap_or(0.0) + mean_shifted;
-    let sigma = (sum_squares / count - mean_shifted * mean_shifted)
-        .max(0.0)
-        .sqrt();
+    let sigma = (sum_squares / count - mean_shifted * mean_shifted).max(0.0).sqrt();
     if sigma > 0.0 {
         for record in planes {
             let plane = decode_plane(record)?;
@@ -68,12 +61,7 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<FluctuationPdf, ReplayErro
             }
         }
     }
-    Ok(FluctuationPdf {
-        mean,
-        sigma,
-        histogram,
-        samples,
-    })
+    Ok(FluctuationPdf { mean, sigma, histogram, samples })
 }
 
 /// Table `u_over_sigma,sigma_times_pdf,gaussian` and the PDF over the Gaussian.
@@ -81,10 +69,7 @@ pub fn output(pdf: &FluctuationPdf) -> StatOutput {
     let mut table = Table::new(&["u_over_sigma", "sigma_times_pdf", "gaussian"]);
     let centres = pdf.histogram.centres();
     let density = pdf.histogram.density();
-    let gaussian: Vec<f64> = centres
-        .iter()
-        .map(|x| libm::exp(-0.5 * x * x) / (2.0 * PI).sqrt())
-        .collect();
+    let gaussian: Vec<f64> = centres.iter().map(|x| libm::exp(-0.5 * x * x) / (2.0 * PI).sqrt()).collect();
     for k in 0..centres.len() {
         table.push_numbers(&[centres[k], density[k], gaussian[k]]);
     }
@@ -97,27 +82,16 @@ pub fn output(pdf: &FluctuationPdf) -> StatOutput {
         series: vec![
             Series {
                 label: "fluid outside the bodies".into(),
-                points: centres
-                    .iter()
-                    .zip(&density)
-                    .map(|(x, p)| [*x, *p])
-                    .collect(),
+                points: centres.iter().zip(&density).map(|(x, p)| [*x, *p]).collect(),
                 style: SeriesStyle::LineMarkers,
             },
             Series {
                 label: "Gaussian".into(),
-                points: centres
-                    .iter()
-                    .zip(&gaussian)
-                    .map(|(x, p)| [*x, *p])
-                    .collect(),
+                points: centres.iter().zip(&gaussian).map(|(x, p)| [*x, *p]).collect(),
                 style: SeriesStyle::Dashed,
             },
         ],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

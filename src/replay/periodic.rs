@@ -17,18 +17,14 @@ impl PeriodicBox {
     pub fn from_config(config: &Config) -> PeriodicBox {
         PeriodicBox {
             length: config.domain.length,
-            periodic: config
-                .domain
-                .boundary
-                .map(|boundary| boundary == Boundary::Periodic),
+            periodic: config.domain.boundary.map(|boundary| boundary == Boundary::Periodic),
         }
     }
 
     /// `to - from` with each periodic component folded into [-L/2, L/2).
     pub fn separation(&self, from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
         let mut delta = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
-        for ((component, periodic), length) in delta.iter_mut().zip(self.periodic).zip(self.length)
-        {
+        for ((component, periodic), length) in delta.iter_mut().zip(self.periodic).zip(self.length) {
             if periodic {
                 *component = fold(*component, length);
             }
@@ -40,11 +36,7 @@ impl PeriodicBox {
     pub fn distance_squared(&self, from: [f64; 3], to: [f64; 3], planar: bool) -> f64 {
         let delta = self.separation(from, to);
         let planar_part = delta[0] * delta[0] + delta[1] * delta[1];
-        if planar {
-            planar_part
-        } else {
-            planar_part + delta[2] * delta[2]
-        }
+        if planar { planar_part } else { planar_part + delta[2] * delta[2] }
     }
 
     /// Continuous path from positions wrapped into the box: each step is the minimum image of the
@@ -67,9 +59,5 @@ impl PeriodicBox {
 /// `delta` folded into [-length/2, length/2); the floor is needed only for the rare step of more
 /// than half a box.
 fn fold(delta: f64, length: f64) -> f64 {
-    if delta.abs() >= 0.5 * length {
-        delta - length * (delta / length + 0.5).floor()
-    } else {
-        delta
-    }
+    if delta.abs() >= 0.5 * length { delta - length * (delta / length + 0.5).floor() } else { delta }
 }

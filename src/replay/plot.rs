@@ -123,10 +123,7 @@ impl Figure {
                                 } else {
                                     format!("{case}: {}", series.label)
                                 };
-                                panel.series.push(Series {
-                                    label,
-                                    ..series.clone()
-                                });
+                                panel.series.push(Series { label, ..series.clone() });
                             }
                         }
                     }
@@ -143,10 +140,7 @@ impl Figure {
                 for (case, figure) in cases {
                     if let Figure::Maps(panels) = figure {
                         for panel in panels {
-                            maps.push(MapPanel {
-                                title: format!("{case}: {}", panel.title),
-                                ..panel.clone()
-                            });
+                            maps.push(MapPanel { title: format!("{case}: {}", panel.title), ..panel.clone() });
                         }
                     }
                 }
@@ -162,18 +156,14 @@ impl Figure {
             Figure::Lines(panels) => draw_line_figure(path, panels),
             Figure::Maps(panels) => draw_map_figure(path, panels),
         };
-        result.map_err(|message| ReplayError::Plot {
-            path: path.to_path_buf(),
-            message,
-        })
+        result.map_err(|message| ReplayError::Plot { path: path.to_path_buf(), message })
     }
 }
 
 fn register_font() -> Result<(), ReplayError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let registered = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
-    });
+    let registered =
+        *REGISTERED.get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok());
     if registered {
         Ok(())
     } else {
@@ -239,32 +229,17 @@ fn axis_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 }
 
 fn drawable(point: &[f64; 2], panel: &LinePanel) -> bool {
-    point[0].is_finite()
-        && point[1].is_finite()
-        && (!panel.x_log || point[0] > 0.0)
-        && (!panel.y_log || point[1] > 0.0)
+    point[0].is_finite() && point[1].is_finite() && (!panel.x_log || point[0] > 0.0) && (!panel.y_log || point[1] > 0.0)
 }
 
-fn draw_line_panel(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    panel: &LinePanel,
-) -> Result<(), String> {
-    let points = || {
-        panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| drawable(p, panel))
-    };
+fn draw_line_panel(area: &DrawingArea<BitMapBackend, Shift>, panel: &LinePanel) -> Result<(), String> {
+    let points = || panel.series.iter().flat_map(|s| s.points.iter()).filter(|p| drawable(p, panel));
     let (x_low, x_high) = axis_range(points().map(|p| p[0]), panel.x_log);
     let (y_low, y_high) = axis_range(points().map(|p| p[1]), panel.y_log);
     match (panel.x_log, panel.y_log) {
-        (false, false) => draw_line_chart(
-            area,
-            panel,
-            RangedCoordf64::from(x_low..x_high),
-            RangedCoordf64::from(y_low..y_high),
-        ),
+        (false, false) => {
+            draw_line_chart(area, panel, RangedCoordf64::from(x_low..x_high), RangedCoordf64::from(y_low..y_high))
+        }
         (true, false) => draw_line_chart(
             area,
             panel,
@@ -286,12 +261,7 @@ fn draw_line_panel(
     }
 }
 
-fn draw_line_chart<X, Y>(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    panel: &LinePanel,
-    x: X,
-    y: Y,
-) -> Result<(), String>
+fn draw_line_chart<X, Y>(area: &DrawingArea<BitMapBackend, Shift>, panel: &LinePanel, x: X, y: Y) -> Result<(), String>
 where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
@@ -314,45 +284,25 @@ where
         .map_err(text_error)?;
     for (index, series) in panel.series.iter().enumerate() {
         let colour = PALETTE[index % PALETTE.len()];
-        let points: Vec<(f64, f64)> = series
-            .points
-            .iter()
-            .filter(|p| drawable(p, panel))
-            .map(|p| (p[0], p[1]))
-            .collect();
+        let points: Vec<(f64, f64)> =
+            series.points.iter().filter(|p| drawable(p, panel)).map(|p| (p[0], p[1])).collect();
         let line_style = colour.stroke_width(2);
         let annotation = match series.style {
-            SeriesStyle::Line => chart
-                .draw_series(LineSeries::new(points, line_style))
-                .map_err(text_error)?,
-            SeriesStyle::Dashed => chart
-                .draw_series(DashedLineSeries::new(points, 8, 5, line_style))
-                .map_err(text_error)?,
-            SeriesStyle::Markers => chart
-                .draw_series(
-                    points
-                        .into_iter()
-                        .map(|p| Circle::new(p, 3, colour.filled())),
-                )
-                .map_err(text_error)?,
+            SeriesStyle::Line => chart.draw_series(LineSeries::new(points, line_style)).map_err(text_error)?,
+            SeriesStyle::Dashed => {
+                chart.draw_series(DashedLineSeries::new(points, 8, 5, line_style)).map_err(text_error)?
+            }
+            SeriesStyle::Markers => {
+                chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled()))).map_err(text_error)?
+            }
             SeriesStyle::LineMarkers => {
-                chart
-                    .draw_series(LineSeries::new(points.clone(), line_style))
-                    .map_err(text_error)?;
-                chart
-                    .draw_series(
-                        points
-                            .into_iter()
-                            .map(|p| Circle::new(p, 3, colour.filled())),
-                    )
-                    .map_err(text_error)?
+                chart.draw_series(LineSeries::new(points.clone(), line_style)).map_err(text_error)?;
+                chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled()))).map_err(text_error)?
             }
         };
         annotation
             .label(series.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(2))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(2)));
     }
     if panel.series.len() > 1 {
         chart
@@ -369,13 +319,8 @@ where
 
 /// A perceptually ordered colour scale from dark blue through green to yellow.
 fn colour_scale(fraction: f64) -> RGBColor {
-    const ANCHORS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
+    const ANCHORS: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
     let position = fraction.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
     let index = (position.floor() as usize).min(ANCHORS.len() - 2);
     let weight = position - index as f64;
@@ -390,11 +335,7 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
     root.fill(&WHITE).map_err(text_error)?;
     let (maps_area, bar_area) = root.split_horizontally(680 * columns);
     let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
-    for value in panels
-        .iter()
-        .flat_map(|p| p.values.iter())
-        .filter(|v| v.is_finite())
-    {
+    for value in panels.iter().flat_map(|p| p.values.iter()).filter(|v| v.is_finite()) {
         low = low.min(*value);
         high = high.max(*value);
     }
@@ -428,10 +369,7 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
     bar.draw_series((0..steps).map(|k| {
         let v0 = low + (high - low) * k as f64 / steps as f64;
         let v1 = low + (high - low) * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, v0), (1.0, v1)],
-            colour_scale((k as f64 + 0.5) / steps as f64).filled(),
-        )
+        Rectangle::new([(0.0, v0), (1.0, v1)], colour_scale((k as f64 + 0.5) / steps as f64).filled())
     }))
     .map_err(text_error)?;
     root.present().map_err(text_error)
@@ -464,35 +402,18 @@ fn draw_map_panel(
         .map_err(text_error)?;
     let grey = RGBColor(190, 190, 190);
     chart
-        .draw_series(
-            (0..rows)
-                .flat_map(|j| (0..columns).map(move |i| (i, j)))
-                .map(|(i, j)| {
-                    let value = panel
-                        .values
-                        .get(i + columns * j)
-                        .copied()
-                        .unwrap_or(f64::NAN);
-                    let colour = if value.is_finite() {
-                        colour_scale((value - low) / (high - low))
-                    } else {
-                        grey
-                    };
-                    let x0 = panel.origin[0] + panel.cell * i as f64;
-                    let y0 = panel.origin[1] + panel.cell * j as f64;
-                    Rectangle::new(
-                        [(x0, y0), (x0 + panel.cell, y0 + panel.cell)],
-                        colour.filled(),
-                    )
-                }),
-        )
+        .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
+            let value = panel.values.get(i + columns * j).copied().unwrap_or(f64::NAN);
+            let colour = if value.is_finite() { colour_scale((value - low) / (high - low)) } else { grey };
+            let x0 = panel.origin[0] + panel.cell * i as f64;
+            let y0 = panel.origin[1] + panel.cell * j as f64;
+            Rectangle::new([(x0, y0), (x0 + panel.cell, y0 + panel.cell)], colour.filled())
+        }))
         .map_err(text_error)?;
     if !panel.outline.is_empty() {
         let mut closed: Vec<(f64, f64)> = panel.outline.iter().map(|p| (p[0], p[1])).collect();
         closed.push(closed[0]);
-        chart
-            .draw_series(LineSeries::new(closed, WHITE.stroke_width(2)))
-            .map_err(text_error)?;
+        chart.draw_series(LineSeries::new(closed, WHITE.stroke_width(2))).map_err(text_error)?;
     }
     Ok(())
 }

@@ -80,14 +80,7 @@ pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox) -> BondOrd
             count += 1;
         }
     }
-    BondOrder {
-        distribution,
-        mean: if count > 0 {
-            sum / count as f64
-        } else {
-            f64::NAN
-        },
-    }
+    BondOrder { distribution, mean: if count > 0 { sum / count as f64 } else { f64::NAN } }
 }
 
 /// Table `q6_squared,probability_density` and the distribution.
@@ -99,27 +92,17 @@ pub fn output(order: &BondOrder) -> StatOutput {
         table.push_numbers(&[*centre, *value]);
     }
     let panel = LinePanel {
-        title: format!(
-            "Bond order |q6|^2 (Sec. III B, Fig. 4), mean {:.3}",
-            order.mean
-        ),
+        title: format!("Bond order |q6|^2 (Sec. III B, Fig. 4), mean {:.3}", order.mean),
         x_label: "|q6|^2".into(),
         y_label: "PDF".into(),
         x_log: false,
         y_log: false,
         series: vec![Series {
             label: "|q6|^2".into(),
-            points: centres
-                .iter()
-                .zip(&density)
-                .map(|(c, d)| [*c, *d])
-                .collect(),
+            points: centres.iter().zip(&density).map(|(c, d)| [*c, *d]).collect(),
             style: SeriesStyle::LineMarkers,
         }],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -28,21 +28,15 @@ pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox) -> Option<
         return None;
     }
     let ids = [first.particles[0].id, first.particles[1].id];
-    let mut series = PairSeries {
-        ids,
-        times: Vec::new(),
-        distance: Vec::new(),
-        force_hydro_y: [Vec::new(), Vec::new()],
-    };
+    let mut series =
+        PairSeries { ids, times: Vec::new(), distance: Vec::new(), force_hydro_y: [Vec::new(), Vec::new()] };
     for frame in particles {
         let (Some(a), Some(b)) = (frame.particles.first(), frame.particles.get(1)) else {
             continue;
         };
         let d = periodic.separation(a.position, b.position);
         series.times.push(frame.time);
-        series
-            .distance
-            .push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+        series.distance.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
         series.force_hydro_y[0].push(a.force_hydro[1]);
         series.force_hydro_y[1].push(b.force_hydro[1]);
     }
@@ -63,25 +57,14 @@ pub fn output(series: &PairSeries) -> StatOutput {
             series.force_hydro_y[1][frame],
         ]);
     }
-    let curve = |values: &[f64]| {
-        series
-            .times
-            .iter()
-            .zip(values)
-            .map(|(t, v)| [*t, *v])
-            .collect()
-    };
+    let curve = |values: &[f64]| series.times.iter().zip(values).map(|(t, v)| [*t, *v]).collect();
     let distance = LinePanel {
         title: format!("Separation of squirmers {a} and {b} (Fig. 2b inset)"),
         x_label: "t".into(),
         y_label: "distance / a".into(),
         x_log: false,
         y_log: false,
-        series: vec![Series {
-            label: "separation".into(),
-            points: curve(&series.distance),
-            style: SeriesStyle::Line,
-        }],
+        series: vec![Series { label: "separation".into(), points: curve(&series.distance), style: SeriesStyle::Line }],
         join_runs: false,
     };
     let force = LinePanel {
@@ -104,8 +87,5 @@ pub fn output(series: &PairSeries) -> StatOutput {
         ],
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![distance, force]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![distance, force]) }
 }

@@ -32,10 +32,7 @@ pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
             total / frame.particles.len().max(1) as f64
         })
         .collect();
-    let squirmers = particles
-        .first()
-        .map(|f| f.particles.as_slice())
-        .unwrap_or(&[]);
+    let squirmers = particles.first().map(|f| f.particles.as_slice()).unwrap_or(&[]);
     let speeds = squirmers
         .iter()
         .take(SQUIRMER_LIMIT)
@@ -45,31 +42,19 @@ pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
                 first.id,
                 particles
                     .iter()
-                    .map(|frame| {
-                        frame
-                            .particles
-                            .get(index)
-                            .map_or(f64::NAN, |p| magnitude(p.velocity))
-                    })
+                    .map(|frame| frame.particles.get(index).map_or(f64::NAN, |p| magnitude(p.velocity)))
                     .collect(),
             )
         })
         .collect();
-    SpeedSeries {
-        times,
-        mean_speed,
-        speeds,
-    }
+    SpeedSeries { times, mean_speed, speeds }
 }
 
 /// Table `time,mean_speed,speed_<id>...` and speed against time.
 pub fn output(series: &SpeedSeries) -> StatOutput {
     let mut columns = vec!["time".to_string(), "mean_speed".to_string()];
     columns.extend(series.speeds.iter().map(|(id, _)| format!("speed_{id}")));
-    let mut table = Table {
-        columns,
-        rows: Vec::new(),
-    };
+    let mut table = Table { columns, rows: Vec::new() };
     for (frame, time) in series.times.iter().enumerate() {
         let mut row = vec![*time, series.mean_speed[frame]];
         row.extend(series.speeds.iter().map(|(_, speeds)| speeds[frame]));
@@ -77,24 +62,14 @@ pub fn output(series: &SpeedSeries) -> StatOutput {
     }
     let mut curves = vec![Series {
         label: "mean over squirmers".into(),
-        points: series
-            .times
-            .iter()
-            .zip(&series.mean_speed)
-            .map(|(t, s)| [*t, *s])
-            .collect(),
+        points: series.times.iter().zip(&series.mean_speed).map(|(t, s)| [*t, *s]).collect(),
         style: SeriesStyle::Line,
     }];
     if series.speeds.len() > 1 {
         for (id, speeds) in &series.speeds {
             curves.push(Series {
                 label: format!("squirmer {id}"),
-                points: series
-                    .times
-                    .iter()
-                    .zip(speeds)
-                    .map(|(t, s)| [*t, *s])
-                    .collect(),
+                points: series.times.iter().zip(speeds).map(|(t, s)| [*t, *s]).collect(),
                 style: SeriesStyle::Line,
             });
         }
@@ -108,8 +83,5 @@ pub fn output(series: &SpeedSeries) -> StatOutput {
         series: curves,
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -111,47 +111,27 @@ fn mean_of(vectors: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
         }
         count += 1;
     }
-    sum.map(|total| {
-        if count > 0 {
-            total / count as f64
-        } else {
-            f64::NAN
-        }
-    })
+    sum.map(|total| if count > 0 { total / count as f64 } else { f64::NAN })
 }
 
 /// Summary of the obstacles of `obstacles` (frames listing the same bodies).
-pub fn obstacle_summaries(
-    obstacles: &[ObstaclesRecord],
-    periodic: &PeriodicBox,
-) -> Vec<ObstacleSummary> {
-    let bodies = obstacles
-        .first()
-        .map(|frame| frame.obstacles.as_slice())
-        .unwrap_or(&[]);
+pub fn obstacle_summaries(obstacles: &[ObstaclesRecord], periodic: &PeriodicBox) -> Vec<ObstacleSummary> {
+    let bodies = obstacles.first().map(|frame| frame.obstacles.as_slice()).unwrap_or(&[]);
     bodies
         .iter()
         .enumerate()
         .map(|(index, body)| {
-            let records = || {
-                obstacles
-                    .iter()
-                    .filter_map(move |frame| frame.obstacles.get(index))
-            };
+            let records = || obstacles.iter().filter_map(move |frame| frame.obstacles.get(index));
             let speeds: Vec<f64> = records()
                 .map(|o| {
-                    (o.velocity[0] * o.velocity[0]
-                        + o.velocity[1] * o.velocity[1]
-                        + o.velocity[2] * o.velocity[2])
+                    (o.velocity[0] * o.velocity[0] + o.velocity[1] * o.velocity[1] + o.velocity[2] * o.velocity[2])
                         .sqrt()
                 })
                 .collect();
             let wrapped: Vec<[f64; 3]> = records().map(|o| o.position).collect();
             let path = periodic.unwrap(&wrapped);
             let net = match (path.first(), path.last()) {
-                (Some(first), Some(last)) => {
-                    [last[0] - first[0], last[1] - first[1], last[2] - first[2]]
-                }
+                (Some(first), Some(last)) => [last[0] - first[0], last[1] - first[1], last[2] - first[2]],
                 _ => [0.0; 3],
             };
             ObstacleSummary {
@@ -181,49 +161,24 @@ pub fn compute(
         .map(|r| r.time)
         .chain(records.obstacles.iter().map(|r| r.time))
         .chain(records.plane.iter().map(|r| r.time));
-    let (first_time, last_time) = times.fold(
-        (None, None),
-        |(low, high): (Option<f64>, Option<f64>), time| {
-            (
-                Some(low.map_or(time, |l| l.min(time))),
-                Some(high.map_or(time, |h| h.max(time))),
-            )
-        },
-    );
-    let squirmers = records
-        .particles
-        .first()
-        .map_or(0, |frame| frame.particles.len());
-    let mean_fluid = if stats.contains(&StatName::MeanSpeeds) {
-        finite(mean_fluid_speed(records.plane)?)
-    } else {
-        None
-    };
+    let (first_time, last_time) = times.fold((None, None), |(low, high): (Option<f64>, Option<f64>), time| {
+        (Some(low.map_or(time, |l| l.min(time))), Some(high.map_or(time, |h| h.max(time))))
+    });
+    let squirmers = records.particles.first().map_or(0, |frame| frame.particles.len());
+    let mean_fluid =
+        if stats.contains(&StatName::MeanSpeeds) { finite(mean_fluid_speed(records.plane)?) } else { None };
     Ok(ReplaySummary {
         stats: stats.iter().map(|s| s.name().to_string()).collect(),
-        window: WindowSummary {
-            from: window.from,
-            to: window.to,
-            first_time,
-            last_time,
-        },
+        window: WindowSummary { from: window.from, to: window.to, first_time, last_time },
         frames: FrameCounts {
-            diagnostics: input
-                .diagnostics
-                .iter()
-                .filter(|d| window.contains(d.time))
-                .count(),
+            diagnostics: input.diagnostics.iter().filter(|d| window.contains(d.time)).count(),
             particles: records.particles.len(),
             obstacles: records.obstacles.len(),
             fields: records.plane.len(),
         },
         field_plane: records.plane_name.map(str::to_string),
         squirmers,
-        concentration_kind: if records.planar {
-            "area_fraction".into()
-        } else {
-            "volume_fraction".into()
-        },
+        concentration_kind: if records.planar { "area_fraction".into() } else { "volume_fraction".into() },
         concentration: concentration(&input.config, squirmers, records.planar),
         mean_particle_speed: finite(mean_particle_speed(records.particles)),
         mean_fluid_speed: mean_fluid,

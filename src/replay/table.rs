@@ -17,10 +17,7 @@ pub struct Table {
 impl Table {
     /// An empty table with these column names.
     pub fn new(columns: &[&str]) -> Table {
-        Table {
-            columns: columns.iter().map(|c| c.to_string()).collect(),
-            rows: Vec::new(),
-        }
+        Table { columns: columns.iter().map(|c| c.to_string()).collect(), rows: Vec::new() }
     }
 
     /// Append a row of numbers.
@@ -41,10 +38,7 @@ impl Table {
 
     /// Write the CSV text to `path`.
     pub fn write(&self, path: &Path) -> Result<(), ReplayError> {
-        std::fs::write(path, self.to_csv()).map_err(|source| ReplayError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        std::fs::write(path, self.to_csv()).map_err(|source| ReplayError::Io { path: path.to_path_buf(), source })
     }
 }
 
@@ -54,11 +48,7 @@ pub fn number(value: f64) -> String {
     if value.is_nan() {
         "nan".to_string()
     } else if value.is_infinite() {
-        if value > 0.0 {
-            "inf".to_string()
-        } else {
-            "-inf".to_string()
-        }
+        if value > 0.0 { "inf".to_string() } else { "-inf".to_string() }
     } else if value == 0.0 || (1e-4..1e15).contains(&value.abs()) {
         format!("{value}")
     } else {

@@ -26,45 +26,18 @@ pub struct Track {
 
 /// Unwrapped tracks of every obstacle and of the first [`SQUIRMER_LIMIT`] squirmers. Frames must
 /// list the same bodies in the same order (the replay checks this first).
-pub fn compute(
-    particles: &[ParticlesRecord],
-    obstacles: &[ObstaclesRecord],
-    periodic: &PeriodicBox,
-) -> Vec<Track> {
+pub fn compute(particles: &[ParticlesRecord], obstacles: &[ObstaclesRecord], periodic: &PeriodicBox) -> Vec<Track> {
     let mut tracks = Vec::new();
-    for (index, first) in obstacles
-        .first()
-        .map(|f| f.obstacles.as_slice())
-        .unwrap_or(&[])
-        .iter()
-        .enumerate()
-    {
-        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = obstacles
-            .iter()
-            .filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position)))
-            .unzip();
-        tracks.push(Track {
-            body: "obstacle",
-            id: first.id,
-            times,
-            positions: periodic.unwrap(&wrapped),
-        });
+    for (index, first) in obstacles.first().map(|f| f.obstacles.as_slice()).unwrap_or(&[]).iter().enumerate() {
+        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) =
+            obstacles.iter().filter_map(|frame| Some((frame.time, frame.obstacles.get(index)?.position))).unzip();
+        tracks.push(Track { body: "obstacle", id: first.id, times, positions: periodic.unwrap(&wrapped) });
     }
-    let squirmers = particles
-        .first()
-        .map(|f| f.particles.as_slice())
-        .unwrap_or(&[]);
+    let squirmers = particles.first().map(|f| f.particles.as_slice()).unwrap_or(&[]);
     for (index, first) in squirmers.iter().take(SQUIRMER_LIMIT).enumerate() {
-        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) = particles
-            .iter()
-            .filter_map(|frame| Some((frame.time, frame.particles.get(index)?.position)))
-            .unzip();
-        tracks.push(Track {
-            body: "squirmer",
-            id: first.id,
-            times,
-            positions: periodic.unwrap(&wrapped),
-        });
+        let (times, wrapped): (Vec<f64>, Vec<[f64; 3]>) =
+            particles.iter().filter_map(|frame| Some((frame.time, frame.particles.get(index)?.position))).unzip();
+        tracks.push(Track { body: "squirmer", id: first.id, times, positions: periodic.unwrap(&wrapped) });
     }
     tracks
 }
@@ -99,8 +72,5 @@ pub fn output(tracks: &[Track]) -> StatOutput {
         series,
         join_runs: false,
     };
-    StatOutput {
-        table,
-        figure: Figure::Lines(vec![panel]),
-    }
+    StatOutput { table, figure: Figure::Lines(vec![panel]) }
 }

@@ -153,11 +153,19 @@ impl Simulation {
         let spread = clock.elapsed();
         self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
         let fluid = clock.elapsed();
-        let samples = forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
+        let samples =
+            forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
         let rigid = clock.elapsed();
         state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
         let collided = clock.elapsed();
-        forcing::correct_velocity(&self.grid, &mut state.fluid.velocity, &mut state.bodies, &samples, dt, self.config.forcing.sweeps);
+        forcing::correct_velocity(
+            &self.grid,
+            &mut state.fluid.velocity,
+            &mut state.bodies,
+            &samples,
+            dt,
+            self.config.forcing.sweeps,
+        );
         let corrected = clock.elapsed();
         state.step += 1;
         state.time = state.step as f64 * dt;
@@ -191,7 +199,11 @@ impl Simulation {
         }
         let cfl = self.config.time.dt * speed_sum / self.grid.spacing;
         if cfl > self.config.time.cfl_limit {
-            return Err(BlowUp { step, quantity: format!("CFL number (limit time.cfl_limit = {})", self.config.time.cfl_limit), value: cfl });
+            return Err(BlowUp {
+                step,
+                quantity: format!("CFL number (limit time.cfl_limit = {})", self.config.time.cfl_limit),
+                value: cfl,
+            });
         }
         for (index, body) in self.state.bodies.iter().enumerate() {
             let values = body.rigid.position.iter().chain(&body.rigid.velocity).chain(&body.rigid.angular_velocity);

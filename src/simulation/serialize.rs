@@ -178,7 +178,10 @@ pub fn restore(config: &Config, parts: &[(String, Vec<u8>)]) -> Result<Simulatio
         loads.torque_collision = bodies.vector()?;
         let points = bodies.u64()?;
         if points != body.lambda.len() as u64 {
-            return Err(format!("a body has {points} collocation points in the state, {} from run.toml", body.lambda.len()));
+            return Err(format!(
+                "a body has {points} collocation points in the state, {} from run.toml",
+                body.lambda.len()
+            ));
         }
         for lambda in &mut body.lambda {
             *lambda = bodies.vector()?;

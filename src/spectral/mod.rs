@@ -20,6 +20,9 @@ use std::sync::Arc;
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
 
+/// Forward and inverse plans of one length.
+type FftPair = (Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>);
+
 /// z-lines per parallel task of the z stage (also the batch of one z-FFT call).
 const LINES_PER_TASK: usize = 32;
 
@@ -132,7 +135,7 @@ pub struct SpectralSolver {
     fft_x_inverse: Arc<dyn Fft<f64>>,
     fft_y_forward: Arc<dyn Fft<f64>>,
     fft_y_inverse: Arc<dyn Fft<f64>>,
-    fft_z: Option<(Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>)>,
+    fft_z: Option<FftPair>,
     eigen_x: Vec<f64>,
     eigen_y: Vec<f64>,
     operator: ZOperator,
@@ -298,7 +301,8 @@ impl SpectralSolver {
                             let total = normalization / planes as f64;
                             for (kz, value) in line_values.iter_mut().enumerate() {
                                 let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
-                                *value = if diagonal == 0.0 { Complex64::default() } else { *value * (total / diagonal) };
+                                *value =
+                                    if diagonal == 0.0 { Complex64::default() } else { *value * (total / diagonal) };
                             }
                         }
                         ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
@@ -348,7 +352,7 @@ struct LineScratch {
 }
 
 impl LineScratch {
-    fn new(planes: usize, fft_z: &Option<(Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>)>) -> Self {
+    fn new(planes: usize, fft_z: &Option<FftPair>) -> Self {
         let fft = match fft_z {
             Some((forward, inverse)) => scratch_for(&[forward, inverse]),
             None => Vec::new(),
@@ -373,7 +377,7 @@ fn solve_tridiagonal(
     }
     let (_, diagonal, upper) = row(0);
     modified_upper[0] = upper / diagonal;
-    values[0] = values[0] * (scale / diagonal);
+    values[0] *= scale / diagonal;
     for r in 1..n {
         let (lower, diagonal, upper) = row(r);
         let pivot = diagonal - lower * modified_upper[r - 1];
@@ -381,6 +385,7 @@ fn solve_tridiagonal(
         values[r] = (values[r] * scale - values[r - 1] * lower) / pivot;
     }
     for r in (0..n - 1).rev() {
-        values[r] = values[r] - values[r + 1] * modified_upper[r];
+        let next = values[r + 1];
+        values[r] -= next * modified_upper[r];
     }
 }

@@ -38,7 +38,7 @@ pub fn payload_digest(simulation: &Simulation, hasher: &mut blake3::Hasher) {
 pub fn run_and_hash(simulation: &mut Simulation, steps: u64, payloads: &mut blake3::Hasher) -> String {
     while simulation.state.step < steps {
         simulation.step().expect("no blow-up");
-        if simulation.state.step % simulation.config.output.log_every == 0 {
+        if simulation.state.step.is_multiple_of(simulation.config.output.log_every) {
             payload_digest(simulation, payloads);
         }
     }
@@ -53,11 +53,6 @@ pub fn state_hash_of(simulation: &Simulation) -> String {
 /// Panics naming the first state part that differs.
 pub fn assert_same_state(a: &Simulation, b: &Simulation) {
     for ((name, x), (_, y)) in state_parts(&a.state).iter().zip(state_parts(&b.state).iter()) {
-        assert!(
-            x == y,
-            "state part `{name}` differs: {} vs {}",
-            blake3::hash(x).to_hex(),
-            blake3::hash(y).to_hex()
-        );
+        assert!(x == y, "state part `{name}` differs: {} vs {}", blake3::hash(x).to_hex(), blake3::hash(y).to_hex());
     }
 }

@@ -3,8 +3,7 @@
 #![allow(dead_code)] // each test binary uses a different part of this support module
 
 use squirm::log::records::{
-    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord,
-    ParticlesRecord, encode_f64s,
+    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
 use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, ObstacleDrawing, SegmentWriter};
 use std::collections::BTreeMap;
@@ -62,9 +61,7 @@ impl Random {
 /// A fresh run folder (with an empty `log/`) for one test under cargo's per-target temporary
 /// directory.
 pub fn fresh_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("log-tests")
-        .join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("log-tests").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("log")).expect("create test folder");
     dir
@@ -82,10 +79,7 @@ pub fn metadata() -> LogMetadata {
 pub fn obstacle_drawings() -> Vec<ObstacleDrawing> {
     vec![
         ObstacleDrawing::Sphere { radius: 1.5 },
-        ObstacleDrawing::Cylinder {
-            radius: 3.0,
-            height: 2.0,
-        },
+        ObstacleDrawing::Cylinder { radius: 3.0, height: 2.0 },
         ObstacleDrawing::Wedge {
             arm_length: 6.0,
             thickness: 1.0,
@@ -168,13 +162,7 @@ pub fn obstacles(step: u64, random: &mut Random) -> ObstaclesRecord {
     }
 }
 
-pub fn field(
-    step: u64,
-    name: &str,
-    normal: &str,
-    size: [u32; 2],
-    random: &mut Random,
-) -> FieldPlaneRecord {
+pub fn field(step: u64, name: &str, normal: &str, size: [u32; 2], random: &mut Random) -> FieldPlaneRecord {
     let count = (size[0] * size[1]) as usize;
     let mut array = || encode_f64s(&(0..count).map(|_| random.tricky()).collect::<Vec<_>>());
     FieldPlaneRecord {
@@ -215,14 +203,11 @@ pub fn write_segment(
     seed: u64,
 ) -> (Logged, ChannelSequences) {
     let mut random = Random::new(seed);
-    let mut writer =
-        SegmentWriter::create(path, &metadata(), &layout(foxglove), start).expect("create segment");
+    let mut writer = SegmentWriter::create(path, &metadata(), &layout(foxglove), start).expect("create segment");
     let mut logged = Logged::default();
     for (index, step) in steps.into_iter().enumerate() {
         let record = diagnostics(step, &mut random);
-        writer
-            .write_diagnostics(&record)
-            .expect("write diagnostics");
+        writer.write_diagnostics(&record).expect("write diagnostics");
         logged.diagnostics.push(record);
         let record = particles(step, particle_count, &mut random);
         writer.write_particles(&record).expect("write particles");
@@ -234,11 +219,7 @@ pub fn write_segment(
             for (name, normal) in [("mid_z", "z"), ("side_y", "y")] {
                 let record = field(step, name, normal, [6, 4], &mut random);
                 writer.write_field(&record).expect("write field");
-                logged
-                    .fields
-                    .entry(name.to_string())
-                    .or_default()
-                    .push(record);
+                logged.fields.entry(name.to_string()).or_default().push(record);
             }
         }
         if flush_each {

@@ -47,20 +47,10 @@ pub fn particle(id: u32, position: [f64; 3], velocity: [f64; 3]) -> ParticleReco
 }
 
 pub fn particles_frame(step: u64, time: f64, particles: Vec<ParticleRecord>) -> ParticlesRecord {
-    ParticlesRecord {
-        step,
-        time,
-        particles,
-    }
+    ParticlesRecord { step, time, particles }
 }
 
-pub fn obstacle(
-    id: u32,
-    shape: &str,
-    position: [f64; 3],
-    quaternion: [f64; 4],
-    velocity: [f64; 3],
-) -> ObstacleRecord {
+pub fn obstacle(id: u32, shape: &str, position: [f64; 3], quaternion: [f64; 4], velocity: [f64; 3]) -> ObstacleRecord {
     ObstacleRecord {
         id,
         shape: shape.to_string(),
@@ -76,11 +66,7 @@ pub fn obstacle(
 }
 
 pub fn obstacles_frame(step: u64, time: f64, obstacles: Vec<ObstacleRecord>) -> ObstaclesRecord {
-    ObstaclesRecord {
-        step,
-        time,
-        obstacles,
-    }
+    ObstaclesRecord { step, time, obstacles }
 }
 
 /// A z plane record through z = 4 (the middle of the synthetic box), x fastest.
@@ -155,22 +141,13 @@ pub fn cylinder_config(center: [f64; 3], radius: f64, height: f64) -> ObstacleCo
 
 /// Centres of a hexagonal lattice of `columns` x `rows` (rows even) with bond length `spacing`,
 /// and the periodic box that fits it exactly.
-pub fn hexagonal_lattice(
-    columns: usize,
-    rows: usize,
-    spacing: f64,
-    z: f64,
-) -> (Vec<[f64; 3]>, [f64; 2]) {
+pub fn hexagonal_lattice(columns: usize, rows: usize, spacing: f64, z: f64) -> (Vec<[f64; 3]>, [f64; 2]) {
     let row_height = spacing * 3.0_f64.sqrt() / 2.0;
     let mut points = Vec::new();
     for j in 0..rows {
         for i in 0..columns {
             let shift = if j % 2 == 1 { 0.5 * spacing } else { 0.0 };
-            points.push([
-                spacing * i as f64 + shift + 0.25 * spacing,
-                row_height * (j as f64 + 0.5),
-                z,
-            ]);
+            points.push([spacing * i as f64 + shift + 0.25 * spacing, row_height * (j as f64 + 0.5), z]);
         }
     }
     (points, [spacing * columns as f64, row_height * rows as f64])
@@ -203,15 +180,10 @@ pub fn synthetic_input(
             ]
         })
         .collect();
-    let headings: Vec<f64> = (0..squirmers)
-        .map(|_| 2.0 * std::f64::consts::PI * random.uniform())
-        .collect();
+    let headings: Vec<f64> = (0..squirmers).map(|_| 2.0 * std::f64::consts::PI * random.uniform()).collect();
     let turn_rates: Vec<f64> = (0..squirmers).map(|_| 0.5 * random.normal()).collect();
     let frame_time = 0.02;
-    let mut input = squirm::replay::ReplayInput {
-        config,
-        ..Default::default()
-    };
+    let mut input = squirm::replay::ReplayInput { config, ..Default::default() };
     let mut planes = Vec::new();
     for frame in 0..frames {
         let step = 10 * frame as u64;
@@ -222,18 +194,12 @@ pub fn synthetic_input(
                 let (theta0, rate) = (headings[k], turn_rates[k]);
                 let theta = theta0 + rate * time;
                 let (dx, dy) = if rate.abs() > 1e-9 {
-                    (
-                        (theta.sin() - theta0.sin()) / rate,
-                        (theta0.cos() - theta.cos()) / rate,
-                    )
+                    ((theta.sin() - theta0.sin()) / rate, (theta0.cos() - theta.cos()) / rate)
                 } else {
                     (theta0.cos() * time, theta0.sin() * time)
                 };
-                let position = [
-                    (starts[k][0] + dx).rem_euclid(length[0]),
-                    (starts[k][1] + dy).rem_euclid(length[1]),
-                    centre[2],
-                ];
+                let position =
+                    [(starts[k][0] + dx).rem_euclid(length[0]), (starts[k][1] + dy).rem_euclid(length[1]), centre[2]];
                 let mut record = particle(k as u32, position, [theta.cos(), theta.sin(), 0.0]);
                 record.orientation = [theta.cos(), theta.sin(), 0.0];
                 record.force_hydro = [0.1 * theta.sin(), -0.1 * theta.cos(), 0.0];
@@ -254,11 +220,7 @@ pub fn synthetic_input(
             [-1.5 * orbit.sin(), 1.5 * orbit.cos(), 0.0],
         );
         wedge.force_hydro = [random.normal(), random.normal(), 0.0];
-        wedge.force_collision = if frame % 3 == 0 {
-            [0.0; 3]
-        } else {
-            [random.normal(), random.normal(), 0.0]
-        };
+        wedge.force_collision = if frame % 3 == 0 { [0.0; 3] } else { [random.normal(), random.normal(), 0.0] };
         if plane_every > 0 && frame % plane_every == 0 {
             let spacing = length[0] / plane_size as f64;
             let count = plane_size * plane_size;
@@ -267,24 +229,16 @@ pub fn synthetic_input(
                 for i in 0..plane_size {
                     let (x, y) = (spacing * (i as f64 + 0.5), spacing * (j as f64 + 0.5));
                     let phase = 2.0 * std::f64::consts::PI / length[0];
-                    u[i + plane_size * j] =
-                        (phase * x).sin() * (phase * y + time).cos() + 0.1 * random.normal();
-                    v[i + plane_size * j] =
-                        -(phase * x + time).cos() * (phase * y).sin() + 0.1 * random.normal();
+                    u[i + plane_size * j] = (phase * x).sin() * (phase * y + time).cos() + 0.1 * random.normal();
+                    v[i + plane_size * j] = -(phase * x + time).cos() * (phase * y).sin() + 0.1 * random.normal();
                 }
             }
             let reach = (1.0 / spacing).ceil() as i64;
             for p in &particles {
-                let (ci, cj) = (
-                    (p.position[0] / spacing) as i64,
-                    (p.position[1] / spacing) as i64,
-                );
+                let (ci, cj) = ((p.position[0] / spacing) as i64, (p.position[1] / spacing) as i64);
                 for dj in -reach..=reach {
                     for di in -reach..=reach {
-                        let (i, j) = (
-                            (ci + di).rem_euclid(plane_size as i64),
-                            (cj + dj).rem_euclid(plane_size as i64),
-                        );
+                        let (i, j) = ((ci + di).rem_euclid(plane_size as i64), (cj + dj).rem_euclid(plane_size as i64));
                         let (x, y) = (spacing * (i as f64 + 0.5), spacing * (j as f64 + 0.5));
                         let (mut ddx, mut ddy) = (x - p.position[0], y - p.position[1]);
                         ddx -= length[0] * (ddx / length[0]).round();
@@ -295,31 +249,19 @@ pub fn synthetic_input(
                     }
                 }
             }
-            planes.push(plane(
-                step,
-                time,
-                [plane_size, plane_size],
-                spacing,
-                &u,
-                &v,
-                &solid,
-            ));
+            planes.push(plane(step, time, [plane_size, plane_size], spacing, &u, &v, &solid));
         }
         input.particles.push(particles_frame(step, time, particles));
-        input
-            .obstacles
-            .push(obstacles_frame(step, time, vec![wedge]));
-        input
-            .diagnostics
-            .push(squirm::log::records::DiagnosticsRecord {
-                step,
-                time,
-                kinetic_energy: 1.0,
-                max_divergence: 0.0,
-                cfl: 0.1,
-                contacts: 0,
-                mean_velocity: [0.0; 3],
-            });
+        input.obstacles.push(obstacles_frame(step, time, vec![wedge]));
+        input.diagnostics.push(squirm::log::records::DiagnosticsRecord {
+            step,
+            time,
+            kinetic_energy: 1.0,
+            max_divergence: 0.0,
+            cfl: 0.1,
+            contacts: 0,
+            mean_velocity: [0.0; 3],
+        });
     }
     input.fields.insert("mid_z".into(), planes);
     input
