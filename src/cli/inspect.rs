@@ -72,7 +72,7 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
 /// `squirm hash PATH`: `<hex> step=<N> t=<time>`.
 pub fn hash(path: &Path) -> Result<(), CliError> {
     let loaded = if path.is_dir() {
-        newest_valid_checkpoint(path)?
+        newest_valid_checkpoint(path, false)?
     } else {
         checkpoint::read(path).map_err(|e| CliError::Failure(e.to_string()))?
     };

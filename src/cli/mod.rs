@@ -190,7 +190,9 @@ fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet
 }
 
 /// Load the newest checkpoint of `run_dir` that verifies, reporting skipped ones on stderr.
-pub(crate) fn newest_valid_checkpoint(run_dir: &Path) -> Result<checkpoint::Checkpoint, CliError> {
+/// With `quarantine` (resume), a checkpoint that fails is renamed to `*.ckpt.corrupt`: kept for
+/// inspection, never used again, and no longer listed.
+pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Result<checkpoint::Checkpoint, CliError> {
     let directory = run_dir.join("checkpoints");
     let found = checkpoint::list(&directory);
     if found.is_empty() {
@@ -199,7 +201,15 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path) -> Result<checkpoint::Chec
     for (_, path) in found {
         match checkpoint::read(&path) {
             Ok(loaded) => return Ok(loaded),
-            Err(e) => eprintln!("warning: skipping {e}"),
+            Err(e) => {
+                eprintln!("warning: skipping {e}");
+                if quarantine {
+                    let aside = path.with_extension("ckpt.corrupt");
+                    std::fs::rename(&path, &aside)
+                        .map_err(|e| CliError::Failure(format!("{}: cannot move aside ({e})", path.display())))?;
+                    eprintln!("warning: moved it to {}", aside.display());
+                }
+            }
         }
     }
     Err(CliError::Failure(format!("{}: no checkpoint verifies", directory.display())))
@@ -212,7 +222,7 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
     let config = Config::from_toml_with_overrides(&config_text, &[])
         .map_err(|e| CliError::Usage(format!("{}: {e}", run_toml.display())))?;
-    let loaded = newest_valid_checkpoint(&args.dir)?;
+    let loaded = newest_valid_checkpoint(&args.dir, true)?;
     if loaded.header.config_hash != config_hash(&config_text) {
         return Err(CliError::Usage(format!(
             "{}: does not match the configuration of the checkpoint at step {} (run.toml was edited?)",

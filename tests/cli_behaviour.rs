@@ -1,0 +1,191 @@
+//! The contract's command-line behaviour, on the real binary in temporary folders: exit codes,
+//! one-line errors naming the key, run folders never overwritten without --force, hash format,
+//! verify, resume bitwise equal to a straight run, corrupt checkpoints skipped, and --help.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::repo_path;
+
+fn squirm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("squirm-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// Exit code 2 and exactly one `error:` line that mentions `needle`.
+fn assert_usage_error(output: &Output, needle: &str) {
+    let text = stderr(output);
+    assert_eq!(output.status.code(), Some(2), "stderr: {text}");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1, "one line expected: {text}");
+    assert!(lines[0].starts_with("error: "), "{text}");
+    assert!(lines[0].contains(needle), "`{needle}` not named: {text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
+
+const SMALL: &str = "runs/regression/monolayer_wedge.toml";
+
+fn write_config(dir: &Path, text: &str) -> String {
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+#[test]
+fn bad_configurations_are_refused_with_the_key_named() {
+    let dir = scratch("bad");
+    let cases: [(&str, &str); 7] = [
+        ("[fluid]\nreynolds = 1.0\n", "reynolds"),
+        ("[fluid]\nre = nan\n", "fluid.re"),
+        ("[fluid]\nre = -1.0\n", "fluid.re"),
+        ("[domain]\nlength = [8.0, 8.0, 8.0]\ncells = [32, 32, 16]\n", "domain.cells"),
+        ("[domain]\nboundary = [\"periodic\", \"periodic\", \"slippery\"]\n", "slippery"),
+        ("[domain]\ncells = [0, 32, 32]\n", "domain.cells[0]"),
+        ("[time]\ndt = 0.0\n", "time.dt"),
+    ];
+    for (index, (text, needle)) in cases.iter().enumerate() {
+        let out = dir.join(format!("run{index}"));
+        let config = write_config(&dir, text);
+        let output = squirm(&["run", &config, "--out", out.to_str().unwrap(), "--quiet"]);
+        assert_usage_error(&output, needle);
+        assert!(!out.join("run.toml").exists(), "nothing may be written for a bad configuration");
+    }
+    let out = dir.join("set");
+    let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "time.dt=-1", "--quiet"]);
+    assert_usage_error(&output, "time.dt");
+    let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "collision.stifness=3", "--quiet"]);
+    assert_usage_error(&output, "stifness");
+    let output = squirm(&["run", dir.join("missing.toml").to_str().unwrap(), "--quiet"]);
+    assert_usage_error(&output, "missing.toml");
+}
+
+#[test]
+fn an_existing_run_is_kept_unless_forced() {
+    let dir = scratch("force");
+    let out = dir.join("run");
+    let case = repo_path(SMALL);
+    let first = squirm(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "2", "--quiet"]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let before = std::fs::read(out.join("run.toml")).unwrap();
+    let again = squirm(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "3", "--quiet"]);
+    assert_usage_error(&again, "--force");
+    assert_eq!(std::fs::read(out.join("run.toml")).unwrap(), before);
+    let forced =
+        squirm(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "3", "--force", "--quiet"]);
+    assert!(forced.status.success(), "{}", stderr(&forced));
+}
+
+fn hash_line(path: &Path) -> String {
+    let output = squirm(&["hash", path.to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let line = String::from_utf8(output.stdout).unwrap().trim().to_string();
+    let fields: Vec<&str> = line.split(' ').collect();
+    assert_eq!(fields.len(), 3, "{line}");
+    assert!(fields[0].len() == 64 && fields[0].chars().all(|c| c.is_ascii_hexdigit()), "{line}");
+    assert!(fields[1].starts_with("step=") && fields[2].starts_with("t="), "{line}");
+    line
+}
+
+#[test]
+fn resume_is_bitwise_equal_to_a_straight_run_and_corrupt_checkpoints_are_skipped() {
+    let dir = scratch("resume");
+    let case = repo_path(SMALL);
+    let straight = dir.join("straight");
+    let output = squirm(&["run", case.to_str().unwrap(), "--out", straight.to_str().unwrap(), "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let expected = hash_line(&straight);
+
+    let split = dir.join("split");
+    let output =
+        squirm(&["run", case.to_str().unwrap(), "--out", split.to_str().unwrap(), "--steps", "12", "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    // Checkpoints at 10 and 12; damage the newest: resume must skip it, name it, and still end
+    // bitwise equal from step 10.
+    let newest = split.join("checkpoints/step-00000012.ckpt");
+    let mut bytes = std::fs::read(&newest).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x40;
+    std::fs::write(&newest, &bytes).unwrap();
+    let verify = squirm(&["verify", split.to_str().unwrap()]);
+    assert_eq!(verify.status.code(), Some(1));
+    assert!(stderr(&verify).contains("step-00000012.ckpt"), "{}", stderr(&verify));
+
+    // `--steps 12` made 12 the configured end; resume from 10 adds the remaining 10 steps.
+    let output = squirm(&["resume", split.to_str().unwrap(), "--steps", "10", "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(stderr(&output).contains("step-00000012.ckpt"), "the skipped checkpoint is named");
+    assert_eq!(hash_line(&split), expected);
+    let verify = squirm(&["verify", split.to_str().unwrap()]);
+    assert!(verify.status.success(), "{}", stderr(&verify));
+
+    // The log seen by the reader holds every logged step once.
+    let log = squirm::log::read_run_log(&split).unwrap();
+    let steps: Vec<u64> = log.diagnostics.iter().map(|d| d.step).collect();
+    assert_eq!(steps, vec![5, 10, 15, 20]);
+
+    let info = squirm(&["info", split.to_str().unwrap(), "--json"]);
+    assert!(info.status.success());
+    let parsed: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert!(parsed["checkpoints"].as_array().is_some_and(|c| !c.is_empty()));
+}
+
+#[test]
+fn replay_writes_statistics_from_the_logs_alone() {
+    let dir = scratch("replay");
+    let case = repo_path(SMALL);
+    let run = dir.join("run");
+    let output = squirm(&["run", case.to_str().unwrap(), "--out", run.to_str().unwrap(), "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    std::fs::remove_dir_all(run.join("checkpoints")).unwrap();
+    let output = squirm(&["replay", run.to_str().unwrap(), "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    for name in ["summary.json", "trajectory.csv", "msd.csv", "p_theta.png", "density.csv", "g_r.csv"] {
+        assert!(run.join("stats").join(name).exists(), "{name} missing");
+    }
+    let first = std::fs::read(run.join("stats/msd.csv")).unwrap();
+    let output = squirm(&["replay", run.to_str().unwrap(), "--quiet"]);
+    assert!(output.status.success());
+    assert_eq!(std::fs::read(run.join("stats/msd.csv")).unwrap(), first, "replay is byte-identical");
+    let output = squirm(&["replay", run.to_str().unwrap(), "--stats", "g_r,nonsense", "--quiet"]);
+    assert_usage_error(&output, "nonsense");
+}
+
+#[test]
+fn every_command_has_help() {
+    for command in [&["--help"][..], &["run", "--help"], &["resume", "--help"], &["verify", "--help"], &[
+        "hash", "--help",
+    ], &["replay", "--help"], &["info", "--help"]]
+    {
+        let output = squirm(command);
+        assert!(output.status.success(), "{command:?}");
+        assert!(String::from_utf8_lossy(&output.stdout).contains("Usage"), "{command:?}");
+    }
+    let output = squirm(&["frobnicate"]);
+    assert_eq!(output.status.code(), Some(2));
+}
+
+#[test]
+fn checking_missing_or_foreign_files_fails_cleanly() {
+    let dir = scratch("foreign");
+    let foreign = dir.join("notes.ckpt");
+    std::fs::write(&foreign, b"hello").unwrap();
+    for args in [&["verify", foreign.to_str().unwrap()][..], &["hash", foreign.to_str().unwrap()]] {
+        let output = squirm(args);
+        assert_eq!(output.status.code(), Some(1), "{args:?}");
+        assert!(stderr(&output).starts_with("error: ") && !stderr(&output).contains("panicked"));
+    }
+    let output = squirm(&["resume", dir.join("nothing").to_str().unwrap(), "--quiet"]);
+    assert_eq!(output.status.code(), Some(2));
+}
