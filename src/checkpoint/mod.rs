@@ -1,6 +1,6 @@
 //! Hashed checkpoint files (layout in `schemas/checkpoint.md`): magic, format version, a JSON
-//! header (step, time, configuration hash, state hash, part table, lengths), then the
-//! zstd-compressed canonical state parts. Writing is atomic (temporary file in the same folder,
+//! header (step, time, configuration hash, state hash, part table, lengths) and its blake3
+//! digest, then the zstd-compressed canonical state parts. Writing is atomic (temporary file in the same folder,
 //! fsync, rename, fsync of the folder); reading checks magic, version and lengths before it
 //! allocates, and the hash of every part before anything is used.
 
@@ -41,6 +41,8 @@ pub struct Header {
     pub parts: Vec<PartEntry>,
     /// Bytes of the compressed body that follows the header.
     pub compressed_length: u64,
+    /// blake3 of the compressed body: every byte of the file is covered by a digest.
+    pub compressed_blake3: String,
     pub squirm_version: String,
 }
 
@@ -95,6 +97,7 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
         state_hash: state_hash.to_string(),
         parts: entries,
         compressed_length: body.len() as u64,
+        compressed_blake3: blake3::hash(&body).to_hex().to_string(),
         squirm_version: env!("CARGO_PKG_VERSION").to_string(),
     };
     let header_bytes = serde_json::to_vec(&header).expect("header serializes");
@@ -103,6 +106,7 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
     out.extend_from_slice(&header_bytes);
+    out.extend_from_slice(blake3::hash(&header_bytes).as_bytes());
     out.extend_from_slice(&body);
     out
 }
@@ -128,10 +132,13 @@ pub fn read_header(path: &Path) -> Result<Header, CheckpointError> {
     let mut prefix = [0u8; 16];
     file.read_exact(&mut prefix).map_err(|_| corrupt(path, "too short to be a checkpoint"))?;
     let header_length = check_prefix(path, &prefix)?;
-    let mut header_bytes = vec![0u8; header_length as usize];
+    let mut header_bytes = vec![0u8; header_length as usize + HEADER_DIGEST_BYTES];
     file.read_exact(&mut header_bytes).map_err(|_| corrupt(path, "truncated inside the header"))?;
     parse_header(path, &header_bytes)
 }
+
+/// Bytes of the blake3 digest that follows the header.
+const HEADER_DIGEST_BYTES: usize = 32;
 
 fn check_prefix(path: &Path, prefix: &[u8; 16]) -> Result<u32, CheckpointError> {
     if &prefix[..8] != MAGIC {
@@ -148,8 +155,13 @@ fn check_prefix(path: &Path, prefix: &[u8; 16]) -> Result<u32, CheckpointError> 
     Ok(header_length)
 }
 
+/// Parse header bytes followed by their digest, checking the digest first.
 fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, CheckpointError> {
-    serde_json::from_slice(bytes).map_err(|e| corrupt(path, format!("unreadable header ({e})")))
+    let (header, digest) = bytes.split_at(bytes.len() - HEADER_DIGEST_BYTES);
+    if blake3::hash(header).as_bytes() != digest {
+        return Err(corrupt(path, "header does not match its digest"));
+    }
+    serde_json::from_slice(header).map_err(|e| corrupt(path, format!("unreadable header ({e})")))
 }
 
 /// Read and verify a checkpoint: every length, every part digest and the state hash.
@@ -164,7 +176,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
         return Err(corrupt(path, "too short to be a checkpoint"));
     }
     let header_length = check_prefix(path, bytes[..16].try_into().expect("16 bytes"))? as usize;
-    let body_start = 16 + header_length;
+    let body_start = 16 + header_length + HEADER_DIGEST_BYTES;
     if bytes.len() < body_start {
         return Err(corrupt(path, "truncated inside the header"));
     }
@@ -179,6 +191,9 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
                 header.compressed_length
             ),
         ));
+    }
+    if blake3::hash(body).to_hex().as_str() != header.compressed_blake3 {
+        return Err(corrupt(path, "compressed state does not match its digest"));
     }
     let raw_length: u64 = header.parts.iter().map(|p| p.length).fold(0u64, |sum, l| sum.saturating_add(l));
     // Stream the decompression, reading at most the declared length plus one byte, so a forged
