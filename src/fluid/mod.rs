@@ -81,7 +81,6 @@ pub struct FluidSolver {
     pressure_solver: SpectralSolver,
     padded: [Padded; 3],
     convection: VectorField,
-    viscous: Field,
     pressure_increment: Field,
 }
 
@@ -94,7 +93,6 @@ impl FluidSolver {
             pressure_solver: SpectralSolver::new(grid, Unknown::PressureIncrement),
             padded: VELOCITY_LOCATIONS.map(|location| Padded::for_shape(grid.shape(location))),
             convection: VectorField::zeros(grid),
-            viscous: Field::zeros(grid.shape(Location::FaceZ)),
             pressure_increment: Field::zeros(grid.shape(Location::Centre)),
         }
     }
@@ -103,7 +101,6 @@ impl FluidSolver {
     pub fn workspace_bytes(&self) -> usize {
         let fields: usize = self.padded.iter().map(|p| p.data.len()).sum::<usize>()
             + self.convection.components.iter().map(|c| c.data.len()).sum::<usize>()
-            + self.viscous.data.len()
             + self.pressure_increment.data.len();
         fields * 8
             + self.velocity_solvers.iter().map(SpectralSolver::workspace_bytes).sum::<usize>()
@@ -137,19 +134,16 @@ impl FluidSolver {
         }
         let previous = state.previous_convection.as_ref().unwrap_or(&self.convection);
         for component in 0..3 {
-            let viscous = &mut self.viscous;
-            viscous.shape = state.velocity.components[component].shape;
-            viscous.data.resize(viscous.shape.iter().product(), 0.0);
-            operators::laplacian(grid, &self.padded[component], viscous);
-            let now = &self.convection.components[component].data;
-            let before = &previous.components[component].data;
-            let force = &forcing.components[component].data;
-            let velocity = &mut state.velocity.components[component].data;
-            let half_nu = 0.5 / reynolds;
-            let uniform = body_force[component];
-            velocity.iter_mut().enumerate().for_each(|(n, u)| {
-                *u += dt * (half_nu * viscous.data[n] - (1.5 * now[n] - 0.5 * before[n]) + uniform + force[n]);
-            });
+            let terms = operators::ExplicitTerms {
+                padded: &self.padded[component],
+                convection_now: &self.convection.components[component].data,
+                convection_before: &previous.components[component].data,
+                forcing: &forcing.components[component].data,
+                uniform_force: body_force[component],
+                half_viscosity: 0.5 / reynolds,
+                dt,
+            };
+            operators::add_explicit_terms(grid, &terms, &mut state.velocity.components[component]);
         }
         operators::subtract_gradient(grid, &state.pressure, dt, &mut state.velocity.components);
         self.hold_wall_faces(&mut state.velocity.components[2]);

@@ -64,19 +64,40 @@ pub fn convection(grid: &Grid, velocity: &[Padded; 3], c: usize, out: &mut Field
     });
 }
 
-/// 7-point Laplacian of a padded component at its interior nodes, written to `out`.
-pub fn laplacian(grid: &Grid, padded: &Padded, out: &mut Field) {
+/// The explicit terms of Eq. (18) for one component, added to its velocity in one pass:
+/// u += dt [lap(u)/(2 Re) - (3 H^n - H^{n-1})/2 + f + lambda^n], with lap the 7-point Laplacian of
+/// the padded copy of u.
+pub struct ExplicitTerms<'a> {
+    pub padded: &'a Padded,
+    pub convection_now: &'a [f64],
+    pub convection_before: &'a [f64],
+    pub forcing: &'a [f64],
+    pub uniform_force: f64,
+    pub half_viscosity: f64,
+    pub dt: f64,
+}
+
+pub fn add_explicit_terms(grid: &Grid, terms: &ExplicitTerms, velocity: &mut Field) {
     let scale = 1.0 / (grid.spacing * grid.spacing);
-    let [nx, ny, _] = out.shape;
+    let [nx, ny, _] = velocity.shape;
+    let padded = terms.padded;
     let [sx, sy, sz] = padded.strides();
-    out.data.par_chunks_mut(nx * ny).enumerate().for_each(|(k, plane)| {
+    let plane_len = nx * ny;
+    velocity.data.par_chunks_mut(plane_len).enumerate().for_each(|(k, plane)| {
         for j in 0..ny {
             let row = padded.at(0, j, k);
+            let first = k * plane_len + j * nx;
             for i in 0..nx {
                 let p = row + i;
                 let d = &padded.data;
-                plane[i + nx * j] =
+                let laplacian =
                     scale * (d[p - sx] + d[p + sx] + d[p - sy] + d[p + sy] + d[p - sz] + d[p + sz] - 6.0 * d[p]);
+                let n = first + i;
+                plane[i + nx * j] += terms.dt
+                    * (terms.half_viscosity * laplacian
+                        - (1.5 * terms.convection_now[n] - 0.5 * terms.convection_before[n])
+                        + terms.uniform_force
+                        + terms.forcing[n]);
             }
         }
     });
