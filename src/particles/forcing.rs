@@ -35,8 +35,6 @@ pub struct PointSamples {
     pub positions: Vec<Vector>,
     /// Lab-frame lever arms r of the points.
     pub arms: Vec<Vector>,
-    /// u* - u_a at each point.
-    pub relative_velocity: Vec<Vector>,
     /// u_a at each point.
     pub active: Vec<Vector>,
     pub velocity_before: Vector,
@@ -97,7 +95,6 @@ pub fn rigid_motion(
             let samples = PointSamples {
                 positions,
                 arms,
-                relative_velocity,
                 active,
                 velocity_before: body.rigid.velocity,
                 angular_velocity_before: body.rigid.angular_velocity,
@@ -136,8 +133,10 @@ pub fn rigid_motion(
 /// F_H = V dU/dt - sum lambda^{n+1} dV, T_H = J domega/dt - sum r x lambda^{n+1} dV.
 /// (The du_a/dt integrals of Eqs. 10-11 vanish: u_a carries no net force or torque.)
 ///
-/// `sweeps` > 1 repeats Eqs. (27)-(28) on the corrected velocity with U and omega held, the
-/// multi-direct forcing of Breugem (2012); `sweeps` = 1 is the paper's scheme.
+/// Bodies are corrected one after the other, each reading the field the bodies before it left
+/// (identical to Eq. 27 wherever kernels do not overlap). `sweeps` > 1 repeats Eqs. (27)-(28) on
+/// the corrected velocity with U and omega held, the multi-direct forcing of Breugem (2012);
+/// `sweeps` = 1 is the paper's scheme.
 pub fn correct_velocity(
     grid: &Grid,
     velocity: &mut VectorField,
@@ -146,32 +145,18 @@ pub fn correct_velocity(
     dt: f64,
     sweeps: u32,
 ) {
-    for sweep in 0..sweeps.max(1) {
-        // Every body sees the same field within a sweep: Eq. (27) reads u*, not a field that
-        // earlier bodies of the sweep have already corrected.
-        let resampled: Vec<Vec<Vector>> = if sweep == 0 {
-            Vec::new()
-        } else {
-            let field = &*velocity;
-            samples
-                .par_iter()
-                .map(|sample| {
-                    sample
-                        .positions
-                        .iter()
-                        .zip(&sample.active)
-                        .map(|(p, ua)| sub(delta::interpolate(grid, field, *p), *ua))
-                        .collect()
-                })
-                .collect()
-        };
-        for (index, (body, sample)) in bodies.iter_mut().zip(samples).enumerate() {
-            let relative = if sweep == 0 { &sample.relative_velocity } else { &resampled[index] };
+    for _ in 0..sweeps.max(1) {
+        for (body, sample) in bodies.iter_mut().zip(samples) {
+            // Each body reads the field as the bodies before it in this sweep left it (a
+            // Gauss-Seidel order over bodies). Where kernels do not overlap this is exactly u*
+            // of Eq. (27); where two bodies share grid nodes it keeps them from correcting the
+            // same mismatch twice, which otherwise drives nearly touching bodies together.
             let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
             for l in 0..sample.arms.len() {
+                let sampled = delta::interpolate(grid, velocity, sample.positions[l]);
                 // Eq. (27): lambda^{n+1} - lambda^n = (U + omega x r + u_a - u*) / dt.
-                let rigid = add(velocity_new, cross(omega_new, sample.arms[l]));
-                let increment = scale(sub(rigid, relative[l]), 1.0 / dt);
+                let target = add(add(velocity_new, cross(omega_new, sample.arms[l])), sample.active[l]);
+                let increment = scale(sub(target, sampled), 1.0 / dt);
                 body.lambda[l] = add(body.lambda[l], increment);
                 // Eq. (28).
                 delta::spread(grid, velocity, sample.positions[l], scale(increment, dt * body.points.volumes[l]));
