@@ -1,56 +1,69 @@
 //! Reductions whose result does not depend on the thread count: the data are cut into
-//! fixed-size chunks (independent of the pool), each chunk is summed left to right, and the
-//! chunk sums are added in chunk order. Parallel speed, serial bits.
+//! fixed-size chunks (independent of the pool), each chunk is reduced left to right, and the
+//! chunk results are combined in chunk order. Parallel speed, serial bits.
+
+use std::ops::Range;
 
 use rayon::prelude::*;
 
 /// Values per chunk: large enough to amortize the task, small enough to balance.
 pub const CHUNK: usize = 1 << 14;
 
+/// `reduce_chunk` of every fixed chunk of `0..count`, in chunk order.
+fn per_chunk(count: usize, reduce_chunk: impl Fn(Range<usize>) -> f64 + Sync) -> Vec<f64> {
+    (0..count.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|chunk| reduce_chunk(chunk * CHUNK..((chunk + 1) * CHUNK).min(count)))
+        .collect()
+}
+
+/// NaN-propagating maximum, so that a blow-up is never hidden.
+fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
 /// Sum of `term(i)` over `0..count`, in the fixed chunked order.
 pub fn sum_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
-    let chunks = count.div_ceil(CHUNK);
-    let partial: Vec<f64> = (0..chunks)
-        .into_par_iter()
-        .map(|chunk| {
-            let start = chunk * CHUNK;
-            let end = (start + CHUNK).min(count);
-            let mut sum = 0.0;
-            for i in start..end {
-                sum += term(i);
-            }
-            sum
-        })
-        .collect();
+    let partial = per_chunk(count, |range| range.fold(0.0, |sum, i| sum + term(i)));
     partial.iter().fold(0.0, |sum, part| sum + part)
 }
 
-/// Maximum of `term(i)` over `0..count` (order-independent, but NaN is propagated so that a
-/// blow-up is never hidden).
+/// Maximum of `term(i)` over `0..count` (NaN if any term is NaN).
 pub fn max_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
-    let chunks = count.div_ceil(CHUNK);
-    let partial: Vec<f64> = (0..chunks)
-        .into_par_iter()
-        .map(|chunk| {
-            let start = chunk * CHUNK;
-            let end = (start + CHUNK).min(count);
-            let mut max = f64::NEG_INFINITY;
-            for i in start..end {
-                let value = term(i);
-                if value.is_nan() {
-                    return f64::NAN;
-                }
-                max = max.max(value);
-            }
-            max
-        })
-        .collect();
-    partial
-        .iter()
-        .fold(f64::NEG_INFINITY, |max, part| if part.is_nan() || max.is_nan() { f64::NAN } else { max.max(*part) })
+    let partial = per_chunk(count, |range| range.fold(f64::NEG_INFINITY, |max, i| max_or_nan(max, term(i))));
+    partial.iter().fold(f64::NEG_INFINITY, |max, part| max_or_nan(max, *part))
 }
 
-/// Plain left-to-right sum of a short slice (per-particle integrals over collocation points).
+/// Plain left-to-right sum of a short sequence (per-particle integrals over collocation points).
 pub fn ordered_sum(values: impl IntoIterator<Item = f64>) -> f64 {
     values.into_iter().fold(0.0, |sum, value| sum + value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+    }
+
+    #[test]
+    fn sums_are_bitwise_independent_of_threads() {
+        // Terms of wildly different sizes make any change of summation order visible.
+        let term = |i: usize| ((i * 2654435761) % 1000) as f64 * 10f64.powi((i % 17) as i32 - 8);
+        let count = 5 * CHUNK + 123;
+        let one = on_threads(1, || sum_by(count, term));
+        let two = on_threads(2, || sum_by(count, term));
+        assert_eq!(one.to_bits(), two.to_bits());
+        let serial_chunks = (0..count.div_ceil(CHUNK))
+            .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(count)).fold(0.0, |s, i| s + term(i)))
+            .fold(0.0, |s, p| s + p);
+        assert_eq!(one.to_bits(), serial_chunks.to_bits());
+    }
+
+    #[test]
+    fn max_propagates_nan() {
+        assert_eq!(max_by(10, |i| i as f64), 9.0);
+        assert!(max_by(3 * CHUNK, |i| if i == 2 * CHUNK + 5 { f64::NAN } else { 1.0 }).is_nan());
+    }
 }
