@@ -1,10 +1,11 @@
-//! Step benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|checkpoint|all]`.
 //!
 //! - fluid: ns per grid cell per step for a fluid-only periodic box (Taylor-Green start) at
 //!   64^3, 128^3 and 256^3 on 1 and 2 threads, and bytes of memory per cell.
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
 //!   cost per collocation point per step.
+//! - checkpoint: write and read throughput and size per cell, 128^3 with 200 squirmers.
 
 use std::time::{Duration, Instant};
 
@@ -87,6 +88,46 @@ fn squirmers() {
     }
 }
 
+/// Checkpoint write and read throughput for 128^3 cells with 200 squirmers in a monolayer.
+fn checkpoints() {
+    use squirm::checkpoint;
+    use squirm::simulation::serialize::{state_hash, state_parts};
+    let text = "[domain]\nlength = [51.2, 51.2, 51.2]\ncells = [128, 128, 128]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\ninitial = \"taylor-green\"\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n";
+    let mut simulation = Simulation::new(&config(text)).unwrap();
+    simulation.step().unwrap();
+    let directory = std::env::temp_dir().join(format!("squirm-bench-checkpoint-{}", std::process::id()));
+    let clock = Instant::now();
+    let parts = state_parts(&simulation.state);
+    let serialized = clock.elapsed();
+    let borrowed: Vec<(&str, &[u8])> = parts.iter().map(|(n, b)| (*n, b.as_slice())).collect();
+    let raw: usize = borrowed.iter().map(|(_, b)| b.len()).sum();
+    let clock = Instant::now();
+    let hash = state_hash(borrowed.iter().copied()).to_hex().to_string();
+    let hashed = clock.elapsed();
+    let clock = Instant::now();
+    let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, "bench", &hash, &borrowed);
+    let encoded = clock.elapsed();
+    let clock = Instant::now();
+    let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes).unwrap();
+    let written = clock.elapsed();
+    let clock = Instant::now();
+    checkpoint::read(&path).unwrap();
+    let read = clock.elapsed();
+    let _ = std::fs::remove_dir_all(&directory);
+    let cells = simulation.grid.cell_count() as f64;
+    let mb = raw as f64 / 1e6;
+    let rate = |d: Duration| mb / d.as_secs_f64();
+    println!("| quantity | value |");
+    println!("|---|---|");
+    println!("| state bytes | {raw} ({:.1} per cell) |", raw as f64 / cells);
+    println!("| file bytes | {} ({:.1} per cell) |", bytes.len(), bytes.len() as f64 / cells);
+    println!("| serialize | {:.0} MB/s |", rate(serialized));
+    println!("| blake3 state hash | {:.0} MB/s |", rate(hashed));
+    println!("| encode (digests + zstd level 3) | {:.0} MB/s |", rate(encoded));
+    println!("| atomic write (fsync, rename) | {:.0} MB/s |", rate(written));
+    println!("| read and verify | {:.0} MB/s |", rate(read));
+}
+
 fn main() {
     let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
     if which == "fluid" || which == "all" {
@@ -94,5 +135,8 @@ fn main() {
     }
     if which == "squirmers" || which == "all" {
         squirmers();
+    }
+    if which == "checkpoint" || which == "all" {
+        checkpoints();
     }
 }

@@ -189,3 +189,27 @@ fn checking_missing_or_foreign_files_fails_cleanly() {
     let output = squirm(&["resume", dir.join("nothing").to_str().unwrap(), "--quiet"]);
     assert_eq!(output.status.code(), Some(2));
 }
+
+#[test]
+fn a_blow_up_stops_the_run_naming_the_step_and_keeps_the_log() {
+    let dir = scratch("blowup");
+    let out = dir.join("run");
+    let output = squirm(&[
+        "run",
+        repo_path("runs/regression/taylor_green_periodic.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "time.dt=0.3",
+        "--set",
+        "output.log_every=1",
+        "--quiet",
+    ]);
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{text}");
+    assert!(text.starts_with("error: ") && text.contains("step 1") && text.contains("CFL"), "{text}");
+    assert_eq!(text.lines().count(), 1, "{text}");
+    // What was written before the blow-up is intact and readable.
+    assert!(out.join("run.toml").exists());
+    squirm::log::read_run_log(&out).expect("the log stays readable");
+}
