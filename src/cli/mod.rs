@@ -238,10 +238,11 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
     };
     let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
     let segments = segment_paths(&args.dir).map_err(|e| CliError::Failure(e.to_string()))?;
-    for (_, path) in &segments {
-        if crate::log::verify_segment(path).is_err() {
-            crate::log::repair_segment(path).map_err(|e| CliError::Failure(e.to_string()))?;
-        }
+    // Only the newest segment can be torn: every earlier one was closed before a later run began.
+    if let Some((_, newest)) = segments.last()
+        && crate::log::verify_segment(newest).is_err()
+    {
+        crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
     }
     let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
     let start = simulation.state.step;
