@@ -1,10 +1,11 @@
-//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|checkpoint|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|logging|checkpoint|all]`.
 //!
 //! - fluid: ns per grid cell per step for a fluid-only periodic box (Taylor-Green start) at
 //!   64^3, 128^3 and 256^3 on 1 and 2 threads, and bytes of memory per cell.
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
 //!   cost per collocation point per step.
+//! - logging: observation and MCAP writing cost at the default cadence, as a share of the step.
 //! - checkpoint: write and read throughput and size per cell, 128^3 with 200 squirmers.
 
 use std::time::{Duration, Instant};
@@ -55,13 +56,17 @@ fn fluid() {
     }
 }
 
-fn squirmers() {
+fn monolayer_config() -> Config {
     let nz: usize = std::env::var("SQUIRM_BENCH_NZ").ok().and_then(|v| v.parse().ok()).unwrap_or(256);
     let text = format!(
         "[domain]\nlength = [51.2, 51.2, {}]\ncells = [256, 256, {nz}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n[collision]\nrange = 1.0\n",
         0.2 * nz as f64
     );
-    let config = config(&text);
+    config(&text)
+}
+
+fn squirmers() {
+    let config = monolayer_config();
     println!(
         "| threads | step ms | fluid ms | particles ms | collisions ms | particle+collision share | ns per collocation point |"
     );
@@ -128,6 +133,60 @@ fn checkpoints() {
     println!("| read and verify | {:.0} MB/s |", rate(read));
 }
 
+/// Logging overhead at the default cadence (records every 10 steps, field planes every 100)
+/// for the 200-squirmer monolayer, on 2 threads.
+fn logging() {
+    use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, SegmentWriter};
+    use squirm::simulation::observe;
+    let config = monolayer_config();
+    let directory = std::env::temp_dir().join(format!("squirm-bench-log-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&directory);
+    pool(2).install(|| {
+        let mut simulation = Simulation::new(&config).unwrap();
+        time_steps(&mut simulation, 1);
+        let (elapsed, _) = time_steps(&mut simulation, 3);
+        let step = elapsed.as_secs_f64() / 3.0;
+        let layout = ChannelLayout {
+            plane_names: config.output.planes.iter().map(|p| p.name.clone()).collect(),
+            foxglove: false,
+            squirmer_radius: 1.0,
+            obstacle_shapes: Vec::new(),
+        };
+        let mut writer = SegmentWriter::create(
+            &directory.join("segment-0000.mcap"),
+            &LogMetadata::default(),
+            &layout,
+            &ChannelSequences::new(),
+        )
+        .unwrap();
+        let repeats = 20;
+        let clock = Instant::now();
+        for _ in 0..repeats {
+            writer.write_diagnostics(&observe::diagnostics(&simulation)).unwrap();
+            writer.write_particles(&observe::particles(&simulation)).unwrap();
+        }
+        let records = clock.elapsed().as_secs_f64() / repeats as f64;
+        let clock = Instant::now();
+        for _ in 0..3 {
+            for plane in observe::field_planes(&simulation) {
+                writer.write_field(&plane).unwrap();
+            }
+        }
+        let fields = clock.elapsed().as_secs_f64() / 3.0;
+        writer.finish().unwrap();
+        let bytes = std::fs::metadata(directory.join("segment-0000.mcap")).map(|m| m.len()).unwrap_or(0);
+        let per_step = records / config.output.log_every as f64 + fields / config.output.field_every as f64;
+        println!("| quantity | value |");
+        println!("|---|---|");
+        println!("| step (2 threads) | {:.1} ms |", step * 1e3);
+        println!("| diagnostics + particles records, per logged step | {:.2} ms |", records * 1e3);
+        println!("| field planes, per field step | {:.1} ms |", fields * 1e3);
+        println!("| overhead at log_every = 10, field_every = 100 | {:.2}% of the step |", 100.0 * per_step / step);
+        println!("| segment bytes written ({repeats} record steps, 3 field steps) | {bytes} |");
+    });
+    let _ = std::fs::remove_dir_all(&directory);
+}
+
 fn main() {
     let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
     if which == "fluid" || which == "all" {
@@ -135,6 +194,9 @@ fn main() {
     }
     if which == "squirmers" || which == "all" {
         squirmers();
+    }
+    if which == "logging" || which == "all" {
+        logging();
     }
     if which == "checkpoint" || which == "all" {
         checkpoints();

@@ -108,8 +108,7 @@ fn resume_is_bitwise_equal_to_a_straight_run_and_corrupt_checkpoints_are_skipped
     let expected = hash_line(&straight);
 
     let split = dir.join("split");
-    let output =
-        squirm(&["run", case.to_str().unwrap(), "--out", split.to_str().unwrap(), "--steps", "12", "--quiet"]);
+    let output = squirm(&["run", case.to_str().unwrap(), "--out", split.to_str().unwrap(), "--steps", "12", "--quiet"]);
     assert!(output.status.success(), "{}", stderr(&output));
     // Checkpoints at 10 and 12; damage the newest: resume must skip it, name it, and still end
     // bitwise equal from step 10.
@@ -164,10 +163,15 @@ fn replay_writes_statistics_from_the_logs_alone() {
 
 #[test]
 fn every_command_has_help() {
-    for command in [&["--help"][..], &["run", "--help"], &["resume", "--help"], &["verify", "--help"], &[
-        "hash", "--help",
-    ], &["replay", "--help"], &["info", "--help"]]
-    {
+    for command in [
+        &["--help"][..],
+        &["run", "--help"],
+        &["resume", "--help"],
+        &["verify", "--help"],
+        &["hash", "--help"],
+        &["replay", "--help"],
+        &["info", "--help"],
+    ] {
         let output = squirm(command);
         assert!(output.status.success(), "{command:?}");
         assert!(String::from_utf8_lossy(&output.stdout).contains("Usage"), "{command:?}");

@@ -99,12 +99,8 @@ fn sigint_writes_a_checkpoint_and_exits_130() {
     let expected = hash(&straight);
 
     let interrupted = scratch("sigint");
-    let child = binary()
-        .args(run_args(&interrupted, &[]))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child =
+        binary().args(run_args(&interrupted, &[])).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     std::thread::sleep(Duration::from_millis(500));
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
