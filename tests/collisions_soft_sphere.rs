@@ -4,6 +4,8 @@
 //! d_c - sqrt(2 d_c U^2 / kappa_0) = 0.228 for d_c = 0.25, U = 1, kappa_0 = 1000), and the cell
 //! list finds exactly the contacts a brute-force pair loop finds, for 10^4 particles.
 
+#![allow(clippy::needless_range_loop)]
+
 use squirm::collisions::{CollisionModel, collision_loads, substep};
 use squirm::config::Config;
 use squirm::particles::placement::initial_bodies;
