@@ -62,6 +62,27 @@ fn bad_configurations_are_refused_with_the_key_named() {
         assert_usage_error(&output, needle);
         assert!(!out.join("run.toml").exists(), "nothing may be written for a bad configuration");
     }
+    // Bad geometry: an obstacle thinner than a cell, a squirmer overlapping an obstacle, an
+    // obstacle outside the box, an impossible random placement.
+    let geometry: [(&str, &str); 4] = [
+        (
+            "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"wedge\"\ncenter = [8.0, 8.0, 2.0]\nthickness = 0.2\n",
+            "obstacles[0].thickness",
+        ),
+        (
+            "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[squirmers.list]]\nposition = [8.5, 8.0, 2.0]\norientation = [1.0, 0.0, 0.0]\n[[obstacles]]\nshape = \"cylinder\"\ncenter = [8.0, 8.0, 2.0]\n",
+            "squirmers.list[0].position",
+        ),
+        ("[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"sphere\"\ncenter = [18.0, 8.0, 2.0]\n", "obstacles[0].center[0]"),
+        ("[domain]\nlength = [8.0, 8.0, 4.0]\ncells = [32, 32, 16]\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 40\n", "squirmers.random"),
+    ];
+    for (index, (text, needle)) in geometry.iter().enumerate() {
+        let out = dir.join(format!("geometry{index}"));
+        let config = write_config(&dir, text);
+        let output = squirm(&["run", &config, "--out", out.to_str().unwrap(), "--quiet"]);
+        assert_usage_error(&output, needle);
+        assert!(!out.join("run.toml").exists(), "nothing may be written for bad geometry");
+    }
     let out = dir.join("set");
     let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "time.dt=-1", "--quiet"]);
     assert_usage_error(&output, "time.dt");
