@@ -167,7 +167,8 @@ pub struct SquirmersConfig {
     /// Fr * g/|g| of Eq. (15): gravity in units of U^2/a, zero by default.
     pub gravity: [f64; 3],
     pub confine: Confinement,
-    /// Exponent m of the interior active field u_a, Eq. (3).
+    /// Exponent m of the interior active field u_a, Eq. (3). 2 by default: the speed depends on
+    /// the retraction delta as (2m + 4) delta/a, least for small m (docs/validation.md).
     pub active_exponent: u32,
     pub list: Vec<SquirmerPlacement>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -183,7 +184,7 @@ impl Default for SquirmersConfig {
             density_ratio: 1.0,
             gravity: [0.0; 3],
             confine: Confinement::None,
-            active_exponent: 4,
+            active_exponent: 2,
             list: Vec::new(),
             random: None,
         }
@@ -209,9 +210,13 @@ impl Default for CollisionConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ForcingConfig {
-    /// Mean spacing of the collocation points in units of dx (paper: 1.0-1.2).
+    /// Mean spacing of the collocation points in units of dx (paper: 1.0-1.2). 1.2 by default:
+    /// at 1.0 the point set nearly over-determines the kernel nodes and lambda creeps for
+    /// thousands of steps (docs/validation.md).
     pub point_spacing: f64,
     /// Retraction of the outermost shell from the surface, in units of dx (paper: 1/5-1/3).
+    /// 0.25 by default: with m = 2 and spacing 1.2 the swimming speed is then within 1% of U0 at
+    /// a/dx = 8 (docs/validation.md).
     pub retraction: f64,
     /// Direct-forcing sweeps per step: 1 is the paper's explicit scheme; more repeat Eqs.
     /// (27)-(28) on the corrected field (multi-direct forcing, Breugem 2012).
@@ -220,7 +225,7 @@ pub struct ForcingConfig {
 
 impl Default for ForcingConfig {
     fn default() -> Self {
-        Self { point_spacing: 1.0, retraction: 0.3, sweeps: 1 }
+        Self { point_spacing: 1.2, retraction: 0.25, sweeps: 1 }
     }
 }
 
