@@ -90,6 +90,29 @@ struct CheckpointInfo {
 
 /// `squirm info PATH [--json]`.
 pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
+    if is_extension(path, "mcap") {
+        let report = verify_segment(path).map_err(|e| CliError::Failure(e.to_string()))?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&report).expect("report serializes"));
+        } else {
+            let version = report.version.as_deref().unwrap_or("unknown");
+            println!(
+                "segment {}: {} bytes, {} chunks, {} messages, squirm {version}",
+                path.display(),
+                report.bytes,
+                report.chunks,
+                report.messages
+            );
+            for (topic, channel) in &report.channels {
+                let steps = match (channel.first_step, channel.last_step) {
+                    (Some(first), Some(last)) => format!(", steps {first} to {last}"),
+                    _ => String::new(),
+                };
+                println!("  {topic:<24} {:<22} {} messages{steps}", channel.schema, channel.messages);
+            }
+        }
+        return Ok(());
+    }
     if !path.is_dir() {
         let header = checkpoint::read_header(path).map_err(|e| CliError::Failure(e.to_string()))?;
         if json {
