@@ -73,8 +73,14 @@ fn bad_configurations_are_refused_with_the_key_named() {
             "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[squirmers.list]]\nposition = [8.5, 8.0, 2.0]\norientation = [1.0, 0.0, 0.0]\n[[obstacles]]\nshape = \"cylinder\"\ncenter = [8.0, 8.0, 2.0]\n",
             "squirmers.list[0].position",
         ),
-        ("[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"sphere\"\ncenter = [18.0, 8.0, 2.0]\n", "obstacles[0].center[0]"),
-        ("[domain]\nlength = [8.0, 8.0, 4.0]\ncells = [32, 32, 16]\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 40\n", "squirmers.random"),
+        (
+            "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"sphere\"\ncenter = [18.0, 8.0, 2.0]\n",
+            "obstacles[0].center[0]",
+        ),
+        (
+            "[domain]\nlength = [8.0, 8.0, 4.0]\ncells = [32, 32, 16]\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 40\n",
+            "squirmers.random",
+        ),
     ];
     for (index, (text, needle)) in geometry.iter().enumerate() {
         let out = dir.join(format!("geometry{index}"));

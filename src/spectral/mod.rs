@@ -197,9 +197,9 @@ impl SpectralSolver {
         let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
         let (fft_x, fft_y) = (&self.fft_x_forward, &self.fft_y_forward);
         let plane_len = nx * ny;
-        self.spectrum.par_chunks_mut(half_x * ny).enumerate().for_each_init(
-            || (vec![Complex64::default(); plane_len / 2], scratch_for(&[fft_x, fft_y])),
-            |(rows, scratch), (plane, out)| {
+        let scratch_len = scratch_len(&[fft_x, fft_y]);
+        self.spectrum.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
+            with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
                 let source = &field.data[plane * plane_len..][..plane_len];
                 for pair in 0..ny / 2 {
                     let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
@@ -218,8 +218,8 @@ impl SpectralSolver {
                     }
                 }
                 fft_y.process_with_scratch(out, scratch);
-            },
-        );
+            })
+        });
     }
 
     /// Inverse of `forward_xy`, with the 1/(nx ny) normalization folded into the z stage.
@@ -227,32 +227,34 @@ impl SpectralSolver {
         let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
         let (fft_x, fft_y) = (&self.fft_x_inverse, &self.fft_y_inverse);
         let plane_len = nx * ny;
-        field.data.par_chunks_mut(plane_len).zip(self.spectrum.par_chunks_mut(half_x * ny)).for_each_init(
-            || (vec![Complex64::default(); plane_len / 2], scratch_for(&[fft_x, fft_y])),
-            |(rows, scratch), (target, spectrum)| {
-                fft_y.process_with_scratch(spectrum, scratch);
-                for pair in 0..ny / 2 {
-                    let packed = &mut rows[pair * nx..][..nx];
-                    let a = |q: usize| spectrum[2 * pair + ny * q];
-                    let b = |q: usize| spectrum[2 * pair + 1 + ny * q];
-                    for (q, value) in packed.iter_mut().enumerate() {
-                        let (aq, bq) = if q < half_x {
-                            (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
-                        } else {
-                            (a(nx - q).conj(), b(nx - q).conj())
-                        };
-                        *value = aq + Complex64::new(-bq.im, bq.re);
+        let scratch_len = scratch_len(&[fft_x, fft_y]);
+        field.data.par_chunks_mut(plane_len).zip(self.spectrum.par_chunks_mut(half_x * ny)).for_each(
+            |(target, spectrum)| {
+                with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
+                    fft_y.process_with_scratch(spectrum, scratch);
+                    for pair in 0..ny / 2 {
+                        let packed = &mut rows[pair * nx..][..nx];
+                        let a = |q: usize| spectrum[2 * pair + ny * q];
+                        let b = |q: usize| spectrum[2 * pair + 1 + ny * q];
+                        for (q, value) in packed.iter_mut().enumerate() {
+                            let (aq, bq) = if q < half_x {
+                                (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
+                            } else {
+                                (a(nx - q).conj(), b(nx - q).conj())
+                            };
+                            *value = aq + Complex64::new(-bq.im, bq.re);
+                        }
                     }
-                }
-                fft_x.process_with_scratch(rows, scratch);
-                for pair in 0..ny / 2 {
-                    let packed = &rows[pair * nx..][..nx];
-                    let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
-                    for (i, value) in packed.iter().enumerate() {
-                        row_a[i] = value.re;
-                        rest[i] = value.im;
+                    fft_x.process_with_scratch(rows, scratch);
+                    for pair in 0..ny / 2 {
+                        let packed = &rows[pair * nx..][..nx];
+                        let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
+                        for (i, value) in packed.iter().enumerate() {
+                            row_a[i] = value.re;
+                            rest[i] = value.im;
+                        }
                     }
-                }
+                })
             },
         );
     }
@@ -285,53 +287,58 @@ impl SpectralSolver {
         let (planes, ny) = (self.planes, self.ny);
         let normalization = 1.0 / (self.nx * self.ny) as f64;
         let (eigen_x, eigen_y, operator, fft_z) = (&self.eigen_x, &self.eigen_y, &self.operator, &self.fft_z);
-        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each_init(
-            || LineScratch::new(planes, fft_z),
-            |scratch, (task, values)| {
-                if let (ZOperator::Spectral { .. }, Some((forward, _))) = (operator, fft_z) {
-                    forward.process_with_scratch(values, &mut scratch.fft);
-                }
-                for (offset, line_values) in values.chunks_mut(planes).enumerate() {
-                    let line = task * LINES_PER_TASK + offset;
-                    let (ky, q) = (line % ny, line / ny);
-                    let in_plane = eigen_x[q] + eigen_y[ky];
-                    let mean_mode = q == 0 && ky == 0;
-                    match operator {
-                        ZOperator::Spectral { eigenvalues } => {
-                            let total = normalization / planes as f64;
-                            for (kz, value) in line_values.iter_mut().enumerate() {
-                                let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
-                                *value =
-                                    if diagonal == 0.0 { Complex64::default() } else { *value * (total / diagonal) };
+        let fft_scratch = fft_z.as_ref().map_or(0, |(forward, inverse)| scratch_len(&[forward, inverse]));
+        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each(|(task, values)| {
+            with_buffers(fft_scratch, 0, |fft_buffer, _| {
+                with_real_buffer(planes, |modified_upper| {
+                    if let (ZOperator::Spectral { .. }, Some((forward, _))) = (operator, fft_z) {
+                        forward.process_with_scratch(values, fft_buffer);
+                    }
+                    for (offset, line_values) in values.chunks_mut(planes).enumerate() {
+                        let line = task * LINES_PER_TASK + offset;
+                        let (ky, q) = (line % ny, line / ny);
+                        let in_plane = eigen_x[q] + eigen_y[ky];
+                        let mean_mode = q == 0 && ky == 0;
+                        match operator {
+                            ZOperator::Spectral { eigenvalues } => {
+                                let total = normalization / planes as f64;
+                                for (kz, value) in line_values.iter_mut().enumerate() {
+                                    let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
+                                    *value = if diagonal == 0.0 {
+                                        Complex64::default()
+                                    } else {
+                                        *value * (total / diagonal)
+                                    };
+                                }
+                            }
+                            ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
+                                let pin_first = *singular_mean && mean_mode && shift == 0.0;
+                                solve_tridiagonal(
+                                    line_values,
+                                    |r| {
+                                        if fixed[r] || (pin_first && r == 0) {
+                                            (0.0, 1.0, 0.0)
+                                        } else {
+                                            (
+                                                coefficient * lower[r],
+                                                shift + coefficient * (in_plane + diagonal[r]),
+                                                coefficient * upper[r],
+                                            )
+                                        }
+                                    },
+                                    normalization,
+                                    pin_first,
+                                    modified_upper,
+                                );
                             }
                         }
-                        ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
-                            let pin_first = *singular_mean && mean_mode && shift == 0.0;
-                            solve_tridiagonal(
-                                line_values,
-                                |r| {
-                                    if fixed[r] || (pin_first && r == 0) {
-                                        (0.0, 1.0, 0.0)
-                                    } else {
-                                        (
-                                            coefficient * lower[r],
-                                            shift + coefficient * (in_plane + diagonal[r]),
-                                            coefficient * upper[r],
-                                        )
-                                    }
-                                },
-                                normalization,
-                                pin_first,
-                                &mut scratch.modified_upper,
-                            );
-                        }
                     }
-                }
-                if let (ZOperator::Spectral { .. }, Some((_, inverse))) = (operator, fft_z) {
-                    inverse.process_with_scratch(values, &mut scratch.fft);
-                }
-            },
-        );
+                    if let (ZOperator::Spectral { .. }, Some((_, inverse))) = (operator, fft_z) {
+                        inverse.process_with_scratch(values, fft_buffer);
+                    }
+                })
+            })
+        });
     }
 }
 
@@ -341,24 +348,39 @@ fn hermitian_real_edge(value: Complex64, q: usize, n: usize) -> Complex64 {
     if q == 0 || 2 * q == n { Complex64::new(value.re, 0.0) } else { value }
 }
 
-fn scratch_for(ffts: &[&Arc<dyn Fft<f64>>]) -> Vec<Complex64> {
-    let length = ffts.iter().map(|fft| fft.get_inplace_scratch_len()).max().unwrap_or(0);
-    vec![Complex64::default(); length]
+fn scratch_len(ffts: &[&Arc<dyn Fft<f64>>]) -> usize {
+    ffts.iter().map(|fft| fft.get_inplace_scratch_len()).max().unwrap_or(0)
 }
 
-struct LineScratch {
-    fft: Vec<Complex64>,
-    modified_upper: Vec<f64>,
+thread_local! {
+    /// Per-thread scratch of the transforms, kept between calls: allocating it per parallel
+    /// task made every step page-fault fresh memory.
+    static COMPLEX_SCRATCH: std::cell::RefCell<Vec<Complex64>> = const { std::cell::RefCell::new(Vec::new()) };
+    static REAL_SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-impl LineScratch {
-    fn new(planes: usize, fft_z: &Option<FftPair>) -> Self {
-        let fft = match fft_z {
-            Some((forward, inverse)) => scratch_for(&[forward, inverse]),
-            None => Vec::new(),
-        };
-        Self { fft, modified_upper: vec![0.0; planes] }
-    }
+/// Two complex scratch slices of the given lengths from this thread's buffer. Scratch never
+/// carries values between uses (each user overwrites before it reads).
+fn with_buffers<R>(first: usize, second: usize, f: impl FnOnce(&mut [Complex64], &mut [Complex64]) -> R) -> R {
+    COMPLEX_SCRATCH.with(|cell| {
+        let mut buffer = cell.borrow_mut();
+        if buffer.len() < first + second {
+            buffer.resize(first + second, Complex64::default());
+        }
+        let (a, b) = buffer[..first + second].split_at_mut(first);
+        f(a, b)
+    })
+}
+
+/// A real scratch slice of `length` from this thread's buffer.
+fn with_real_buffer<R>(length: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    REAL_SCRATCH.with(|cell| {
+        let mut buffer = cell.borrow_mut();
+        if buffer.len() < length {
+            buffer.resize(length, 0.0);
+        }
+        f(&mut buffer[..length])
+    })
 }
 
 /// Thomas algorithm for real tridiagonal rows `row(r) = (lower, diagonal, upper)` and a complex
