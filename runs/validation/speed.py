@@ -59,9 +59,10 @@ if __name__ == "__main__":
         print("run, a/dx, beta, m, retraction, spacing, Re, dt, steps, t_end, U/U0, change over last window, std in window")
         for name in sorted(os.listdir(root)):
             run = os.path.join(root, name)
-            if not os.path.exists(f"{run}/log/segment-0000.mcap"):
+            try:
+                c, t, u, change, spread = steady(run)
+            except Exception:  # a run still in progress or not a squirmer run
                 continue
-            c, t, u, change, spread = steady(run)
             resolution = c["squirmers"]["radius"] * c["domain"]["cells"][0] / c["domain"]["length"][0]
             print(f"{name}, {resolution:g}, {c['squirmers']['beta']:g}, {c['squirmers']['active_exponent']}, "
                   f"{c['forcing']['retraction']:g}, {c['forcing']['point_spacing']:g}, {c['fluid']['re']:g}, "

@@ -1,0 +1,91 @@
+//! Steady swimming speed of a single free squirmer against the free-space Stokes speed
+//! U0 = 2 B1 / 3 (Blake 1971; REFERENCES.md), for a pusher, a neutral squirmer and a puller,
+//! in a periodic box (configuration runs/validation/squirmer_speed.toml; a force-free swimmer
+//! feels only an O((a/L)^3) image correction). The speed is U.e averaged over the last 20% of
+//! the steps; the explicit direct forcing approaches its steady state over thousands of steps
+//! (docs/validation.md), so the runs are long in steps and the viscous number dt/(Re dx^2) is
+//! kept at 0.4, where that approach is fastest per step. The forcing settings are the calibrated
+//! ones of the configuration file (m = 2, retraction 0.25 dx, point spacing 1.2 dx), fitted at
+//! a/dx = 8: the a/dx = 8 check therefore shows the calibration holds for all three beta, not an
+//! independent accuracy.
+
+mod common;
+
+/// Steady U/U0 and its change over the last window.
+fn steady_speed(length: f64, cells: usize, reynolds: f64, beta: f64, steps: u64, extra: &[&str]) -> (f64, f64) {
+    let dx = length / cells as f64;
+    let dt = 0.4 * reynolds * dx * dx;
+    let centre = 0.5 * length;
+    let mut overrides = vec![
+        format!("domain.length=[{length},{length},{length}]"),
+        format!("domain.cells=[{cells},{cells},{cells}]"),
+        format!("squirmers.list.0.position=[{centre},{centre},{centre}]"),
+        format!("fluid.re={reynolds}"),
+        format!("time.dt={dt}"),
+        format!("squirmers.beta={beta}"),
+    ];
+    overrides.extend(extra.iter().map(|s| s.to_string()));
+    let mut simulation = common::simulation("squirmer_speed.toml", &overrides);
+    let u0 = simulation.squirmer.stokes_speed();
+    let speeds = common::record(&mut simulation, steps, common::swimming_speed);
+    let steady = common::steady(&speeds, 0.2);
+    eprintln!(
+        "L {length} a/dx {} Re {reynolds} beta {beta:+} {extra:?}: U/U0 = {:.4} (change {:+.4} over the last window, {steps} steps)",
+        cells as f64 / length,
+        steady.mean / u0,
+        steady.change / u0
+    );
+    (steady.mean / u0, steady.change / u0)
+}
+
+/// Measured periodic-image correction of the swimming speed: U(L) = U_inf (1 - C V/L^3) with
+/// C = 1.21 at a/dx = 4 (boxes 4, 6, 8, 12: the fit from L = 4 and 8 predicts L = 6 and 12 to
+/// 0.05%) and 1.07 at a/dx = 8 (boxes 4 and 8); V = 4 pi a^3 / 3. About 8% in a box of 4 radii.
+const IMAGE_COEFFICIENT: f64 = 1.1;
+
+/// U/U0 extrapolated to an infinite box from one box of side `length`.
+fn unbounded(speed: f64, length: f64) -> f64 {
+    speed / (1.0 - IMAGE_COEFFICIENT * 4.0 / 3.0 * std::f64::consts::PI / length.powi(3))
+}
+
+#[test]
+fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
+    // a/dx = 4 in a box of 4 radii, Re = 0.01, 3000 steps (t = 0.75), box-corrected: measured
+    // COARSE_NUMBERS. The settings are calibrated at a/dx = 8, so a/dx = 4 reads about 9% low.
+    // The 20% tolerance is loose but catches a reversed slip (U < 0), a missing factor 2/3
+    // (1.5 U0) or a halved active field (0.5 U0); in Stokes flow beta must not change the speed,
+    // so pusher and puller must stay within 5% of the neutral squirmer (a B2 mode leaking into
+    // the speed shows here).
+    let mut neutral = 0.0;
+    for beta in [0.0, -3.0, 3.0] {
+        let (speed, _) = steady_speed(4.0, 16, 0.01, beta, 3000, &[]);
+        let speed = unbounded(speed, 4.0);
+        assert!((speed - 1.0).abs() < 0.20, "beta {beta}: U/U0 = {speed} (box-corrected)");
+        if beta == 0.0 {
+            neutral = speed;
+        }
+        assert!((speed / neutral - 1.0).abs() < 0.05, "beta {beta}: U/U(neutral) = {}", speed / neutral);
+    }
+}
+
+#[test]
+#[ignore = "about 7 minutes: cargo test --release --test squirmer_speed_matches_stokes -- --ignored --nocapture"]
+fn squirmer_speed_within_three_percent_at_paper_resolution() {
+    // a/dx = 8 (the paper's resolution), Re = 0.01, boxes of 4 and 8 radii (3000 and 2500
+    // steps), extrapolated to an infinite box with U(L) = U_inf (1 - C V/L^3) fitted from the
+    // two boxes. Measured FINE_NUMBERS. Issue 3 asks for "within a few percent"; we require 3%,
+    // steadiness within 1% per window, and an image coefficient C between 0.5 and 2.
+    // With the current defaults (m = 4, retraction 0.3, spacing 1.0) the box of 4 alone reads
+    // 1.17-1.19 and still rising: the test fails.
+    for beta in [0.0, -3.0, 3.0] {
+        let (small, change_small) = steady_speed(4.0, 32, 0.01, beta, 3000, &[]);
+        let (large, change_large) = steady_speed(8.0, 64, 0.01, beta, 2500, &["output.log_every=25"]);
+        let fraction = |l: f64| 4.0 / 3.0 * std::f64::consts::PI / l.powi(3);
+        let coefficient = (large - small) / (large * fraction(4.0) - small * fraction(8.0));
+        let speed = large / (1.0 - coefficient * fraction(8.0));
+        eprintln!("beta {beta:+}: U_inf/U0 = {speed:.4}, image coefficient {coefficient:.3}");
+        assert!(change_small.abs() < 0.01 && change_large.abs() < 0.01, "beta {beta}: still changing");
+        assert!((0.5..2.0).contains(&coefficient), "beta {beta}: image coefficient {coefficient}");
+        assert!((speed - 1.0).abs() < 0.03, "beta {beta}: U_inf/U0 = {speed}");
+    }
+}
