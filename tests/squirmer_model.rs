@@ -13,11 +13,20 @@ use squirm::particles::squirmer::SquirmerModel;
 type Vector = [f64; 3];
 
 fn model(beta: f64, exponent: i32) -> SquirmerModel {
-    SquirmerModel { radius: 1.0, b1: 1.5, b2: beta * 1.5, exponent }
+    SquirmerModel {
+        radius: 1.0,
+        b1: 1.5,
+        b2: beta * 1.5,
+        exponent,
+    }
 }
 
 fn cross(a: Vector, b: Vector) -> Vector {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 fn norm(a: Vector) -> f64 {
@@ -72,8 +81,14 @@ fn active_field_carries_no_net_force_or_torque() {
                 "beta {beta:+} m {exponent}: |F|/(V B1) = {force_8:.3e} (a/dx 8), {force_16:.3e} (16); |T|/(V a B1) = {torque_8:.3e}, {torque_16:.3e}"
             );
             assert!(force_8 < 1e-2, "net force {force_8} at a/dx = 8");
-            assert!(force_16 < 0.4 * force_8, "net force does not fall: {force_8} -> {force_16}");
-            assert!(torque_8 < 1e-3 && torque_16 < 1e-3, "net torque {torque_8}, {torque_16}");
+            assert!(
+                force_16 < 0.4 * force_8,
+                "net force does not fall: {force_8} -> {force_16}"
+            );
+            assert!(
+                torque_8 < 1e-3 && torque_16 < 1e-3,
+                "net torque {torque_8}, {torque_16}"
+            );
         }
     }
 }
@@ -97,8 +112,14 @@ fn active_field_on_the_surface_is_the_slip_of_eq_2() {
                 let polar = u[0] * e_theta[0] + u[1] * e_theta[1] + u[2] * e_theta[2];
                 let slip = squirmer.surface_slip(c, s);
                 assert!((slip - (1.5 * s + beta * 1.5 * s * c)).abs() < 1e-12);
-                assert!(radial.abs() < 1e-12, "u_r = {radial} on the surface (beta {beta}, m {exponent})");
-                assert!((polar - slip).abs() < 1e-12, "u_theta = {polar}, slip {slip}");
+                assert!(
+                    radial.abs() < 1e-12,
+                    "u_r = {radial} on the surface (beta {beta}, m {exponent})"
+                );
+                assert!(
+                    (polar - slip).abs() < 1e-12,
+                    "u_theta = {polar}, slip {slip}"
+                );
                 let azimuthal = u[0] * (-phi.sin()) + u[1] * phi.cos();
                 assert!(azimuthal.abs() < 1e-12, "swirl {azimuthal}");
             }
@@ -153,12 +174,18 @@ fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
             let points = sphere(1.0, spacing, retraction_ratio * dx);
             let total: f64 = points.volumes.iter().sum();
             // Shell slabs telescope: exact up to round-off.
-            assert!((total - sphere_volume).abs() < 1e-12 * sphere_volume, "volume {total}");
+            assert!(
+                (total - sphere_volume).abs() < 1e-12 * sphere_volume,
+                "volume {total}"
+            );
             assert!((points.volume - sphere_volume).abs() < 1e-12 * sphere_volume);
             assert!(points.volumes.iter().all(|v| *v > 0.0));
             // Every point inside, the outermost exactly at the retraction.
             let outer = points.offsets.iter().map(|r| norm(*r)).fold(0.0, f64::max);
-            assert!((outer - (1.0 - retraction_ratio * dx)).abs() < 1e-12, "outermost radius {outer}");
+            assert!(
+                (outer - (1.0 - retraction_ratio * dx)).abs() < 1e-12,
+                "outermost radius {outer}"
+            );
             // Volume per point (V/N)^(1/3) is the mean spacing of a uniform 3-D filling; shells a
             // spacing apart with one point per spacing^2 of area make it the spacing itself,
             // up to the rounding of the shell count and of the points per shell (measured
@@ -172,8 +199,14 @@ fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
                 "a/dx {resolution} h/dx {spacing_ratio} retraction {retraction_ratio}: {} points, (V/N)^(1/3)/h = {per_point:.3}, nearest/h = {nearest:.3}",
                 points.offsets.len()
             );
-            assert!((per_point - 1.0).abs() < 0.08, "volume per point {per_point} h^3");
-            assert!((0.85..1.25).contains(&nearest), "mean nearest-neighbour distance {nearest} h");
+            assert!(
+                (per_point - 1.0).abs() < 0.08,
+                "volume per point {per_point} h^3"
+            );
+            assert!(
+                (0.85..1.25).contains(&nearest),
+                "mean nearest-neighbour distance {nearest} h"
+            );
         }
     }
 }
