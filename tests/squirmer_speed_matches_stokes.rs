@@ -1,13 +1,14 @@
 //! Steady swimming speed of a single free squirmer against the free-space Stokes speed
 //! U0 = 2 B1 / 3 (Blake 1971; REFERENCES.md), for a pusher, a neutral squirmer and a puller,
-//! in a periodic box (configuration runs/validation/squirmer_speed.toml; a force-free swimmer
-//! feels only an O((a/L)^3) image correction). The speed is U.e averaged over the last 20% of
+//! in a periodic box (configuration runs/validation/squirmer_speed.toml). A force-free swimmer
+//! feels an O((a/L)^3) image correction, measured here as about 1.1 V/L^3 (7% in a box of 4
+//! radii), which the checks remove. The speed is U.e averaged over the last 20% of
 //! the steps; the explicit direct forcing approaches its steady state over thousands of steps
 //! (docs/validation.md), so the runs are long in steps and the viscous number dt/(Re dx^2) is
 //! kept at 0.4, where that approach is fastest per step. The forcing settings are the calibrated
-//! ones of the configuration file (m = 2, retraction 0.25 dx, point spacing 1.2 dx), fitted at
-//! a/dx = 8: the a/dx = 8 check therefore shows the calibration holds for all three beta, not an
-//! independent accuracy.
+//! ones of the configuration file (m = 2, retraction 0.32 dx, point spacing 1.2 dx), fitted at
+//! a/dx = 8 for beta = 0: the a/dx = 8 check therefore shows that the calibration holds for the
+//! pusher and the puller, not an independent accuracy for the neutral squirmer.
 
 mod common;
 
