@@ -83,7 +83,7 @@ fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
 }
 
 #[test]
-#[ignore = "about 7 minutes: cargo test --release --test squirmer_speed_matches_stokes -- --ignored --nocapture"]
+#[ignore = "about 6 minutes: cargo test --release --test squirmer_speed_matches_stokes -- --ignored --nocapture"]
 fn squirmer_speed_within_three_percent_at_paper_resolution() {
     // a/dx = 8 (the paper's resolution), Re = 0.01, boxes of 4 and 8 radii (3000 and 2500
     // steps), extrapolated to an infinite box with U(L) = U_inf (1 - C V/L^3) fitted from the
