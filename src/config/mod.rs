@@ -196,13 +196,15 @@ impl Default for SquirmersConfig {
 pub struct CollisionConfig {
     /// kappa_0 of Eq. (4), per unit particle mass.
     pub stiffness: f64,
-    /// d_c of Eq. (4), in grid cells.
+    /// d_c of Eq. (4), in grid cells (paper: 1-2). 2 by default: the repulsion must start
+    /// before the delta kernels of two bodies overlap (below a gap of about 1.4 cells), or
+    /// their direct forcing winds up and drives them through each other (docs/validation.md).
     pub range: f64,
 }
 
 impl Default for CollisionConfig {
     fn default() -> Self {
-        Self { stiffness: 1000.0, range: 1.0 }
+        Self { stiffness: 1000.0, range: 2.0 }
     }
 }
 
@@ -215,8 +217,8 @@ pub struct ForcingConfig {
     /// thousands of steps (docs/validation.md).
     pub point_spacing: f64,
     /// Retraction of the outermost shell from the surface, in units of dx (paper: 1/5-1/3).
-    /// 0.25 by default: with m = 2 and spacing 1.2 the swimming speed is then within 1% of U0 at
-    /// a/dx = 8 (docs/validation.md).
+    /// 0.32 by default: with m = 2 and spacing 1.2 the swimming speed is then within 1.2% of U0
+    /// at a/dx = 8 and 16 (docs/validation.md).
     pub retraction: f64,
     /// Direct-forcing sweeps per step: 1 is the paper's explicit scheme; more repeat Eqs.
     /// (27)-(28) on the corrected field (multi-direct forcing, Breugem 2012).
@@ -225,7 +227,7 @@ pub struct ForcingConfig {
 
 impl Default for ForcingConfig {
     fn default() -> Self {
-        Self { point_spacing: 1.2, retraction: 0.25, sweeps: 1 }
+        Self { point_spacing: 1.2, retraction: 0.32, sweeps: 1 }
     }
 }
 
