@@ -29,8 +29,8 @@ fn gaps(overrides: &[&str], steps: u64) -> (f64, f64) {
 
 #[test]
 fn pushers_attract_and_pullers_separate_at_coarse_resolution() {
-    // a/dx = 2.7, t = 1: crude, but the sign of the interaction is robust. Measured: pushers
-    // 1.0 -> 0.56, pullers 1.0 -> 1.38. The bounds leave room for the coarse grid while a sign
+    // a/dx = 2.7, t = 1: crude, but the sign of the interaction is robust (measured with the
+    // earlier retraction 0.25: pushers 1.0 -> 0.56, pullers 1.0 -> 1.38). The bounds leave room for the coarse grid while a sign
     // error (pushers separating, pullers closing) fails both.
     let coarse = ["domain.cells=[32,32,32]", "collision.range=1.5"];
     let (pushers, _) = gaps(&[&coarse[..], &["squirmers.beta=-3.0"]].concat(), 200);
@@ -43,8 +43,8 @@ fn pushers_attract_and_pullers_separate_at_coarse_resolution() {
 #[ignore = "long: about 5 minutes on 2 cores; cargo test --release --test pair_interaction_matches_fig2 -- --ignored"]
 fn pushers_touch_glide_and_part_pullers_separate() {
     // a/dx = 4, Re = 0.1, t = 10. Measured: pushers close to the collision range (smallest gap
-    // 0.45 against d_c = 0.5), glide in contact to t = 8, then turn and part (gap 0.68 at t = 10);
-    // pullers separate to a gap of 2.0 by t = 5.
+    // 0.47 against d_c = 0.5), glide in contact to t = 8, then turn and part (gap 1.01 at t = 10);
+    // pullers separate to a gap of 1.96 by t = 5.
     let (pushers_end, pushers_closest) = gaps(&["squirmers.beta=-3.0"], 2000);
     let (pullers_end, pullers_closest) = gaps(&["squirmers.beta=3.0"], 2000);
     assert!(pushers_closest < 0.55, "pushers must touch: closest {pushers_closest}");
