@@ -2,7 +2,7 @@
 
 use squirm::log::records::ObstaclesRecord;
 use squirm::obstacles::geometry::BodyShape;
-use squirm::replay::body_frame::rotation_about_z;
+use squirm::particles::quaternion_about_z;
 use squirm::replay::g_r::{self, DistanceBins};
 use squirm::replay::periodic::PeriodicBox;
 use squirm::replay::{c_uu, msd, p_theta, q6};
@@ -163,7 +163,7 @@ fn velocity_correlation_of_a_single_fourier_mode_is_its_cosine() {
 /// degrees), p Δθ = 1 there and 0 elsewhere.
 #[test]
 fn direction_distribution_of_a_constant_direction_fills_one_bin() {
-    let turn = rotation_about_z(30.0_f64.to_radians());
+    let turn = quaternion_about_z(30.0_f64.to_radians());
     let direction = 100.0_f64.to_radians();
     let lab = [direction.cos(), direction.sin(), 0.0];
     let frames: Vec<ObstaclesRecord> = (0..50)

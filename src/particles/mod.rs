@@ -82,6 +82,11 @@ pub fn integrate_rotation(q: Quaternion, omega: Vector, dt: f64) -> Quaternion {
     [r[0] / length, r[1] / length, r[2] / length, r[3] / length]
 }
 
+/// The quaternion of a rotation by `angle` radians about z.
+pub fn quaternion_about_z(angle: f64) -> Quaternion {
+    [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)]
+}
+
 /// The quaternion turning body z onto `direction` (shortest arc).
 pub fn quaternion_from_z(direction: Vector) -> Quaternion {
     let e = scale(direction, 1.0 / norm(direction));

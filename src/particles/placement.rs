@@ -8,7 +8,8 @@ use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
 use crate::obstacles::geometry::BodyShape;
 
 use super::{
-    Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_from_z, rotate_inverse,
+    Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_about_z, quaternion_from_z,
+    rotate_inverse,
 };
 
 /// Attempts per requested squirmer before a random placement gives up.
@@ -50,8 +51,7 @@ fn nearest_image(config: &Config, a: Vector, b: Vector) -> Vector {
 }
 
 fn obstacle_quaternion(angle_degrees: f64) -> [f64; 4] {
-    let half = 0.5 * angle_degrees.to_radians();
-    [libm::cos(half), 0.0, 0.0, libm::sin(half)]
+    quaternion_about_z(angle_degrees.to_radians())
 }
 
 /// Build squirmers and obstacles from a validated configuration.

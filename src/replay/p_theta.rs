@@ -18,13 +18,14 @@
 //! vanishes (no contact, so F_C = 0) are left out of that vector's distribution.
 
 use super::StatOutput;
-use super::body_frame::{lab_to_body, matched_frames, particles_in_body_frame};
+use super::body_frame::{matched_frames, particles_in_body_frame};
 use super::histogram::Histogram;
 use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
 use crate::obstacles::geometry::BodyShape;
+use crate::particles::rotate_inverse;
 use std::f64::consts::PI;
 
 /// Angle bins over [0, 2 pi): 10 degrees each.
@@ -92,7 +93,7 @@ pub fn compute(
         obstacles
             .iter()
             .filter_map(|frame| frame.obstacles.get(index))
-            .map(|obstacle| lab_to_body(obstacle.quaternion, pick(obstacle)))
+            .map(|obstacle| rotate_inverse(obstacle.quaternion, pick(obstacle)))
             .collect()
     };
     add_directions(&mut result.velocity, &body_vectors(|o| o.velocity));
