@@ -2,7 +2,7 @@
 //! golden state hash and the golden hash of its decoded log payloads in
 //! `runs/regression/golden.json`. A deliberate numerical change re-blesses them with
 //! `SQUIRM_BLESS=1 cargo test --release --test regression_hashes` (say why in the commit).
-//! The hashes depend on the source, the pinned FFT kernels (rustfft's SSE planner), the target
+//! The hashes depend on the source, the pinned FFT kernels (rustfft's scalar planner), the target
 //! (x86-64) and the crate versions in Cargo.lock.
 
 mod common;

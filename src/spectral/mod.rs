@@ -8,8 +8,8 @@
 //! stage works on z-lines made contiguous by a transpose. These transposes are the points a
 //! pencil decomposition over ranks would turn into all-to-all exchanges.
 //!
-//! Determinism: every FFT comes from one explicitly chosen rustfft planner (`planner()`), so
-//! the same kernels run on every x86-64 machine whatever its SIMD features; each line is
+//! Determinism: every FFT comes from one explicitly chosen rustfft planner (`plan`, the scalar
+//! kernels), so the same kernels run on every machine whatever its SIMD features; each line is
 //! transformed by one thread, so the thread count never changes a bit.
 
 use rayon::prelude::*;
@@ -26,16 +26,13 @@ type FftPair = (Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>);
 /// z-lines per parallel task of the z stage (also the batch of one z-FFT call).
 const LINES_PER_TASK: usize = 32;
 
-/// The one FFT planner of squirm: rustfft's SSE kernels (SSE2/SSE4.1 are present on every
-/// x86-64 CPU that runs current toolchains), scalar elsewhere. Never the auto-detecting
-/// `FftPlanner`, whose AVX and SSE kernels give different bits.
+/// The one FFT planner of squirm: rustfft's scalar kernels, on every machine. Never the
+/// auto-detecting `FftPlanner`, whose AVX and SSE kernels give different bits and are chosen by
+/// the CPU at run time. Measured (`cargo bench --bench step -- fluid`, 2 threads): the scalar
+/// kernels are as fast as the SSE ones here (64^3: 65 against 71 ns per cell per step; 128^3: 103
+/// against 112), since f64 SSE is only two lanes wide; and unlike the SSE planner, which needs
+/// SSE4.1 and would fall back to other kernels without it, they give the same bits on any CPU.
 fn plan(length: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if let Ok(mut planner) = rustfft::FftPlannerSse::<f64>::new() {
-            return planner.plan_fft(length, direction);
-        }
-    }
     rustfft::FftPlannerScalar::<f64>::new().plan_fft(length, direction)
 }
 
