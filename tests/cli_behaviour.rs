@@ -92,6 +92,10 @@ fn bad_configurations_are_refused_with_the_key_named() {
     let out = dir.join("set");
     let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "time.dt=-1", "--quiet"]);
     assert_usage_error(&output, "time.dt");
+    // A grid far beyond this machine's memory is refused before anything is allocated.
+    let config = write_config(&dir, "[domain]\nlength = [64.0, 64.0, 1.0]\ncells = [4096, 4096, 64]\n");
+    let output = squirm(&["run", &config, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_usage_error(&output, "GB");
     let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "collision.stifness=3", "--quiet"]);
     assert_usage_error(&output, "stifness");
     let output = squirm(&["run", dir.join("missing.toml").to_str().unwrap(), "--quiet"]);

@@ -83,6 +83,28 @@ fn stop_flag() -> Result<Arc<AtomicBool>, CliError> {
     Ok(flag)
 }
 
+/// Bytes per cell of state and workspace (measured: docs/performance.md), with a margin.
+const BYTES_PER_CELL: u64 = 240;
+
+/// Refuse a grid that cannot fit in this machine's memory, before allocating anything (an
+/// allocation failure would abort the process).
+fn check_memory(config: &Config) -> Result<(), CliError> {
+    let cells: u64 = config.domain.cells.iter().map(|&n| n as u64).product();
+    let needed = cells * BYTES_PER_CELL;
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+    });
+    match total {
+        Some(total) if needed > total => Err(CliError::Usage(format!(
+            "domain.cells: {cells} cells need about {:.1} GB, this machine has {:.1} GB; use fewer cells",
+            needed as f64 / 1e9,
+            total as f64 / 1e9
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// A run folder holds a run when any of its run files exist.
 fn holds_run(dir: &Path) -> bool {
     ["run.toml", "log", "checkpoints"].iter().any(|name| dir.join(name).exists())
@@ -133,6 +155,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
             }
         }
     }
+    check_memory(&config)?;
     let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
     std::fs::create_dir_all(&run_dir)
         .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
