@@ -220,6 +220,7 @@ pub fn substep(model: &CollisionModel, bodies: &mut [Body], dt: f64) -> u64 {
             body.loads.force_collision = add(body.loads.force_collision, scale(force, weight));
             body.loads.torque_collision = add(body.loads.torque_collision, scale(torque, weight));
             if body.mobility == Mobility::Fixed {
+                body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, body.spin, h);
                 continue;
             }
             let mass = body.mass();

@@ -270,6 +270,10 @@ pub struct ObstacleConfig {
     pub angle: f64,
     #[serde(default = "default_density_ratio")]
     pub density_ratio: f64,
+    /// Prescribed angular velocity of a `fixed` obstacle (e.g. the rotating sphere of Hofmann
+    /// et al.); its logged T_H is then the torque that turns it.
+    #[serde(default)]
+    pub spin: [f64; 3],
     /// sphere, cylinder.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,

@@ -181,6 +181,13 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         let key = format!("obstacles[{index}]");
         finite_vector(&format!("{key}.center"), &obstacle.center)?;
         finite(&format!("{key}.angle"), obstacle.angle)?;
+        finite_vector(&format!("{key}.spin"), &obstacle.spin)?;
+        if obstacle.motion != super::ObstacleMotion::Fixed && obstacle.spin != [0.0; 3] {
+            return Err(ConfigError::new(
+                format!("{key}.spin"),
+                "is only for motion = \"fixed\" obstacles (a free body turns by itself)",
+            ));
+        }
         positive(&format!("{key}.density_ratio"), obstacle.density_ratio)?;
         for axis in 0..3 {
             if !(0.0..domain.length[axis]).contains(&obstacle.center[axis]) {

@@ -105,7 +105,7 @@ pub fn rigid_motion(
             match body.mobility {
                 Mobility::Fixed => {
                     rigid.velocity = [0.0; 3];
-                    rigid.angular_velocity = [0.0; 3];
+                    rigid.angular_velocity = body.spin;
                 }
                 mobility => {
                     // Eq. (25).

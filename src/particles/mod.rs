@@ -127,7 +127,8 @@ pub enum Mobility {
     Free,
     /// Moved in the plane z = const, rotating about z only (monolayer).
     InPlane,
-    /// Held still; its F_H is the force that holds it.
+    /// Held in place, turning at its prescribed `spin` (usually zero); its F_H and T_H are the
+    /// force and torque that hold it.
     Fixed,
 }
 
@@ -180,6 +181,8 @@ pub struct Body {
     /// lambda at every collocation point, lab frame: state carried from step to step.
     pub lambda: Vec<Vector>,
     pub loads: Loads,
+    /// Prescribed angular velocity of a fixed body (`obstacles.spin`); zero otherwise.
+    pub spin: Vector,
 }
 
 impl Body {

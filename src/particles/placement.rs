@@ -115,6 +115,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
             points: Arc::new(points),
             lambda,
             loads: Loads::default(),
+            spin: obstacle.spin,
         });
         obstacle_shapes.push(shape);
     }
@@ -154,6 +155,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
             points: Arc::clone(&squirmer_points),
             lambda: vec![[0.0; 3]; squirmer_points.offsets.len()],
             loads: Loads::default(),
+            spin: [0.0; 3],
         })
         .collect();
     // Squirmers first: their ids are their indices.
