@@ -185,10 +185,4 @@ impl FluidSolver {
         );
         state.pressure.data.iter_mut().zip(&self.pressure_increment.data).for_each(|(p, phi)| *p += phi);
     }
-
-    /// Solve lap(x) = rhs for a centre field with the pressure closure (used by tests and
-    /// verification of the Poisson solver).
-    pub fn solve_pressure_poisson(&mut self, rhs: &mut Field) {
-        self.pressure_solver.solve(rhs, 0.0, 1.0);
-    }
 }

@@ -99,12 +99,6 @@ impl Simulation {
         Ok(Self::with_state(config, state, initial.obstacle_shapes))
     }
 
-    /// A simulation continuing from `state` (a restart).
-    pub fn from_state(config: &Config, state: State) -> Result<Self, ConfigError> {
-        let initial = initial_bodies(config)?;
-        Ok(Self::with_state(config, state, initial.obstacle_shapes))
-    }
-
     fn with_state(config: &Config, state: State, obstacle_shapes: Vec<crate::obstacles::geometry::BodyShape>) -> Self {
         let grid = grid_of(config);
         let squirmers = &config.squirmers;
