@@ -4,7 +4,7 @@
 use crate::grid::{Field, Grid, Location};
 use crate::reduce::{max_by, sum_by};
 
-use super::{FluidState, divergence};
+use super::FluidState;
 
 /// Health of the flow after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,6 +37,21 @@ fn max_abs(field: &Field) -> f64 {
     max_by(field.data.len(), |n| field.data[n].abs())
 }
 
+/// The discrete divergence of cell `n` (x fastest), as the projection's divergence operator computes it, without
+/// a field to hold it: diagnostics at the logging cadence then allocate nothing.
+fn divergence_at(grid: &Grid, velocity: &[Field; 3], n: usize) -> f64 {
+    let [nx, ny, _] = grid.cells;
+    let (i, j, k) = (n % nx, (n / nx) % ny, n / (nx * ny));
+    let [u, v, w] = velocity;
+    let i_up = if i + 1 < nx { i + 1 } else { 0 };
+    let j_up = if j + 1 < ny { j + 1 } else { 0 };
+    let k_up = if k + 1 < w.shape[2] { k + 1 } else { 0 };
+    (1.0 / grid.spacing)
+        * ((u.data[u.index(i_up, j, k)] - u.data[u.index(i, j, k)])
+            + (v.data[v.index(i, j_up, k)] - v.data[v.index(i, j, k)])
+            + (w.data[w.index(i, j, k_up)] - w.data[w.index(i, j, k)]))
+}
+
 /// Measure the flow of `state`.
 pub fn measure(grid: &Grid, state: &FluidState, dt: f64) -> FlowDiagnostics {
     let volume = grid.cell_volume();
@@ -51,11 +66,9 @@ pub fn measure(grid: &Grid, state: &FluidState, dt: f64) -> FlowDiagnostics {
         mean_velocity[c] = weighted_sum(grid, &components[c], locations[c], |u| u) * volume / box_volume;
         maxima[c] = max_abs(&components[c]);
     }
-    let mut divergence_field = Field::zeros(grid.shape(Location::Centre));
-    divergence(grid, components, &mut divergence_field);
     FlowDiagnostics {
         kinetic_energy: 0.5 * kinetic * volume,
-        max_divergence: max_abs(&divergence_field),
+        max_divergence: max_by(grid.cell_count(), |n| divergence_at(grid, components, n).abs()),
         cfl: dt * (maxima[0] + maxima[1] + maxima[2]) / grid.spacing,
         mean_velocity,
         max_speed: maxima[0].max(maxima[1]).max(maxima[2]),

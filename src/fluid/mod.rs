@@ -21,8 +21,6 @@ use crate::config::{Config, InitialFlow};
 use crate::grid::{Field, Grid, Location, Padded, VELOCITY_LOCATIONS, VectorField, fill_padded};
 use crate::spectral::{SpectralSolver, Unknown};
 
-pub use operators::divergence;
-
 /// Everything of the fluid that the next step needs: the state a restart saves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FluidState {
