@@ -28,8 +28,7 @@ fn every_shipped_configuration_is_valid() {
     assert!(files.len() >= 10, "expected the shipped cases, found {files:?}");
     for path in files {
         let text = std::fs::read_to_string(&path).unwrap();
-        let config = Config::from_toml_with_overrides(&text, &[])
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let config = Config::from_toml_with_overrides(&text, &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         initial_bodies(&config).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }

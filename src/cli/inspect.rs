@@ -134,16 +134,20 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
     let config = crate::config::Config::from_toml_with_overrides(&config_text, &[])
         .map_err(|e| CliError::Failure(format!("{}: {e}", run_toml.display())))?;
     let log = describe_log(path).map_err(|e| CliError::Failure(e.to_string()))?;
+    let mut unreadable = Vec::new();
     let checkpoints: Vec<CheckpointInfo> = checkpoint::list(&path.join("checkpoints"))
         .into_iter()
-        .filter_map(|(_, p)| {
-            let header = checkpoint::read_header(&p).ok()?;
-            Some(CheckpointInfo {
+        .filter_map(|(_, p)| match checkpoint::read_header(&p) {
+            Ok(header) => Some(CheckpointInfo {
                 file: p.file_name()?.to_string_lossy().into_owned(),
                 step: header.step,
                 time: header.time,
                 state_hash: header.state_hash,
-            })
+            }),
+            Err(e) => {
+                unreadable.push(e.to_string());
+                None
+            }
         })
         .collect();
     let squirmers = config.squirmers.random.as_ref().and_then(|r| r.count).unwrap_or(config.squirmers.list.len());
@@ -159,6 +163,7 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
             "obstacles": config.obstacles.len(),
             "log": log,
             "checkpoints": checkpoints,
+            "unreadable_checkpoints": unreadable,
         });
         println!("{}", serde_json::to_string_pretty(&value).expect("info serializes"));
     } else {
@@ -180,6 +185,9 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
         println!("checkpoints ({}):", checkpoints.len());
         for c in &checkpoints {
             println!("  {}  step {}  t={}  {}", c.file, c.step, c.time, c.state_hash);
+        }
+        for fault in &unreadable {
+            println!("  unreadable: {fault}");
         }
     }
     Ok(())
