@@ -8,6 +8,7 @@
 
 use squirm::collisions::{CollisionModel, collision_loads, substep};
 use squirm::config::Config;
+use squirm::grid::PeriodicBox;
 use squirm::particles::placement::initial_bodies;
 use squirm::particles::{Body, norm, sub};
 
@@ -19,8 +20,7 @@ fn model(config: &Config, shapes: Vec<squirm::obstacles::geometry::BodyShape>) -
         force_at_contact: config.collision.stiffness * mass,
         range: config.collision.range * config.dx(),
         substeps: config.time.collision_substeps,
-        length: config.domain.length,
-        periodic: [true, true, true],
+        periodic_box: PeriodicBox { length: config.domain.length, periodic: [true, true, true] },
         walls_z: None,
         obstacle_shapes: shapes,
     }
@@ -107,7 +107,7 @@ range = 2.0
             if i == j {
                 continue;
             }
-            let separation = model.separation(bodies[i].rigid.position, bodies[j].rigid.position);
+            let separation = model.periodic_box.separation(bodies[j].rigid.position, bodies[i].rigid.position);
             let distance = norm(separation);
             let gap = distance - 2.0;
             if gap < model.range {

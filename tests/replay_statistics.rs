@@ -1,10 +1,10 @@
 //! Each replay statistic on constructed data with a known answer.
 
+use squirm::grid::PeriodicBox;
 use squirm::log::records::ObstaclesRecord;
 use squirm::obstacles::geometry::BodyShape;
 use squirm::particles::quaternion_about_z;
 use squirm::replay::g_r::{self, DistanceBins};
-use squirm::replay::periodic::PeriodicBox;
 use squirm::replay::{c_uu, msd, p_theta, q6};
 use std::f64::consts::PI;
 

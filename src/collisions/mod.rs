@@ -14,6 +14,7 @@
 
 use rayon::prelude::*;
 
+use crate::grid::PeriodicBox;
 use crate::obstacles::geometry::BodyShape;
 use crate::particles::{
     Body, BodyKind, Mobility, Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub,
@@ -28,8 +29,7 @@ pub struct CollisionModel {
     /// d_c.
     pub range: f64,
     pub substeps: u32,
-    pub length: [f64; 3],
-    pub periodic: [bool; 3],
+    pub periodic_box: PeriodicBox,
     /// z of the bottom and top walls, when z is bounded by walls.
     pub walls_z: Option<(f64, f64)>,
     /// Body-frame shape of each obstacle, by obstacle index.
@@ -37,27 +37,6 @@ pub struct CollisionModel {
 }
 
 impl CollisionModel {
-    /// Nearest-image separation a - b.
-    pub fn separation(&self, a: Vector, b: Vector) -> Vector {
-        std::array::from_fn(|axis| {
-            let mut d = a[axis] - b[axis];
-            if self.periodic[axis] {
-                let l = self.length[axis];
-                d -= l * (d / l).round();
-            }
-            d
-        })
-    }
-
-    fn wrap(&self, mut position: Vector) -> Vector {
-        for axis in 0..3 {
-            if self.periodic[axis] {
-                position[axis] = position[axis].rem_euclid(self.length[axis]);
-            }
-        }
-        position
-    }
-
     fn repulsion(&self, gap: f64) -> f64 {
         if gap < self.range { self.force_at_contact * (1.0 - gap / self.range) } else { 0.0 }
     }
@@ -73,8 +52,9 @@ struct CellList {
 
 impl CellList {
     fn build(model: &CollisionModel, positions: &[Vector], reach: f64) -> Self {
-        let counts: [usize; 3] = std::array::from_fn(|axis| ((model.length[axis] / reach).floor() as usize).max(1));
-        let size: [f64; 3] = std::array::from_fn(|axis| model.length[axis] / counts[axis] as f64);
+        let length = model.periodic_box.length;
+        let counts: [usize; 3] = std::array::from_fn(|axis| ((length[axis] / reach).floor() as usize).max(1));
+        let size: [f64; 3] = std::array::from_fn(|axis| length[axis] / counts[axis] as f64);
         let mut members = vec![Vec::new(); counts.iter().product()];
         for (index, position) in positions.iter().enumerate() {
             members[Self::cell_of(counts, size, *position)].push(index);
@@ -143,7 +123,7 @@ pub fn collision_loads(model: &CollisionModel, bodies: &[Body]) -> (Vec<(Vector,
                     if other == s {
                         continue;
                     }
-                    let separation = model.separation(position, positions[other]);
+                    let separation = model.periodic_box.separation(positions[other], position);
                     let distance = norm(separation);
                     let gap = distance - diameter;
                     let magnitude = model.repulsion(gap);
@@ -168,7 +148,7 @@ pub fn collision_loads(model: &CollisionModel, bodies: &[Body]) -> (Vec<(Vector,
             let mut reactions = Vec::with_capacity(obstacles.len());
             for &(b, index) in &obstacles {
                 let obstacle = &bodies[b].rigid;
-                let arm = model.separation(position, obstacle.position);
+                let arm = model.periodic_box.separation(obstacle.position, position);
                 let local = rotate_inverse(obstacle.quaternion, arm);
                 let (distance, normal_body) = model.obstacle_shapes[index].distance_and_normal(local);
                 let gap = distance - model.squirmer_radius;
@@ -234,7 +214,7 @@ pub fn substep(model: &CollisionModel, bodies: &mut [Body], dt: f64) -> u64 {
             }
             body.rigid.velocity = velocity;
             body.rigid.angular_velocity = angular;
-            body.rigid.position = model.wrap(add(body.rigid.position, scale(velocity, h)));
+            body.rigid.position = model.periodic_box.wrap(add(body.rigid.position, scale(velocity, h)));
             body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, angular, h);
         }
     }

@@ -5,6 +5,7 @@
 use std::sync::Arc;
 
 use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
+use crate::grid::PeriodicBox;
 use crate::obstacles::geometry::BodyShape;
 
 use super::{
@@ -37,17 +38,6 @@ impl SplitMix64 {
 pub struct InitialBodies {
     pub bodies: Vec<Body>,
     pub obstacle_shapes: Vec<BodyShape>,
-}
-
-fn nearest_image(config: &Config, a: Vector, b: Vector) -> Vector {
-    std::array::from_fn(|axis| {
-        let mut d = a[axis] - b[axis];
-        if config.domain.boundary[axis] == Boundary::Periodic {
-            let l = config.domain.length[axis];
-            d -= l * (d / l).round();
-        }
-        d
-    })
 }
 
 fn obstacle_quaternion(angle_degrees: f64) -> [f64; 4] {
@@ -95,7 +85,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         }
         check_inside_walls(config, &key, position, 0.5 * shape.height())?;
         for (other, (other_position, other_shape)) in obstacle_bodies.iter().enumerate() {
-            let gap = norm(nearest_image(config, position, *other_position))
+            let gap = norm(PeriodicBox::from_config(config).separation(*other_position, position))
                 - shape.in_plane_extent()
                 - other_shape.in_plane_extent();
             if gap < config.collision.range * dx {
@@ -188,13 +178,13 @@ fn check_clear(
     let radius = config.squirmers.radius;
     for (index, (centre, shape)) in obstacles.iter().enumerate() {
         let quaternion = obstacle_quaternion(config.obstacles[index].angle);
-        let local = rotate_inverse(quaternion, nearest_image(config, position, *centre));
+        let local = rotate_inverse(quaternion, PeriodicBox::from_config(config).separation(*centre, position));
         if shape.signed_distance(local) < radius + gap {
             return Err(format!("overlaps obstacles[{index}]"));
         }
     }
     for (index, (other, _)) in placed.iter().enumerate() {
-        if norm(nearest_image(config, position, *other)) < 2.0 * radius + gap {
+        if norm(PeriodicBox::from_config(config).separation(*other, position)) < 2.0 * radius + gap {
             return Err(format!("overlaps squirmer {index}"));
         }
     }

@@ -2,7 +2,7 @@
 //! turns body vectors into lab vectors; its conjugate turns lab vectors into body vectors, as the
 //! direction statistics of Fig. 12 and the density maps of Fig. 13 need.
 
-use super::periodic::PeriodicBox;
+use crate::grid::PeriodicBox;
 use crate::log::records::{ObstacleRecord, ObstaclesRecord, ParticlesRecord};
 use crate::particles::rotate_inverse;
 

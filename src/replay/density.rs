@@ -6,9 +6,9 @@
 
 use super::StatOutput;
 use super::body_frame::{matched_frames, particles_in_body_frame};
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, MapPanel};
 use super::table::{Table, number};
+use crate::grid::PeriodicBox;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
 use crate::obstacles::geometry::BodyShape;
 

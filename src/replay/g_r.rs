@@ -8,9 +8,9 @@
 //! loop, O(N^2) per frame.
 
 use super::StatOutput;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
 use std::f64::consts::PI;
 

@@ -8,9 +8,9 @@
 
 use super::StatOutput;
 use super::g_r::DistanceBins;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
 
 /// I_p at ring centres.

@@ -24,7 +24,6 @@ pub mod msd;
 pub mod p_theta;
 pub mod pdf_speed;
 pub mod pdf_u;
-pub mod periodic;
 pub mod plot;
 pub mod q6;
 pub mod separation;
@@ -34,9 +33,9 @@ pub mod table;
 pub mod trajectory;
 
 use crate::config::{Config, Confinement};
+use crate::grid::PeriodicBox;
 use crate::log::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use crate::obstacles::geometry::BodyShape;
-use periodic::PeriodicBox;
 use plot::Figure;
 use std::collections::BTreeMap;
 use std::fmt;

@@ -8,9 +8,9 @@
 //! 20, then growing by 10 % a step, up to half the series.
 
 use super::StatOutput;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::ObstaclesRecord;
 
 /// One lag of the MSD curve.

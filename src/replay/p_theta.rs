@@ -20,9 +20,9 @@
 use super::StatOutput;
 use super::body_frame::{matched_frames, particles_in_body_frame};
 use super::histogram::Histogram;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
 use crate::obstacles::geometry::BodyShape;
 use crate::particles::rotate_inverse;

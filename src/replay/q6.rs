@@ -8,9 +8,9 @@
 
 use super::StatOutput;
 use super::histogram::Histogram;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
 
 /// Neighbours in the bond order.

@@ -3,9 +3,9 @@
 //! pair is the first two squirmers of the log (the two lowest ids).
 
 use super::StatOutput;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
 
 /// Distance and y forces of one pair per frame.

@@ -4,8 +4,8 @@
 //! (unwrapped) displacement.
 
 use super::mean_speeds::{mean_fluid_speed, mean_particle_speed};
-use super::periodic::PeriodicBox;
 use super::{ReplayError, ReplayInput, StatName, TimeWindow, concentration};
+use crate::grid::PeriodicBox;
 use crate::log::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use serde::Serialize;
 

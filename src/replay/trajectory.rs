@@ -2,9 +2,9 @@
 //! of Fig. 2(a-c) and the obstacle's centre-of-mass path of Fig. 11(a).
 
 use super::StatOutput;
-use super::periodic::PeriodicBox;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::{Table, number};
+use crate::grid::PeriodicBox;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
 
 /// At most this many squirmers (the lowest ids) get a trajectory: a paper figure shows one pair,

@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::collisions::{self, CollisionModel};
 use crate::config::{Boundary, Config, ConfigError};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
-use crate::grid::{Grid, VectorField};
+use crate::grid::{Grid, PeriodicBox, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
@@ -115,8 +115,7 @@ impl Simulation {
             force_at_contact: config.collision.stiffness * squirmer_mass,
             range: config.collision.range * grid.spacing,
             substeps: config.time.collision_substeps,
-            length: config.domain.length,
-            periodic: config.domain.boundary.map(|b| b == Boundary::Periodic),
+            periodic_box: PeriodicBox::from_config(config),
             walls_z,
             obstacle_shapes,
         };

@@ -69,7 +69,7 @@ pub fn obstacles(simulation: &Simulation) -> ObstaclesRecord {
 fn is_solid(simulation: &Simulation, point: [f64; 3]) -> bool {
     let model = &simulation.collision_model;
     simulation.state.bodies.iter().any(|body| {
-        let arm = model.separation(point, body.rigid.position);
+        let arm = model.periodic_box.separation(body.rigid.position, point);
         match body.kind {
             BodyKind::Squirmer => norm(arm) < simulation.squirmer.radius,
             BodyKind::Obstacle { index } => {

@@ -1,5 +1,7 @@
-//! The periodic box of a run: minimum-image separations along periodic axes and unwrapping of
-//! wrapped positions into continuous paths (Fig. 11a plots the obstacle's unwrapped centre of mass).
+//! The periodic box of a run: minimum-image separations along periodic axes, wrapping of
+//! positions into the box, and unwrapping of wrapped positions into continuous paths. One
+//! definition serves placement, collisions, field sampling and replay (Fig. 11a plots the
+//! obstacle's unwrapped centre of mass).
 
 use crate::config::{Boundary, Config};
 
@@ -21,15 +23,20 @@ impl PeriodicBox {
         }
     }
 
-    /// `to - from` with each periodic component folded into [-L/2, L/2).
+    /// `to - from` with each periodic component taken to its nearest image (|component| <= L/2).
     pub fn separation(&self, from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
-        let mut delta = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
-        for ((component, periodic), length) in delta.iter_mut().zip(self.periodic).zip(self.length) {
-            if periodic {
-                *component = fold(*component, length);
-            }
-        }
-        delta
+        std::array::from_fn(|axis| {
+            let delta = to[axis] - from[axis];
+            let length = self.length[axis];
+            if self.periodic[axis] { delta - length * (delta / length).round() } else { delta }
+        })
+    }
+
+    /// `position` with each periodic component wrapped into [0, L).
+    pub fn wrap(&self, position: [f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|axis| {
+            if self.periodic[axis] { position[axis].rem_euclid(self.length[axis]) } else { position[axis] }
+        })
     }
 
     /// Squared minimum-image distance, in the x-y plane when `planar` (a monolayer), else in 3-D.
@@ -54,10 +61,4 @@ impl PeriodicBox {
         }
         path
     }
-}
-
-/// `delta` folded into [-length/2, length/2); the floor is needed only for the rare step of more
-/// than half a box.
-fn fold(delta: f64, length: f64) -> f64 {
-    if delta.abs() >= 0.5 * length { delta - length * (delta / length + 0.5).floor() } else { delta }
 }
