@@ -22,6 +22,7 @@
 //! closest edge) combined with the exact extrusion rule along z.
 
 use crate::config::{ConfigError, ObstacleConfig, ObstacleShape};
+use crate::particles::{norm, scale};
 use std::f64::consts::PI;
 
 /// Shape and size of an obstacle in its own body frame.
@@ -151,8 +152,8 @@ impl BodyShape {
     pub fn distance_and_normal(&self, p: [f64; 3]) -> (f64, [f64; 3]) {
         match *self {
             BodyShape::Sphere { radius } => {
-                let length = norm3(p);
-                let normal = if length > 0.0 { scale3(p, 1.0 / length) } else { [1.0, 0.0, 0.0] };
+                let length = norm(p);
+                let normal = if length > 0.0 { scale(p, 1.0 / length) } else { [1.0, 0.0, 0.0] };
                 (length - radius, normal)
             }
             BodyShape::Cylinder { radius, height } => {
@@ -241,14 +242,6 @@ impl BodyShape {
         let centroid = polygon_centroid(&raw);
         raw.iter().map(|v| [v[0] - centroid[0], v[1] - centroid[1]]).collect()
     }
-}
-
-fn norm3(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
-fn scale3(v: [f64; 3], factor: f64) -> [f64; 3] {
-    [v[0] * factor, v[1] * factor, v[2] * factor]
 }
 
 /// Exact distance to a prism of height `height` (|z| <= height/2) from the exact in-plane
@@ -340,7 +333,7 @@ fn sphere_samples(radius: f64, spacing: f64) -> Vec<SurfaceSample> {
             let ring = (1.0 - z * z).max(0.0).sqrt();
             let angle = golden_angle * k as f64;
             let normal = [ring * libm::cos(angle), ring * libm::sin(angle), z];
-            SurfaceSample { point: scale3(normal, radius), normal, area: area / count as f64 }
+            SurfaceSample { point: scale(normal, radius), normal, area: area / count as f64 }
         })
         .collect()
 }

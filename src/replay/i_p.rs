@@ -12,6 +12,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
+use crate::particles::dot;
 
 /// I_p at ring centres.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,10 +23,6 @@ pub struct VelocityCorrelation {
     pub correlation: Vec<f64>,
     /// Pairs counted in each ring over all frames.
     pub pairs: Vec<u64>,
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// I_p over all frames.
