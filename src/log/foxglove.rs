@@ -6,6 +6,7 @@
 //! the records themselves.
 
 use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
+use crate::particles::{quaternion_product, rotate};
 use serde::Serialize;
 
 /// How to draw one obstacle, in its body frame (the frame of the `/obstacles` pose: position
@@ -101,7 +102,7 @@ impl Pose {
         let rotated = rotate(self.orientation, inner.position);
         Pose {
             position: [self.position[0] + rotated[0], self.position[1] + rotated[1], self.position[2] + rotated[2]],
-            orientation: multiply(self.orientation, inner.orientation),
+            orientation: quaternion_product(self.orientation, inner.orientation),
         }
     }
 
@@ -112,27 +113,6 @@ impl Pose {
             orientation: Quaternion { x, y, z, w },
         }
     }
-}
-
-fn multiply(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
-/// Rotate `v` by the unit quaternion `q` (v' = q v q*).
-fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let [w, x, y, z] = q;
-    // t = 2 (q_vec x v); v' = v + w t + q_vec x t
-    let t = [2.0 * (y * v[2] - z * v[1]), 2.0 * (z * v[0] - x * v[2]), 2.0 * (x * v[1] - y * v[0])];
-    [
-        v[0] + w * t[0] + (y * t[2] - z * t[1]),
-        v[1] + w * t[1] + (z * t[0] - x * t[2]),
-        v[2] + w * t[2] + (x * t[1] - y * t[0]),
-    ]
 }
 
 /// The unit quaternion turning +x onto the direction `e` (the arrow primitive points along +x).

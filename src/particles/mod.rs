@@ -57,7 +57,8 @@ pub fn rotate_inverse(q: Quaternion, v: Vector) -> Vector {
     rotate([q[0], -q[1], -q[2], -q[3]], v)
 }
 
-fn quaternion_product(a: Quaternion, b: Quaternion) -> Quaternion {
+/// Hamilton product a b: the rotation b, then a.
+pub fn quaternion_product(a: Quaternion, b: Quaternion) -> Quaternion {
     [
         a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
         a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
