@@ -6,14 +6,11 @@ use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::log::records::ParticlesRecord;
-
-fn magnitude(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
+use crate::particles::norm;
 
 /// Histogram of |U_p|.
 pub fn compute(particles: &[ParticlesRecord]) -> Histogram {
-    let speeds = || particles.iter().flat_map(|frame| frame.particles.iter().map(|p| magnitude(p.velocity)));
+    let speeds = || particles.iter().flat_map(|frame| frame.particles.iter().map(|p| norm(p.velocity)));
     let largest = speeds().filter(|s| s.is_finite()).fold(0.0, f64::max);
     let mut histogram = Histogram::new(0.0, if largest > 0.0 { largest } else { 1.0 }, 50);
     speeds().for_each(|speed| histogram.add(speed));

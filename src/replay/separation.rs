@@ -7,6 +7,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::grid::PeriodicBox;
 use crate::log::records::ParticlesRecord;
+use crate::particles::norm;
 
 /// Distance and y forces of one pair per frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +37,7 @@ pub fn compute(particles: &[ParticlesRecord], periodic: &PeriodicBox) -> Option<
         };
         let d = periodic.separation(a.position, b.position);
         series.times.push(frame.time);
-        series.distance.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+        series.distance.push(norm(d));
         series.force_hydro_y[0].push(a.force_hydro[1]);
         series.force_hydro_y[1].push(b.force_hydro[1]);
     }

@@ -6,6 +6,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::trajectory::SQUIRMER_LIMIT;
 use crate::log::records::ParticlesRecord;
+use crate::particles::norm;
 
 /// Speeds per frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,17 +19,13 @@ pub struct SpeedSeries {
     pub speeds: Vec<(u32, Vec<f64>)>,
 }
 
-fn magnitude(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
 /// Speeds of every frame.
 pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
     let times = particles.iter().map(|frame| frame.time).collect();
     let mean_speed = particles
         .iter()
         .map(|frame| {
-            let total: f64 = frame.particles.iter().map(|p| magnitude(p.velocity)).sum();
+            let total: f64 = frame.particles.iter().map(|p| norm(p.velocity)).sum();
             total / frame.particles.len().max(1) as f64
         })
         .collect();
@@ -42,7 +39,7 @@ pub fn compute(particles: &[ParticlesRecord]) -> SpeedSeries {
                 first.id,
                 particles
                     .iter()
-                    .map(|frame| frame.particles.get(index).map_or(f64::NAN, |p| magnitude(p.velocity)))
+                    .map(|frame| frame.particles.get(index).map_or(f64::NAN, |p| norm(p.velocity)))
                     .collect(),
             )
         })
