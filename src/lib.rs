@@ -6,7 +6,7 @@
 //! delta function, direct forcing, Eqs. 1-3 and 21-29), `collisions` (Eq. 4), `obstacles`
 //! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
 //! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
-//! `config` and `cli`.
+//! `config` and `cli`; `random` is the seeded generator of the random placement.
 
 // Index loops mirror the component and axis sums of the equations.
 #![allow(clippy::needless_range_loop)]
@@ -20,6 +20,7 @@ pub mod grid;
 pub mod log;
 pub mod obstacles;
 pub mod particles;
+pub mod random;
 pub mod reduce;
 pub mod replay;
 pub mod simulation;

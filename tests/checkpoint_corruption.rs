@@ -7,6 +7,7 @@ use std::path::Path;
 
 use common::load_case;
 use squirm::checkpoint::{self, FORMAT_VERSION};
+use squirm::random::SplitMix64;
 use squirm::simulation::Simulation;
 use squirm::simulation::serialize::{state_hash, state_parts};
 
@@ -22,15 +23,6 @@ fn real_checkpoint() -> Vec<u8> {
     checkpoint::encode(3, simulation.state.time, "config", &hash, &borrowed)
 }
 
-/// splitmix64, for reproducible offsets and random files.
-fn next(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 #[test]
 fn intact_checkpoint_decodes() {
     let bytes = real_checkpoint();
@@ -41,14 +33,14 @@ fn intact_checkpoint_decodes() {
 #[test]
 fn every_flipped_byte_is_refused() {
     let bytes = real_checkpoint();
-    let mut seed = 1;
+    let mut random = SplitMix64(1);
     // Every byte of the prefix and header, and 3000 seeded offsets in the body.
     let header_end = 16 + u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize + 32;
     let mut offsets: Vec<usize> = (0..header_end).collect();
-    offsets.extend((0..3000).map(|_| (next(&mut seed) as usize) % bytes.len()));
+    offsets.extend((0..3000).map(|_| (random.next_u64() as usize) % bytes.len()));
     for offset in offsets {
         let mut damaged = bytes.clone();
-        damaged[offset] ^= 1 << (next(&mut seed) % 8);
+        damaged[offset] ^= 1 << (random.next_u64() % 8);
         assert!(checkpoint::decode(Path::new("flipped"), &damaged).is_err(), "flip at {offset} accepted");
     }
 }
@@ -59,9 +51,9 @@ fn truncations_and_random_files_are_refused() {
     for length in (0..bytes.len()).step_by(97).chain([bytes.len() - 1]) {
         assert!(checkpoint::decode(Path::new("cut"), &bytes[..length]).is_err(), "cut at {length}");
     }
-    let mut seed = 7;
+    let mut generator = SplitMix64(7);
     for size in [0usize, 1, 15, 16, 17, 100, 5000] {
-        let mut random: Vec<u8> = (0..size).map(|_| next(&mut seed) as u8).collect();
+        let mut random: Vec<u8> = (0..size).map(|_| generator.next_u64() as u8).collect();
         assert!(checkpoint::decode(Path::new("random"), &random).is_err());
         if size >= 16 {
             random[..8].copy_from_slice(checkpoint::MAGIC);

@@ -9,6 +9,7 @@
 use squirm::config::{Boundary, InitialFlow};
 use squirm::fluid::{FluidParameters, FluidSolver, FluidState};
 use squirm::grid::{Field, Grid, Location, VectorField};
+use squirm::random::SplitMix64;
 use squirm::spectral::{SpectralSolver, Unknown};
 
 const BOUNDARIES: [Boundary; 3] = [Boundary::Periodic, Boundary::FarField, Boundary::Wall];
@@ -18,17 +19,12 @@ fn grid(boundary: Boundary, cells: [usize; 3]) -> Grid {
     Grid::new(cells, cells.map(|n| n as f64 * dx), boundary)
 }
 
-/// splitmix64 in [-1, 1).
+/// Seeded values in [-1, 1).
 fn random_field(shape: [usize; 3], seed: u64) -> Field {
-    let mut state = seed;
+    let mut random = SplitMix64(seed);
     let mut field = Field::zeros(shape);
     for value in &mut field.data {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        *value = (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+        *value = 2.0 * random.uniform() - 1.0;
     }
     field
 }

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
 use crate::grid::PeriodicBox;
 use crate::obstacles::geometry::BodyShape;
+use crate::random::SplitMix64;
 
 use super::{
     Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_about_z, quaternion_from_z,
@@ -15,24 +16,6 @@ use super::{
 
 /// Attempts per requested squirmer before a random placement gives up.
 const ATTEMPTS_PER_SQUIRMER: usize = 2000;
-
-/// splitmix64: a small, platform-independent generator for seeded placement.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
 
 /// Everything the run needs about its bodies at t = 0.
 pub struct InitialBodies {

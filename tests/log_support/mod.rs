@@ -9,20 +9,16 @@ use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, ObstacleDrawing,
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Deterministic pseudo-random numbers (splitmix64), so failures reproduce.
-pub struct Random(u64);
+/// Deterministic pseudo-random numbers (the crate's splitmix64), so failures reproduce.
+pub struct Random(squirm::random::SplitMix64);
 
 impl Random {
     pub fn new(seed: u64) -> Self {
-        Random(seed)
+        Random(squirm::random::SplitMix64(seed))
     }
 
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// Uniform in [-1, 1).
