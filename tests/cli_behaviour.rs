@@ -64,7 +64,11 @@ fn bad_configurations_are_refused_with_the_key_named() {
     }
     // Bad geometry: an obstacle thinner than a cell, a squirmer overlapping an obstacle, an
     // obstacle outside the box, an impossible random placement.
-    let geometry: [(&str, &str); 4] = [
+    let geometry: [(&str, &str); 5] = [
+        (
+            "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"wedge\"\ncenter = [8.0, 8.0, 2.0]\narm_length = 1.5\n",
+            "obstacles[0].arm_length",
+        ),
         (
             "[domain]\nlength = [16.0, 16.0, 4.0]\ncells = [32, 32, 8]\n[[obstacles]]\nshape = \"wedge\"\ncenter = [8.0, 8.0, 2.0]\nthickness = 0.2\n",
             "obstacles[0].thickness",

@@ -235,6 +235,10 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 format!("{angle} must be between 0 and 180 degrees"),
             ));
         }
+        // The shape's own rules (a wedge's arms must be longer than their cusp is deep), with
+        // the error keyed to this obstacle.
+        crate::obstacles::geometry::BodyShape::from_config(obstacle)
+            .map_err(|error| ConfigError::new(error.key.replacen("obstacles", &key, 1), error.message))?;
     }
 
     let output = &config.output;
