@@ -39,6 +39,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
     let mut obstacle_shapes = Vec::new();
     let mut bodies = Vec::new();
     let mut obstacle_bodies: Vec<(Vector, BodyShape)> = Vec::new();
+    let periodic_box = PeriodicBox::from_config(config);
     for (index, obstacle) in config.obstacles.iter().enumerate() {
         let key = format!("obstacles[{index}]");
         let shape = BodyShape::from_config(obstacle)?;
@@ -68,7 +69,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         }
         check_inside_walls(config, &key, position, 0.5 * shape.height())?;
         for (other, (other_position, other_shape)) in obstacle_bodies.iter().enumerate() {
-            let gap = norm(PeriodicBox::from_config(config).separation(*other_position, position))
+            let gap = norm(periodic_box.separation(*other_position, position))
                 - shape.in_plane_extent()
                 - other_shape.in_plane_extent();
             if gap < config.collision.range * dx {
@@ -159,15 +160,16 @@ fn check_clear(
     gap: f64,
 ) -> Result<(), String> {
     let radius = config.squirmers.radius;
+    let periodic_box = PeriodicBox::from_config(config);
     for (index, (centre, shape)) in obstacles.iter().enumerate() {
         let quaternion = obstacle_quaternion(config.obstacles[index].angle);
-        let local = rotate_inverse(quaternion, PeriodicBox::from_config(config).separation(*centre, position));
+        let local = rotate_inverse(quaternion, periodic_box.separation(*centre, position));
         if shape.signed_distance(local) < radius + gap {
             return Err(format!("overlaps obstacles[{index}]"));
         }
     }
     for (index, (other, _)) in placed.iter().enumerate() {
-        if norm(PeriodicBox::from_config(config).separation(*other, position)) < 2.0 * radius + gap {
+        if norm(periodic_box.separation(*other, position)) < 2.0 * radius + gap {
             return Err(format!("overlaps squirmer {index}"));
         }
     }
