@@ -17,6 +17,8 @@ mod periodic;
 
 pub use periodic::PeriodicBox;
 
+use rayon::prelude::*;
+
 use crate::config::Boundary;
 
 /// Where a component lives on the staggered grid.
@@ -108,7 +110,7 @@ impl Field {
     }
 
     pub fn fill(&mut self, value: f64) {
-        self.data.iter_mut().for_each(|v| *v = value);
+        self.data.fill(value);
     }
 }
 
@@ -139,7 +141,7 @@ impl Padded {
         Self { shape, data: vec![0.0; shape.iter().product()] }
     }
 
-    /// Index of interior node (i, j, k) offset by (di, dj, dk) in -1..=1.
+    /// Index in the padded array of interior node (i, j, k).
     #[inline]
     pub fn at(&self, i: usize, j: usize, k: usize) -> usize {
         (i + 1) + self.shape[0] * ((j + 1) + self.shape[1] * (k + 1))
@@ -169,31 +171,29 @@ pub fn fill_padded(grid: &Grid, field: &Field, location: Location, padded: &mut 
     let [nx, ny, nz] = field.shape;
     debug_assert_eq!(padded.shape, [nx + 2, ny + 2, nz + 2]);
     let [_, sy, sz] = padded.strides();
-    let interior_plane = |padded: &mut Padded, kp: usize, source_k: usize, sign: f64| {
+    // Which stored plane each padded plane copies, and with which sign. Along a bounded z, w lives
+    // on the boundary faces themselves, so its ghosts mirror about them (k = -1 <- 1).
+    let sign = if grid.z_periodic() { 1.0 } else { z_ghost_sign(grid.boundary_z) };
+    let (below, above) = match (grid.z_periodic(), location) {
+        (true, _) => (nz - 1, 0),
+        (false, Location::FaceZ) => (1, nz - 2),
+        (false, _) => (0, nz - 1),
+    };
+    padded.data.par_chunks_mut(sz).enumerate().for_each(|(kp, plane)| {
+        let (source_k, plane_sign) = match kp {
+            0 => (below, sign),
+            _ if kp == nz + 1 => (above, sign),
+            _ => (kp - 1, 1.0),
+        };
         for j in 0..ny {
             let row = &field.data[field.index(0, j, source_k)..][..nx];
-            let base = kp * sz + (j + 1) * sy;
-            let out = &mut padded.data[base..base + nx + 2];
-            out[1..=nx].iter_mut().zip(row).for_each(|(o, v)| *o = sign * v);
-            out[0] = sign * row[nx - 1];
-            out[nx + 1] = sign * row[0];
+            let out = &mut plane[(j + 1) * sy..][..nx + 2];
+            out[1..=nx].iter_mut().zip(row).for_each(|(o, v)| *o = plane_sign * v);
+            out[0] = plane_sign * row[nx - 1];
+            out[nx + 1] = plane_sign * row[0];
         }
         // y ghost rows: periodic copies of the padded rows.
-        let (first, last) = (kp * sz + sy, kp * sz + ny * sy);
-        padded.data.copy_within(last..last + nx + 2, kp * sz);
-        padded.data.copy_within(first..first + nx + 2, kp * sz + (ny + 1) * sy);
-    };
-    for k in 0..nz {
-        interior_plane(padded, k + 1, k, 1.0);
-    }
-    if grid.z_periodic() {
-        interior_plane(padded, 0, nz - 1, 1.0);
-        interior_plane(padded, nz + 1, 0, 1.0);
-    } else {
-        let sign = z_ghost_sign(grid.boundary_z);
-        // w lives on the boundary faces themselves: its ghosts mirror about them (k = -1 <- 1).
-        let (below, above) = if location == Location::FaceZ { (1, nz - 2) } else { (0, nz - 1) };
-        interior_plane(padded, 0, below, sign);
-        interior_plane(padded, nz + 1, above, sign);
-    }
+        plane.copy_within(ny * sy..ny * sy + nx + 2, 0);
+        plane.copy_within(sy..sy + nx + 2, (ny + 1) * sy);
+    });
 }
