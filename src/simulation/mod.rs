@@ -96,11 +96,6 @@ impl Simulation {
             bodies: initial.bodies,
             contacts: 0,
         };
-        Ok(Self::with_state(config, state, initial.obstacle_shapes))
-    }
-
-    fn with_state(config: &Config, state: State, obstacle_shapes: Vec<crate::obstacles::geometry::BodyShape>) -> Self {
-        let grid = grid_of(config);
         let squirmers = &config.squirmers;
         let squirmer = SquirmerModel {
             radius: squirmers.radius,
@@ -117,9 +112,9 @@ impl Simulation {
             substeps: config.time.collision_substeps,
             periodic_box: PeriodicBox::from_config(config),
             walls_z,
-            obstacle_shapes,
+            obstacle_shapes: initial.obstacle_shapes,
         };
-        Self {
+        Ok(Self {
             config: config.clone(),
             fluid_solver: FluidSolver::new(&grid, FluidParameters::from_config(config)),
             forcing_field: VectorField::zeros(&grid),
@@ -128,7 +123,7 @@ impl Simulation {
             squirmer,
             grid,
             state,
-        }
+        })
     }
 
     /// One time step (stages as in the module documentation).
