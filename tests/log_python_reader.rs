@@ -1,9 +1,11 @@
 //! An independent reader accepts squirm's segments: the Python `mcap` package decodes every
 //! channel, every message validates against its schema file in `schemas/` (whose bytes the
-//! schema records must hold), and the counts match what was logged. Needs
-//! `pip install mcap jsonschema`; fails, rather than skips, without them.
+//! schema records must hold), and the counts match what was logged. The reader comes from
+//! `tests/python_env` (a virtual environment built on first use); without Python 3 or PyPI the
+//! test fails, rather than skips.
 
 mod log_support;
+mod python_env;
 
 use log_support::*;
 use squirm::log::{ChannelSequences, segment_path};
@@ -11,14 +13,12 @@ use std::process::Command;
 
 fn check_with_python(path: &std::path::Path, expectations: &[(&str, usize)]) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/check_mcap.py");
-    let mut command = Command::new("python3");
+    let mut command = Command::new(python_env::python());
     command.arg(script).arg(path);
     for (topic, count) in expectations {
         command.arg("--expect").arg(format!("{topic}={count}"));
     }
-    let output = command.output().unwrap_or_else(|error| {
-        panic!("cannot run python3 ({error}): install Python 3 and `pip install mcap jsonschema`")
-    });
+    let output = command.output().unwrap_or_else(|error| panic!("cannot run the test environment's python: {error}"));
     let stdout = String::from_utf8_lossy(&output.stdout);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "check_mcap.py failed ({}):\n{stdout}{stderr}", output.status);
