@@ -16,10 +16,21 @@ const CASES: [&str; 3] = [
     "runs/regression/taylor_green_periodic.toml",
 ];
 
+/// The implicit coupling (its Anderson iteration reduces over all points of all bodies, and its
+/// fluid responses run the parallel solvers) on the cases with bodies.
+const IMPLICIT: [&str; 2] = ["forcing.coupling=\"implicit\"", "forcing.max_iterations=3"];
+
+/// Every case in the default (explicit) coupling, and the cases with bodies in the implicit one.
+fn variants() -> Vec<(&'static str, Vec<&'static str>)> {
+    let mut variants: Vec<(&str, Vec<&str>)> = CASES.iter().map(|case| (*case, Vec::new())).collect();
+    variants.extend(CASES[..2].iter().map(|case| (*case, IMPLICIT.to_vec())));
+    variants
+}
+
 #[test]
 fn one_and_two_threads_give_identical_states() {
-    for case in CASES {
-        let config = load_case(case, &["time.steps=8"]);
+    for (case, overrides) in variants() {
+        let config = load_case(case, &[overrides.as_slice(), &["time.steps=8"]].concat());
         let run = |threads| {
             with_threads(threads, || {
                 let mut simulation = Simulation::new(&config).unwrap();
@@ -31,14 +42,14 @@ fn one_and_two_threads_give_identical_states() {
         let (one, one_payloads) = run(1);
         let (two, two_payloads) = run(2);
         assert_same_state(&one, &two);
-        assert_eq!(one_payloads, two_payloads, "{case}: logged payloads differ between 1 and 2 threads");
+        assert_eq!(one_payloads, two_payloads, "{case} {overrides:?}: logged payloads differ between 1 and 2 threads");
     }
 }
 
 #[test]
 fn restored_run_continues_bitwise() {
-    for case in CASES {
-        let config = load_case(case, &[]);
+    for (case, overrides) in variants() {
+        let config = load_case(case, &overrides);
         let mut straight = Simulation::new(&config).unwrap();
         let mut ignored = blake3::Hasher::new();
         run_and_hash(&mut straight, 10, &mut ignored);

@@ -12,14 +12,21 @@ use std::collections::BTreeMap;
 use common::{load_case, repo_path, run_and_hash};
 use squirm::simulation::Simulation;
 
-const CASES: [&str; 3] = ["monolayer_wedge", "free_3d_far_field", "taylor_green_periodic"];
+/// (golden name, case file in runs/regression, overrides): the three cases, and the dense
+/// monolayer with the implicit coupling.
+const CASES: [(&str, &str, &[&str]); 4] = [
+    ("monolayer_wedge", "monolayer_wedge", &[]),
+    ("free_3d_far_field", "free_3d_far_field", &[]),
+    ("taylor_green_periodic", "taylor_green_periodic", &[]),
+    ("monolayer_wedge_implicit", "monolayer_wedge", &["forcing.coupling=\"implicit\"", "forcing.max_iterations=3"]),
+];
 
 #[test]
 fn regression_cases_match_golden_hashes() {
     let golden_path = repo_path("runs/regression/golden.json");
     let mut measured = BTreeMap::new();
-    for case in CASES {
-        let config = load_case(&format!("runs/regression/{case}.toml"), &[]);
+    for (case, file, overrides) in CASES {
+        let config = load_case(&format!("runs/regression/{file}.toml"), overrides);
         let mut simulation = Simulation::new(&config).unwrap();
         let mut payloads = blake3::Hasher::new();
         let state = run_and_hash(&mut simulation, config.time.steps, &mut payloads);

@@ -62,7 +62,8 @@ fn active_field_carries_no_net_force_or_torque() {
     // 4.5e-3 and 1.4e-3 for m = 2, an order dx^1.5-1.7. We require < 1e-2 at a/dx = 8
     // (1.5x the measured m = 4 value; a wrong sign or a missing factor in Eq. 3 gives O(1)) and
     // a fall of at least 2.5x from a/dx = 8 to 16. The torque vanishes by the axisymmetry of
-    // u_a about e up to the irregularity of the Fibonacci shells: measured < 4e-5, required
+    // u_a about e up to the discreteness of the latitude rings (oblique e): measured 3e-6 at
+    // a/dx 8 for m 2 (1.2e-5 for m 4) and round-off for beta 0, required
     // < 1e-3.
     for beta in [-3.0, 0.0, 3.0] {
         for exponent in [2, 4] {

@@ -223,12 +223,37 @@ pub struct ForcingConfig {
     /// Direct-forcing sweeps per step: 1 is the paper's explicit scheme; more repeat Eqs.
     /// (27)-(28) on the corrected field (multi-direct forcing, Breugem 2012).
     pub sweeps: u32,
+    /// How lambda, U and omega of a step are found (`crate::coupling`).
+    pub coupling: Coupling,
+    /// Implicit coupling: the largest velocity mismatch |U + omega x r + u_a - u| at any point
+    /// that ends the iteration (a velocity; the swimming speed is 1 for B1 = 1.5).
+    pub tolerance: f64,
+    /// Implicit coupling: iterations per step at most (each costs about one fluid solve).
+    pub max_iterations: u32,
 }
 
 impl Default for ForcingConfig {
     fn default() -> Self {
-        Self { point_spacing: 1.2, retraction: 0.32, sweeps: 1 }
+        Self {
+            point_spacing: 1.2,
+            retraction: 0.32,
+            sweeps: 1,
+            coupling: Coupling::Explicit,
+            tolerance: 1e-3,
+            max_iterations: 8,
+        }
     }
+}
+
+/// The particle-fluid coupling of a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coupling {
+    /// The paper's scheme, Eqs. (25)-(28) once per step from u* (no inner iterations).
+    Explicit,
+    /// lambda^{n+1}, U^{n+1}, omega^{n+1} solved together with the fluid step, so the fluid
+    /// inside every body follows its rigid motion plus u_a at the end of the step.
+    Implicit,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

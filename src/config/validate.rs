@@ -176,6 +176,18 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     if !(1..=20).contains(&forcing.sweeps) {
         return Err(ConfigError::new("forcing.sweeps", format!("{} must be from 1 to 20", forcing.sweeps)));
     }
+    if !(forcing.tolerance.is_finite() && (1e-12..=0.1).contains(&forcing.tolerance)) {
+        return Err(ConfigError::new(
+            "forcing.tolerance",
+            format!("{} must be between 1e-12 and 0.1 (a velocity, in units of the swimming speed)", forcing.tolerance),
+        ));
+    }
+    if !(1..=1000).contains(&forcing.max_iterations) {
+        return Err(ConfigError::new(
+            "forcing.max_iterations",
+            format!("{} must be from 1 to 1000", forcing.max_iterations),
+        ));
+    }
 
     for (index, obstacle) in config.obstacles.iter().enumerate() {
         let key = format!("obstacles[{index}]");

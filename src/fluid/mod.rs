@@ -13,6 +13,10 @@
 //!
 //! The body-force field (`forcing`, the spread lambda^n of the particle step) and the uniform
 //! `fluid.body_force` enter the right-hand side of stage 1.
+//!
+//! The step is affine in the body force, so [`FluidSolver::respond`] gives what a change of it
+//! would have changed (stages 2-4 on dt times the change): the implicit particle-fluid
+//! coupling (`crate::coupling`) iterates on that without repeating stage 1.
 
 pub mod diagnostics;
 mod operators;
@@ -20,6 +24,7 @@ mod operators;
 use crate::config::{Config, InitialFlow};
 use crate::grid::{Field, Grid, Location, Padded, VELOCITY_LOCATIONS, VectorField, fill_padded};
 use crate::spectral::{SpectralSolver, Unknown};
+use rayon::prelude::*;
 
 /// Everything of the fluid that the next step needs: the state a restart saves.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,8 +120,30 @@ impl FluidSolver {
             None => state.previous_convection = Some(self.convection.clone()),
         }
         self.helmholtz(state);
-        self.pressure_poisson(state);
+        self.pressure_poisson(&state.velocity);
         self.project(state);
+    }
+
+    /// Add to u*, p^{n+1} (the result of [`Self::advance`]) what `forcing_change` added to the
+    /// body force of that step would have added: stages 2-4 applied to dt times it (the
+    /// boundary conditions are homogeneous, so the difference obeys them too). The change is
+    /// overwritten with scratch.
+    pub fn respond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField) {
+        let dt = self.parameters.dt;
+        for component in &mut forcing_change.components {
+            component.data.par_iter_mut().for_each(|value| *value *= dt);
+        }
+        self.hold_wall_faces(&mut forcing_change.components[2]);
+        let coefficient = -0.5 * dt / self.parameters.reynolds;
+        for (solver, component) in self.velocity_solvers.iter_mut().zip(forcing_change.components.iter_mut()) {
+            solver.solve(component, 1.0, coefficient);
+        }
+        self.pressure_poisson(forcing_change);
+        operators::subtract_gradient(&self.grid, &self.pressure_increment, dt, &mut forcing_change.components);
+        for (velocity, change) in state.velocity.components.iter_mut().zip(&forcing_change.components) {
+            velocity.data.par_iter_mut().zip(&change.data).for_each(|(u, du)| *u += du);
+        }
+        state.pressure.data.par_iter_mut().zip(&self.pressure_increment.data).for_each(|(p, phi)| *p += phi);
     }
 
     /// Stage 1: the right-hand side of Eq. (18), written into `state.velocity`; H^n is left in
@@ -166,8 +193,8 @@ impl FluidSolver {
     }
 
     /// Stage 3: lap(phi) = div(u#)/dt (Eq. 19).
-    fn pressure_poisson(&mut self, state: &FluidState) {
-        operators::divergence(&self.grid, &state.velocity.components, &mut self.pressure_increment);
+    fn pressure_poisson(&mut self, velocity: &VectorField) {
+        operators::divergence(&self.grid, &velocity.components, &mut self.pressure_increment);
         let inverse_dt = 1.0 / self.parameters.dt;
         self.pressure_increment.data.iter_mut().for_each(|value| *value *= inverse_dt);
         self.pressure_solver.solve(&mut self.pressure_increment, 0.0, 1.0);

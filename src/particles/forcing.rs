@@ -1,12 +1,18 @@
 //! The particle sub-problem of the direct-forcing fictitious domain method (paper Sec. II C,
-//! Eqs. 21-28), solved explicitly, without inner iterations:
+//! Eqs. 21-28), as the paper writes it:
 //!
 //! - [`spread_lambda`]: lambda^n of every collocation point onto the grid, the body-force
 //!   field of the fluid step (Eq. 16/18).
+//! - [`sample_points`]: the points' lab positions, lever arms r and active velocities u_a at the
+//!   start of the particle sub-problem.
 //! - [`rigid_motion`]: U^{n+1} and omega^{n+1} of every body from Eqs. (25)-(26), all right-hand
-//!   sides known (u* interpolated at the points).
+//!   sides known (the predicted velocity interpolated at the points).
 //! - [`correct_velocity`]: lambda^{n+1} at every point (Eq. 27), u^{n+1} = u* + dt (lambda^{n+1} -
 //!   lambda^n) spread to the grid (Eq. 28), and the hydrodynamic loads F_H, T_H (Eqs. 10-11).
+//!
+//! "Predicted velocity" and "lambda^n" are u* and lambda^n in the paper's explicit scheme; the
+//! implicit coupling (`crate::coupling`) first iterates both to a pair that already meets the
+//! rigid-body constraint, and then calls the same functions.
 //!
 //! Between the last two, the collision sub-steps add F_C to the velocities and move the bodies
 //! (Eq. 29). Gathers run in parallel per body; every scatter onto the grid runs in one fixed
@@ -28,17 +34,25 @@ pub struct ForcingParameters {
     pub squirmer: SquirmerModel,
 }
 
-/// What Eqs. (25)-(26) saw of one body, kept for Eqs. (27)-(28) at the same points.
+/// The collocation points of one body at the start of the particle sub-problem, and its
+/// velocities U^n, omega^n: what Eqs. (25)-(28) read while the body does not move.
 #[derive(Debug, Clone)]
 pub struct PointSamples {
-    /// Lab positions of the points when u* was sampled.
+    /// Lab positions of the points.
     pub positions: Vec<Vector>,
     /// Lab-frame lever arms r of the points.
     pub arms: Vec<Vector>,
-    /// u_a at each point.
+    /// u_a at each point, less its rigid-body part (see [`sample_points`]).
     pub active: Vec<Vector>,
     pub velocity_before: Vector,
     pub angular_velocity_before: Vector,
+}
+
+impl PointSamples {
+    /// U + omega x r + u_a at point `l`: the velocity Eq. (27) imposes there.
+    fn target(&self, l: usize, velocity: Vector, angular_velocity: Vector) -> Vector {
+        add(add(velocity, cross(angular_velocity, self.arms[l])), self.active[l])
+    }
 }
 
 fn point_arms(body: &Body) -> Vec<Vector> {
@@ -57,85 +71,136 @@ pub fn spread_lambda(grid: &Grid, bodies: &[Body], forcing: &mut VectorField) {
     }
 }
 
-/// Eqs. (25)-(26): new U and omega of every body from u* (in `velocity`), written into the
-/// bodies. Returns the point samples that Eq. (27) reuses.
-pub fn rigid_motion(
-    grid: &Grid,
-    velocity: &VectorField,
-    bodies: &mut [Body],
-    parameters: &ForcingParameters,
-) -> Vec<PointSamples> {
-    let dt = parameters.dt;
+/// The points of every body. The active field u_a of Eq. (3) carries no net force or torque
+/// in the continuum; on the points its volume-weighted sums are small but not zero (they fall
+/// with resolution, docs/validation.md). Its rigid-body part a + b x r, the least-squares fit
+/// over the points, is removed, so that the discrete u_a carries exactly none: otherwise it
+/// turns and pushes a lone neutral squirmer sideways, and what it adds to U is only relabelled
+/// as swimming.
+pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<PointSamples> {
     bodies
-        .par_iter_mut()
+        .par_iter()
         .map(|body| {
             let arms = point_arms(body);
-            let orientation = body.orientation();
             let positions: Vec<Vector> = arms.iter().map(|arm| add(body.rigid.position, *arm)).collect();
-            let active: Vec<Vector> = match body.kind {
+            let active = match body.kind {
                 BodyKind::Squirmer => {
-                    arms.iter().map(|arm| parameters.squirmer.active_velocity(*arm, orientation)).collect()
+                    let orientation = body.orientation();
+                    let raw: Vec<Vector> =
+                        arms.iter().map(|arm| parameters.squirmer.active_velocity(*arm, orientation)).collect();
+                    without_rigid_part(body, &arms, raw)
                 }
                 BodyKind::Obstacle { .. } => vec![[0.0; 3]; arms.len()],
             };
-            let relative_velocity: Vec<Vector> = positions
-                .iter()
-                .zip(&active)
-                .map(|(point, ua)| sub(delta::interpolate(grid, velocity, *point), *ua))
-                .collect();
-            // Sum over the points of ((u* - u_a)/dt - lambda^n) dV and of r x (...) dV.
-            let mut momentum = [0.0; 3];
-            let mut angular = [0.0; 3];
-            for l in 0..arms.len() {
-                let density = sub(scale(relative_velocity[l], 1.0 / dt), body.lambda[l]);
-                let weighted = scale(density, body.points.volumes[l]);
-                momentum = add(momentum, weighted);
-                angular = add(angular, cross(arms[l], weighted));
-            }
-            let samples = PointSamples {
+            PointSamples {
                 positions,
                 arms,
                 active,
                 velocity_before: body.rigid.velocity,
                 angular_velocity_before: body.rigid.angular_velocity,
-            };
-            let rho = body.density_ratio;
-            let volume = body.points.volume;
-            let rigid = &mut body.rigid;
-            match body.mobility {
-                Mobility::Fixed => {
-                    rigid.velocity = [0.0; 3];
-                    rigid.angular_velocity = body.spin;
-                }
-                mobility => {
-                    // Eq. (25).
-                    let carried = scale(add(scale(rigid.velocity, 1.0 / dt), parameters.gravity), (rho - 1.0) * volume);
-                    rigid.velocity = scale(add(carried, momentum), dt / (rho * volume));
-                    // Eq. (26), lab frame.
-                    let inertia = body.inertia_lab();
-                    let omega = body.rigid.angular_velocity;
-                    let spin = multiply(inertia, omega);
-                    let carried = scale(sub(scale(spin, 1.0 / dt), cross(omega, spin)), rho - 1.0);
-                    // rho J omega^{n+1} = dt (carried + angular): the response to that impulse.
-                    body.rigid.angular_velocity = body.angular_response(scale(add(carried, angular), dt));
-                    if mobility == Mobility::InPlane {
-                        body.rigid.velocity[2] = 0.0;
-                    }
-                }
             }
-            samples
+        })
+        .collect()
+}
+
+/// `field` less a + b x r, where a and b make the volume-weighted sums of the result and of
+/// r x the result vanish (the points' centroid is the body centre, see `PointSet::new`).
+fn without_rigid_part(body: &Body, arms: &[Vector], field: Vec<Vector>) -> Vec<Vector> {
+    let (total, moment) = weighted_sums(body, arms, &field);
+    let translation = scale(total, 1.0 / body.points.volume);
+    let rotation = super::solve_linear(body.inertia_lab(), moment);
+    field.iter().zip(arms).map(|(value, arm)| sub(*value, add(translation, cross(rotation, *arm)))).collect()
+}
+
+/// Sum of v dV and of r x v dV over the points, in point order.
+fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> (Vector, Vector) {
+    let mut total = [0.0; 3];
+    let mut moment = [0.0; 3];
+    for ((value, arm), volume) in values.iter().zip(arms).zip(&body.points.volumes) {
+        let weighted = scale(*value, *volume);
+        total = add(total, weighted);
+        moment = add(moment, cross(*arm, weighted));
+    }
+    (total, moment)
+}
+
+/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity` and
+/// the body's current lambda (lambda^n in the paper), with U^n, omega^n from `sample`.
+pub fn rigid_velocities(
+    grid: &Grid,
+    velocity: &VectorField,
+    body: &Body,
+    sample: &PointSamples,
+    parameters: &ForcingParameters,
+) -> (Vector, Vector) {
+    if body.mobility == Mobility::Fixed {
+        return ([0.0; 3], body.spin);
+    }
+    let dt = parameters.dt;
+    // ((u - u_a)/dt - lambda) dV at each point; its sum and moment.
+    let densities: Vec<Vector> = (0..sample.arms.len())
+        .map(|l| {
+            let relative = sub(delta::interpolate(grid, velocity, sample.positions[l]), sample.active[l]);
+            sub(scale(relative, 1.0 / dt), body.lambda[l])
+        })
+        .collect();
+    let (momentum, angular) = weighted_sums(body, &sample.arms, &densities);
+    let rho = body.density_ratio;
+    let volume = body.points.volume;
+    // Eq. (25).
+    let carried = scale(add(scale(sample.velocity_before, 1.0 / dt), parameters.gravity), (rho - 1.0) * volume);
+    let mut new_velocity = scale(add(carried, momentum), dt / (rho * volume));
+    // Eq. (26), lab frame.
+    let omega = sample.angular_velocity_before;
+    let spin = multiply(body.inertia_lab(), omega);
+    let carried = scale(sub(scale(spin, 1.0 / dt), cross(omega, spin)), rho - 1.0);
+    // rho J omega^{n+1} = dt (carried + angular): the response to that impulse.
+    let new_angular_velocity = body.angular_response(scale(add(carried, angular), dt));
+    if body.mobility == Mobility::InPlane {
+        new_velocity[2] = 0.0;
+    }
+    (new_velocity, new_angular_velocity)
+}
+
+/// Eqs. (25)-(26): new U and omega of every body from the predicted velocity in `velocity`,
+/// written into the bodies.
+pub fn rigid_motion(
+    grid: &Grid,
+    velocity: &VectorField,
+    bodies: &mut [Body],
+    samples: &[PointSamples],
+    parameters: &ForcingParameters,
+) {
+    bodies.par_iter_mut().zip(samples).for_each(|(body, sample)| {
+        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities(grid, velocity, body, sample, parameters);
+    });
+}
+
+/// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u
+/// interpolated from `velocity`.
+pub fn constraint_increments(
+    grid: &Grid,
+    velocity: &VectorField,
+    sample: &PointSamples,
+    rigid: (Vector, Vector),
+    dt: f64,
+) -> Vec<Vector> {
+    (0..sample.arms.len())
+        .map(|l| {
+            let sampled = delta::interpolate(grid, velocity, sample.positions[l]);
+            scale(sub(sample.target(l, rigid.0, rigid.1), sampled), 1.0 / dt)
         })
         .collect()
 }
 
 /// Eqs. (27)-(28) and the loads of Eqs. (10)-(11): lambda^{n+1} at the sampled points from the
-/// bodies' new velocities, u^{n+1} = u* + dt (lambda^{n+1} - lambda^n) spread onto `velocity`,
+/// bodies' new velocities, u^{n+1} = u + dt (lambda^{n+1} - lambda) spread onto `velocity`,
 /// F_H = V dU/dt - sum lambda^{n+1} dV, T_H = J domega/dt - sum r x lambda^{n+1} dV.
 /// (The du_a/dt integrals of Eqs. 10-11 vanish: u_a carries no net force or torque.)
 ///
-/// Bodies are corrected one after the other, each reading the field the bodies before it left
-/// (identical to Eq. 27 wherever kernels do not overlap). `sweeps` > 1 repeats Eqs. (27)-(28) on
-/// the corrected velocity with U and omega held, the multi-direct forcing of Breugem (2012);
+/// Every point of every body reads the same field (Eq. 27 as written: u* at all points); the
+/// increments are spread afterwards in fixed order. `sweeps` > 1 repeats Eqs. (27)-(28) on the
+/// corrected velocity with U and omega held, the multi-direct forcing of Breugem (2012);
 /// `sweeps` = 1 is the paper's scheme.
 pub fn correct_velocity(
     grid: &Grid,
@@ -146,31 +211,23 @@ pub fn correct_velocity(
     sweeps: u32,
 ) {
     for _ in 0..sweeps.max(1) {
-        for (body, sample) in bodies.iter_mut().zip(samples) {
-            // Each body reads the field as the bodies before it in this sweep left it (a
-            // Gauss-Seidel order over bodies). Where kernels do not overlap this is exactly u*
-            // of Eq. (27); where two bodies share grid nodes it keeps them from correcting the
-            // same mismatch twice, which otherwise drives nearly touching bodies together.
-            let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
-            for l in 0..sample.arms.len() {
-                let sampled = delta::interpolate(grid, velocity, sample.positions[l]);
-                // Eq. (27): lambda^{n+1} - lambda^n = (U + omega x r + u_a - u*) / dt.
-                let target = add(add(velocity_new, cross(omega_new, sample.arms[l])), sample.active[l]);
-                let increment = scale(sub(target, sampled), 1.0 / dt);
-                body.lambda[l] = add(body.lambda[l], increment);
-                // Eq. (28).
-                delta::spread(grid, velocity, sample.positions[l], scale(increment, dt * body.points.volumes[l]));
+        let increments: Vec<Vec<Vector>> = bodies
+            .par_iter()
+            .zip(samples)
+            .map(|(body, sample)| {
+                constraint_increments(grid, velocity, sample, (body.rigid.velocity, body.rigid.angular_velocity), dt)
+            })
+            .collect();
+        // All increments were read from the same field; now Eq. (28), in fixed order.
+        for ((body, sample), increment) in bodies.iter_mut().zip(samples).zip(&increments) {
+            for (l, change) in increment.iter().enumerate() {
+                body.lambda[l] = add(body.lambda[l], *change);
+                delta::spread(grid, velocity, sample.positions[l], scale(*change, dt * body.points.volumes[l]));
             }
         }
     }
     for (body, sample) in bodies.iter_mut().zip(samples) {
-        let mut lambda_total = [0.0; 3];
-        let mut lambda_moment = [0.0; 3];
-        for l in 0..sample.arms.len() {
-            let weighted = scale(body.lambda[l], body.points.volumes[l]);
-            lambda_total = add(lambda_total, weighted);
-            lambda_moment = add(lambda_moment, cross(sample.arms[l], weighted));
-        }
+        let (lambda_total, lambda_moment) = weighted_sums(body, &sample.arms, &body.lambda);
         let (velocity_new, omega_new) = (body.rigid.velocity, body.rigid.angular_velocity);
         let inertia = body.inertia_lab();
         let acceleration = scale(sub(velocity_new, sample.velocity_before), body.points.volume / dt);

@@ -145,8 +145,17 @@ pub struct PointSet {
 }
 
 impl PointSet {
+    /// The point set of `offsets` with their `volumes`, moved so that its volume-weighted
+    /// centroid is the body centre (sum r dV = 0 to round-off; obstacle lattices need not be): Eqs.
+    /// (25)-(26) and Newton's law for the body assume it.
     pub fn new(offsets: Vec<Vector>, volumes: Vec<f64>) -> Self {
         let volume = crate::reduce::ordered_sum(volumes.iter().copied());
+        let mut first_moment = [0.0; 3];
+        for (r, dv) in offsets.iter().zip(&volumes) {
+            first_moment = add(first_moment, scale(*r, *dv));
+        }
+        let centroid = scale(first_moment, 1.0 / volume);
+        let offsets: Vec<Vector> = offsets.iter().map(|r| sub(*r, centroid)).collect();
         let mut inertia = [[0.0; 3]; 3];
         for (r, dv) in offsets.iter().zip(&volumes) {
             let r2 = dot(*r, *r);

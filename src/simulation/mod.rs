@@ -3,7 +3,9 @@
 //! call of [`Simulation::step`] is one time step of the paper's scheme, stage by stage:
 //!
 //! 1. spread lambda^n onto the grid (the body force of Eq. 18);
-//! 2. fluid sub-problem, Eqs. (18)-(20): u*, p^{n+1};
+//! 2. fluid sub-problem, Eqs. (18)-(20): u*, p^{n+1}; with `forcing.coupling = "implicit"`,
+//!    then u*, p^{n+1} and lambda iterated to the coupled solution of the step
+//!    (`crate::coupling`);
 //! 3. rigid motion, Eqs. (25)-(26): U^{n+1}, omega^{n+1};
 //! 4. collision sub-steps, Eq. (4), carrying Eq. (29): F_C, X^{n+1}, orientation;
 //! 5. direct forcing, Eqs. (27)-(28): lambda^{n+1}, u^{n+1}; loads F_H, T_H (Eqs. 10-11).
@@ -17,7 +19,8 @@ pub mod serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::collisions::{self, CollisionModel};
-use crate::config::{Boundary, Config, ConfigError};
+use crate::config::{Boundary, Config, ConfigError, Coupling};
+use crate::coupling::{self, CouplingReport, CouplingSettings};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
 use crate::grid::{Grid, PeriodicBox, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
@@ -42,7 +45,7 @@ pub struct State {
 /// Wall time of the stages of one step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StageTimes {
-    /// Spreading lambda^n, Eqs. (25)-(26) and Eqs. (27)-(28).
+    /// Spreading lambda^n, the implicit coupling, Eqs. (25)-(26) and Eqs. (27)-(28).
     pub particles: std::time::Duration,
     /// Eqs. (18)-(20).
     pub fluid: std::time::Duration,
@@ -82,6 +85,9 @@ pub struct Simulation {
     forcing_field: VectorField,
     forcing_parameters: ForcingParameters,
     pub(crate) collision_model: CollisionModel,
+    /// What the implicit coupling of the last step did (zero iterations in the explicit
+    /// scheme); workspace, not state: every step recomputes it.
+    pub coupling: CouplingReport,
 }
 
 impl Simulation {
@@ -120,6 +126,7 @@ impl Simulation {
             forcing_field: VectorField::zeros(&grid),
             forcing_parameters: ForcingParameters { dt: config.time.dt, gravity: squirmers.gravity, squirmer },
             collision_model,
+            coupling: CouplingReport::default(),
             squirmer,
             grid,
             state,
@@ -141,8 +148,21 @@ impl Simulation {
         let spread = clock.elapsed();
         self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
         let fluid = clock.elapsed();
-        let samples =
-            forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &self.forcing_parameters);
+        let samples = forcing::sample_points(&state.bodies, &self.forcing_parameters);
+        let settings = &self.config.forcing;
+        if settings.coupling == Coupling::Implicit && !state.bodies.is_empty() {
+            self.coupling = coupling::solve_implicit(
+                &self.grid,
+                &mut self.fluid_solver,
+                &mut state.fluid,
+                &mut state.bodies,
+                &samples,
+                &self.forcing_parameters,
+                &CouplingSettings { tolerance: settings.tolerance, max_iterations: settings.max_iterations },
+                &mut self.forcing_field,
+            );
+        }
+        forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &samples, &self.forcing_parameters);
         let rigid = clock.elapsed();
         state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
         let collided = clock.elapsed();
