@@ -6,7 +6,7 @@
 //! delta function, direct forcing, Eqs. 1-3 and 21-29), `collisions` (Eq. 4), `obstacles`
 //! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
 //! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
-//! `config` and `cli`; `random` is the seeded generator of the random placement.
+//! `config` and `cli`; `diff` compares two runs (`squirm diff`); `random` is the seeded generator of the random placement.
 
 // Index loops mirror the component and axis sums of the equations.
 #![allow(clippy::needless_range_loop)]
@@ -15,6 +15,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod collisions;
 pub mod config;
+pub mod diff;
 pub mod fluid;
 pub mod grid;
 pub mod log;

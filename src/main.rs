@@ -18,7 +18,9 @@ fn main() {
         eprintln!("error: internal error{location}; please report it with the command that caused it");
     }));
     if let Err(error) = squirm::cli::execute(cli) {
-        eprintln!("error: {}", error.message());
+        if let Some(message) = error.message() {
+            eprintln!("error: {message}");
+        }
         std::process::exit(error.exit_code());
     }
 }

@@ -32,6 +32,8 @@ pub enum Command {
     },
     /// Recompute the paper's statistics from a run's logs into DIR/stats (tables and plots).
     Replay(ReplayArgs),
+    /// Where two runs part: two run folders, checkpoints or log segments (exit 0 identical, 1 differ).
+    Diff(DiffArgs),
     /// Describe a run folder, a checkpoint or a log segment.
     Info {
         path: PathBuf,
@@ -102,4 +104,19 @@ pub struct ReplayArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct DiffArgs {
+    /// A run folder, a .ckpt checkpoint or a .mcap log segment.
+    pub a: PathBuf,
+    /// Another of the same kind.
+    pub b: PathBuf,
+    /// Agree within this relative difference of each quantity's scale (e.g. 1e-12, for runs
+    /// from another platform or compiler) [default: bitwise].
+    #[arg(long, value_name = "REL")]
+    pub tolerance: Option<String>,
+    /// Print one JSON document instead of text.
+    #[arg(long)]
+    pub json: bool,
 }

@@ -4,6 +4,7 @@
 //! clean checkpoint).
 
 pub mod args;
+mod diff;
 mod inspect;
 mod replay;
 mod session;
@@ -30,20 +31,25 @@ pub enum CliError {
     Failure(String),
     /// Stopped by SIGINT/SIGTERM after writing a checkpoint: exit 130.
     Interrupted(String),
+    /// `squirm diff` found a difference: exit 1, the findings are on stdout and there is no
+    /// error message.
+    Differs,
 }
 
 impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Usage(_) => 2,
-            CliError::Failure(_) => 1,
+            CliError::Failure(_) | CliError::Differs => 1,
             CliError::Interrupted(_) => 130,
         }
     }
 
-    pub fn message(&self) -> &str {
+    /// The `error:` line's text; `None` when there is nothing to report on stderr.
+    pub fn message(&self) -> Option<&str> {
         match self {
-            CliError::Usage(m) | CliError::Failure(m) | CliError::Interrupted(m) => m,
+            CliError::Usage(m) | CliError::Failure(m) | CliError::Interrupted(m) => Some(m),
+            CliError::Differs => None,
         }
     }
 }
@@ -57,6 +63,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Hash { path } => inspect::hash(&path),
         Command::Info { path, json } => inspect::info(&path, json),
         Command::Replay(args) => replay::replay(args),
+        Command::Diff(args) => diff::diff(args),
     }
 }
 

@@ -27,7 +27,9 @@ use std::path::{Path, PathBuf};
 
 pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, describe_log};
-pub use reader::{ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, repair_segment, verify_segment};
+pub use reader::{
+    ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, read_segments, repair_segment, verify_segment,
+};
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
 
 /// Topic of the `/diagnostics` channel.

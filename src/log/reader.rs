@@ -91,14 +91,21 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
     if segments.is_empty() {
         return Err(LogError::NoSegments { path: log_dir(run_dir) });
     }
+    let paths: Vec<PathBuf> = segments.into_iter().map(|(_, path)| path).collect();
+    read_segments(&paths)
+}
+
+/// [`read_run_log`] over the given segments, in the order given (`squirm diff` of two single
+/// segments reads each as a one-segment log).
+pub fn read_segments(segments: &[PathBuf]) -> Result<RunLog, LogError> {
     let mut diagnostics = BTreeMap::new();
     let mut particles = BTreeMap::new();
     let mut obstacles = BTreeMap::new();
     let mut fields: BTreeMap<String, BTreeMap<u64, FieldPlaneRecord>> = BTreeMap::new();
     let mut log = RunLog::default();
-    for (_, path) in segments {
+    for path in segments {
         let mut counts = ChannelCounts::default();
-        let scan = scan_segment(&path, Mode::Read, &mut |tables, batch| {
+        let scan = scan_segment(path, Mode::Read, &mut |tables, batch| {
             let mut decoded = Vec::with_capacity(batch.len());
             for message in batch {
                 let channel = tables.channel(message.channel_id)?;
@@ -127,7 +134,7 @@ pub fn read_run_log(run_dir: &Path) -> Result<RunLog, LogError> {
             }
             Ok(())
         })?;
-        let report = counts.report(&path, &scan);
+        let report = counts.report(path, &scan);
         log.warnings.extend(report.warning.clone());
         log.segments.push(report);
     }
