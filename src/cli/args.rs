@@ -114,7 +114,7 @@ pub struct DiffArgs {
     pub b: PathBuf,
     /// Agree within this relative difference of each quantity's scale (e.g. 1e-12, for runs
     /// from another platform or compiler) [default: bitwise].
-    #[arg(long, value_name = "REL")]
+    #[arg(long, value_name = "REL", allow_hyphen_values = true)]
     pub tolerance: Option<String>,
     /// Print one JSON document instead of text.
     #[arg(long)]

@@ -106,10 +106,15 @@ fn summary_text(quantity: &QuantitySummary) -> String {
     };
     if let Some(max) = &quantity.max {
         text.push_str(&format!("; largest at {max}"));
+        // Relative differences are on each value's own scale: the largest absolute one may
+        // sit elsewhere.
+        if max.abs.is_some_and(|abs| abs < quantity.max_abs) {
+            text.push_str(&format!("; max abs {:?}", quantity.max_abs));
+        }
     }
     text.push_str(&format!(
-        "; max abs {:?}; {} of {} values differ, {} beyond tolerance",
-        quantity.max_abs, quantity.differing, quantity.compared, quantity.beyond_tolerance
+        "; {} of {} values differ, {} beyond tolerance",
+        quantity.differing, quantity.compared, quantity.beyond_tolerance
     ));
     text
 }
@@ -156,7 +161,7 @@ fn verdict(report: &Report) -> String {
     let mut counts = Vec::new();
     let keys = report.config.iter().filter(|k| !k.within_tolerance).count();
     if keys > 0 {
-        counts.push(format!("{keys} configuration keys"));
+        counts.push(plural(keys, "configuration key"));
     }
     if report.config_hashes.is_some() {
         counts.push("the configuration hash".to_string());
@@ -164,17 +169,17 @@ fn verdict(report: &Report) -> String {
     if let Some(log) = &report.log {
         let quantities = log.channels.iter().flat_map(|c| &c.quantities).filter(|q| q.differs()).count();
         if quantities > 0 {
-            counts.push(format!("{quantities} log quantities"));
+            counts.push(plural(quantities, "log quantity"));
         }
         let uneven = log.channels.iter().filter(|c| c.only_in_a.is_some() || c.only_in_b.is_some()).count();
         if uneven > 0 {
-            counts.push(format!("the logged steps of {uneven} channels"));
+            counts.push(format!("the logged steps of {}", plural(uneven, "channel")));
         }
     }
     if let Some(checkpoint) = &report.checkpoint {
         let parts = checkpoint.parts.iter().filter(|p| p.differs()).count();
         if parts > 0 {
-            counts.push(format!("{parts} checkpoint parts"));
+            counts.push(plural(parts, "checkpoint part"));
         }
     }
     if report.differs() {
@@ -192,7 +197,7 @@ fn verdict(report: &Report) -> String {
             ),
             None => String::new(),
         };
-        format!("differ ({within}): {} differ{first}", counts.join(", "))
+        format!("differ ({within}): {}{first}", counts.join(", "))
     } else {
         let what = match (&report.log, &report.checkpoint) {
             (Some(log), Some(checkpoint)) => {
@@ -203,5 +208,13 @@ fn verdict(report: &Report) -> String {
             (None, None) => "nothing comparable".to_string(),
         };
         format!("identical ({within}): {what}")
+    }
+}
+
+fn plural(count: usize, noun: &str) -> String {
+    match (count, noun.strip_suffix('y')) {
+        (1, _) => format!("1 {noun}"),
+        (_, Some(stem)) => format!("{count} {stem}ies"),
+        (_, None) => format!("{count} {noun}s"),
     }
 }
