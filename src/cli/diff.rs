@@ -3,6 +3,8 @@
 //! document); exit 0 when they agree (bitwise, or within the tolerance), 1 when they differ, 2
 //! on bad usage. Readers' warnings go to stderr.
 
+use std::io::Write;
+
 use serde::Serialize;
 
 use crate::diff::{self, CheckpointDiff, DiffError, LogDiff, QuantitySummary, Report, Tolerance};
@@ -25,6 +27,7 @@ pub fn diff(args: DiffArgs) -> Result<(), CliError> {
         eprintln!("warning: {warning}");
     }
     let verdict = verdict(&report);
+    let mut out = String::new();
     if args.json {
         #[derive(Serialize)]
         struct Document<'a> {
@@ -34,12 +37,22 @@ pub fn diff(args: DiffArgs) -> Result<(), CliError> {
             report: &'a Report,
         }
         let document = Document { identical: !report.differs(), verdict: &verdict, report: &report };
-        println!("{}", serde_json::to_string_pretty(&document).expect("the report serializes"));
+        out = serde_json::to_string_pretty(&document).expect("the report serializes");
+        out.push('\n');
     } else {
         for line in findings(&report) {
-            println!("{line}");
+            out.push_str(&line);
+            out.push('\n');
         }
-        println!("{verdict}");
+        out.push_str(&verdict);
+        out.push('\n');
+    }
+    // `squirm diff A B | head` closes the pipe early: the exit code still tells the verdict.
+    match std::io::stdout().lock().write_all(out.as_bytes()) {
+        Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(CliError::Failure(format!("cannot write the report to stdout: {error}")));
+        }
+        _ => {}
     }
     if report.differs() { Err(CliError::Differs) } else { Ok(()) }
 }
@@ -207,7 +220,19 @@ fn verdict(report: &Report) -> String {
             (None, Some(checkpoint)) => format!("checkpoint step {}", checkpoint.step_a),
             (None, None) => "nothing comparable".to_string(),
         };
-        format!("identical ({within}): {what}")
+        let bits: u64 = report
+            .log
+            .iter()
+            .flat_map(|log| log.channels.iter().flat_map(|c| &c.quantities))
+            .chain(report.checkpoint.iter().flat_map(|c| c.parts.iter().filter_map(|p| p.summary.as_ref())))
+            .map(|q| q.differing)
+            .sum();
+        let bits = if bits > 0 {
+            format!("; {bits} values differ in their bits, none beyond the tolerance")
+        } else {
+            String::new()
+        };
+        format!("identical ({within}): {what}{bits}")
     }
 }
 

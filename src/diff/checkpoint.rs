@@ -285,3 +285,52 @@ impl<'a> Part<'a> {
         Ok(part)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn u64s(values: &[u64]) -> Vec<u8> {
+        values.iter().flat_map(|v| v.to_le_bytes()).collect()
+    }
+
+    #[test]
+    fn forged_lengths_are_errors_not_panics_or_allocations() {
+        // A shape whose product overflows, a shape larger than the bytes, a truncated clock,
+        // a body count far beyond the bytes, a point count that overflows, trailing bytes.
+        let cases = [
+            ("velocity", u64s(&[u64::MAX, u64::MAX, 2])),
+            ("pressure", u64s(&[1 << 20, 1 << 20, 1 << 20])),
+            ("clock", u64s(&[1])),
+            ("bodies", u64s(&[u64::MAX])),
+            ("bodies", [u64s(&[1]), vec![0; 200], u64s(&[u64::MAX])].concat()),
+            ("pressure", [u64s(&[1, 1, 1, 7]), vec![0]].concat()),
+            ("previous_convection", u64s(&[2])),
+        ];
+        for (name, bytes) in cases {
+            assert!(Part::parse(name, &bytes).is_err(), "{name}: {bytes:?}");
+        }
+    }
+
+    #[test]
+    fn a_field_difference_names_its_grid_node() {
+        let field = |values: &[f64]| [u64s(&[2, 2, 2]), values.iter().flat_map(|v| v.to_le_bytes()).collect()].concat();
+        let mut values = [1.0; 8];
+        let a = field(&values);
+        values[6] = 1.5; // i = 0, j = 1, k = 1
+        let b = field(&values);
+        let (Part::Fields(x), Part::Fields(y)) =
+            (Part::parse("pressure", &a).unwrap(), Part::parse("pressure", &b).unwrap())
+        else {
+            panic!("pressure parses as fields");
+        };
+        let part = field_diff(&x, &y);
+        let max = part.summary.unwrap().max.unwrap();
+        assert_eq!(max.site.node, Some([0, 1, 1]));
+        assert_eq!((max.abs, max.rel), (Some(0.5), Some(0.5 / 1.5)));
+    }
+
+    fn field_diff(x: &[(&str, FieldBytes<'_>)], y: &[(&str, FieldBytes<'_>)]) -> PartDiff {
+        field("pressure", 3, Tolerance::BITWISE, &x[0].1, &y[0].1)
+    }
+}

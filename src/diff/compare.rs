@@ -289,3 +289,38 @@ pub fn norm(values: &[f64]) -> f64 {
 pub fn max_magnitude(a: impl Iterator<Item = f64>, b: impl Iterator<Item = f64>) -> f64 {
     a.chain(b).fold(0.0, |largest, value| if value.abs() > largest { value.abs() } else { largest })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn negative_zero_differs_bitwise_but_not_within_any_tolerance() {
+        let mut bitwise = QuantitySummary::new("c", "q");
+        bitwise.number(Tolerance::BITWISE, 1, 0.0, -0.0, 0.0, Site::default);
+        assert!(bitwise.differs());
+        let mut zero = QuantitySummary::new("c", "q");
+        zero.number(Tolerance::relative(0.0).unwrap(), 1, 0.0, -0.0, 0.0, Site::default);
+        assert!(!zero.differs() && zero.differing == 1);
+    }
+
+    #[test]
+    fn a_vector_component_is_judged_on_the_vector_norm() {
+        // A round-off z component of a large in-plane force: 100% apart alone, 1e-16 of |F|.
+        let mut summary = QuantitySummary::new("c", "force");
+        let tolerance = Tolerance::relative(1e-12).unwrap();
+        summary.vector(tolerance, 1, &[3.0, 4.0, 1e-16], &[3.0, 4.0, -4e-16], || Site::body(7));
+        assert!(!summary.differs() && summary.differing == 1);
+        let max = summary.max.clone().unwrap();
+        assert_eq!((max.site.body, max.site.component, max.rel), (Some(7), Some(2), Some(5e-16 / 5.0)));
+        summary.vector(tolerance, 2, &[3.0, 4.0, 0.0], &[3.0, 4.0 + 1e-9, 0.0], || Site::body(7));
+        assert_eq!(summary.first.unwrap().step, 2);
+    }
+
+    #[test]
+    fn a_nan_exceeds_every_tolerance() {
+        let difference = Difference::of(1.0, f64::NAN, 0.0);
+        assert!(Tolerance::relative(1e300).unwrap().exceeded(&difference));
+        assert!(Tolerance::relative(-1.0).is_none() && Tolerance::relative(f64::NAN).is_none());
+    }
+}

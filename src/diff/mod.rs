@@ -87,8 +87,9 @@ pub struct CheckpointSteps {
 /// The whole comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
-    pub a: PathBuf,
-    pub b: PathBuf,
+    /// The paths as given (lossy for a name that is not UTF-8, so that JSON can hold it).
+    pub a: String,
+    pub b: String,
     pub kind: InputKind,
     /// The relative tolerance; absent for a bitwise comparison.
     pub tolerance: Option<f64>,
@@ -131,8 +132,8 @@ pub fn diff(a: &Path, b: &Path, tolerance: Tolerance) -> Result<Report, DiffErro
         )));
     }
     let mut report = Report {
-        a: a.to_path_buf(),
-        b: b.to_path_buf(),
+        a: a.display().to_string(),
+        b: b.display().to_string(),
         kind,
         tolerance: tolerance.value(),
         config: Vec::new(),
