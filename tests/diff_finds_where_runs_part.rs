@@ -1,8 +1,9 @@
 //! `squirm diff` on the real binary and tiny real runs (16^3 cells, 10 steps, two squirmers
 //! 1.5 cells apart): a rerun, another thread count and a resumed run are identical (exit 0); a
 //! changed collision range differs first where it must (exit 1); a last-digit change of Re is
-//! within 1e-6 but not 1e-15; checkpoints and segments compare alone; bad usage is one `error:`
-//! line and exit 2; neither folder is ever modified.
+//! within 1e-6 but not 1e-15; a torn segment is read as replay reads it; checkpoints and
+//! segments compare alone; bad usage is one `error:` line and exit 2; neither folder is ever
+//! modified.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -131,6 +132,26 @@ fn a_resumed_run_is_identical_to_a_straight_one() {
     assert!(output.status.success(), "{}", text(&output.stderr));
     assert!(resumed.join("log/segment-0001.mcap").exists());
     assert_identical(&diff(&straight, &resumed, &[]));
+}
+
+#[test]
+fn a_torn_segment_is_read_up_to_its_last_complete_chunk_as_replay_reads_it() {
+    let dir = scratch("torn");
+    let whole = run(&dir, "whole", &[]);
+    let torn = dir.join("torn");
+    copy_dir(&whole, &torn);
+    // Cut the segment inside its second chunk (a chunk closes at every checkpoint, step 5), as
+    // a killed process leaves it.
+    let segment = torn.join("log/segment-0000.mcap");
+    let bytes = std::fs::read(&segment).unwrap();
+    std::fs::write(&segment, &bytes[..bytes.len() * 3 / 4]).unwrap();
+    let output = diff(&whole, &torn, &[]);
+    let (stdout, stderr) = (text(&output.stdout), text(&output.stderr));
+    assert_eq!(output.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(stderr.starts_with("warning: ") && stderr.contains("torn segment"), "{stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
+    assert!(stdout.contains("log: /particles: 5 steps only in A, 6 to 10"), "{stdout}");
+    assert!(stdout.contains("log: /particles: 5 common steps, bitwise equal"), "{stdout}");
 }
 
 #[test]

@@ -144,7 +144,7 @@ fn checkpoint_findings(checkpoint: &CheckpointDiff, lines: &mut Vec<String>) {
         lines.push(format!("{step}: state hashes {} vs {}", checkpoint.state_hash_a, checkpoint.state_hash_b));
     }
     // Every body has two parts; equal bodies are counted on one line, not listed.
-    let (bodies, others): (Vec<_>, Vec<_>) = checkpoint.parts.iter().partition(|p| p.part.starts_with("body "));
+    let (bodies, others): (Vec<_>, Vec<_>) = checkpoint.parts.iter().partition(|p| p.is_body_part());
     for part in others {
         match &part.summary {
             Some(summary) if !part.bitwise_equal => {

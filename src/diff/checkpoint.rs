@@ -17,8 +17,8 @@ use super::compare::{QuantitySummary, Site, Tolerance, max_magnitude, norm};
 /// One part of the two checkpoints.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PartDiff {
-    /// `velocity.u`, `pressure`, `previous_convection.w`, `clock.time`, `body 3 state`,
-    /// `body 3 lambda`, `log_sequences`, ...
+    /// `velocity.u`, `pressure`, `previous_convection.w`, `clock.time`, `squirmer 3 state`,
+    /// `obstacle 0 lambda` (`body N` when the configuration is unknown), `log_sequences`, ...
     pub part: String,
     pub bitwise_equal: bool,
     /// The comparison of its numbers (absent for parts compared as bytes only).
@@ -27,6 +27,11 @@ pub struct PartDiff {
 }
 
 impl PartDiff {
+    /// One of a body's two parts (state, lambda).
+    pub fn is_body_part(&self) -> bool {
+        ["squirmer ", "obstacle ", "body "].iter().any(|prefix| self.part.starts_with(prefix))
+    }
+
     pub fn differs(&self) -> bool {
         match &self.summary {
             Some(summary) => summary.differs(),
@@ -65,8 +70,15 @@ const BODY_STATE: [(&str, usize); 8] = [
 ];
 const BODY_STATE_VALUES: usize = 25;
 
-/// Compare two checkpoints that both verified on reading.
-pub fn compare_checkpoints(a: &Checkpoint, b: &Checkpoint, tolerance: Tolerance) -> Result<CheckpointDiff, DiffError> {
+/// Compare two checkpoints that both verified on reading. `obstacles`, the number of obstacles
+/// when the configuration is known, tells squirmers (first, by id) from obstacles among the
+/// bodies.
+pub fn compare_checkpoints(
+    a: &Checkpoint,
+    b: &Checkpoint,
+    tolerance: Tolerance,
+    obstacles: Option<usize>,
+) -> Result<CheckpointDiff, DiffError> {
     let step = a.header.step;
     let mut parts = Vec::new();
     let names = |c: &Checkpoint| c.parts.iter().map(|(name, _)| name.clone()).collect::<Vec<_>>();
@@ -95,7 +107,8 @@ pub fn compare_checkpoints(a: &Checkpoint, b: &Checkpoint, tolerance: Tolerance)
             }
             (Part::Bodies(ba), Part::Bodies(bb)) if ba.len() == bb.len() => {
                 for (index, (u, v)) in ba.iter().zip(&bb).enumerate() {
-                    parts.extend(body(index, step, tolerance, u, v));
+                    let name = BodyName::of(index, ba.len(), obstacles);
+                    parts.extend(body(&name, step, tolerance, u, v));
                 }
             }
             (Part::Bodies(ba), Part::Bodies(bb)) => {
@@ -164,8 +177,27 @@ struct BodyBytes<'a> {
     lambda: &'a [u8],
 }
 
-fn body(index: usize, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: &BodyBytes<'_>) -> Vec<PartDiff> {
-    let label = format!("body {index} state");
+/// A body by kind and its id within the kind (its `id` in `/particles` or `/obstacles`).
+struct BodyName {
+    kind: &'static str,
+    id: u64,
+}
+
+impl BodyName {
+    fn of(index: usize, count: usize, obstacles: Option<usize>) -> BodyName {
+        match obstacles {
+            Some(obstacles) if obstacles <= count && index >= count - obstacles => {
+                BodyName { kind: "obstacle", id: (index - (count - obstacles)) as u64 }
+            }
+            Some(_) => BodyName { kind: "squirmer", id: index as u64 },
+            None => BodyName { kind: "body", id: index as u64 },
+        }
+    }
+}
+
+fn body(name: &BodyName, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: &BodyBytes<'_>) -> Vec<PartDiff> {
+    let index = name.id as usize;
+    let label = format!("{} {} state", name.kind, name.id);
     let mut state = QuantitySummary::new("checkpoint", &label);
     let mut offset = 0;
     for (quantity, length) in BODY_STATE {
@@ -176,7 +208,7 @@ fn body(index: usize, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: &Bo
         });
         offset += length;
     }
-    let label_lambda = format!("body {index} lambda");
+    let label_lambda = format!("{} {} lambda", name.kind, name.id);
     let mut lambda = QuantitySummary::new("checkpoint", &label_lambda);
     if a.lambda.len() != b.lambda.len() {
         let describe = |bytes: &[u8]| format!("{} collocation points", bytes.len() / 24);

@@ -149,7 +149,9 @@ pub fn diff(a: &Path, b: &Path, tolerance: Tolerance) -> Result<Report, DiffErro
             report.config = config::compare_configs(&config_a, &config_b, tolerance);
             let (log_a, log_b) = rayon::join(|| crate::log::read_run_log(a), || crate::log::read_run_log(b));
             compare_logs(&mut report, log_a, log_b, tolerance)?;
-            compare_newest_common_checkpoint(&mut report, a, b, tolerance)?;
+            let obstacles =
+                Some(obstacle_count(&config_a)).filter(|count| *count == obstacle_count(&config_b)).flatten();
+            compare_newest_common_checkpoint(&mut report, a, b, tolerance, obstacles)?;
         }
         InputKind::LogSegment => {
             let read = |path: &Path| crate::log::read_segments(&[path.to_path_buf()]);
@@ -164,7 +166,14 @@ pub fn diff(a: &Path, b: &Path, tolerance: Tolerance) -> Result<Report, DiffErro
                 report.config_hashes =
                     Some([checkpoint_a.header.config_hash.clone(), checkpoint_b.header.config_hash.clone()]);
             }
-            report.checkpoint = Some(checkpoint::compare_checkpoints(&checkpoint_a, &checkpoint_b, tolerance)?);
+            // A checkpoint in its run folder (DIR/checkpoints/) has the configuration beside it.
+            let beside = |path: &Path| {
+                let run_dir = path.parent()?.parent()?;
+                obstacle_count(&read_config(run_dir).ok()?)
+            };
+            let obstacles = Some(beside(a)).filter(|count| *count == beside(b)).flatten();
+            report.checkpoint =
+                Some(checkpoint::compare_checkpoints(&checkpoint_a, &checkpoint_b, tolerance, obstacles)?);
         }
     }
     Ok(report)
@@ -177,6 +186,14 @@ fn read_config(run_dir: &Path) -> Result<toml::Table, DiffError> {
     text.parse().map_err(|e: toml::de::Error| {
         DiffError::Unreadable(format!("{}: not TOML ({})", path.display(), one_line(e.message())))
     })
+}
+
+/// The number of `[[obstacles]]` of a resolved configuration.
+fn obstacle_count(config: &toml::Table) -> Option<usize> {
+    match config.get("obstacles") {
+        None => Some(0),
+        Some(obstacles) => obstacles.as_array().map(Vec::len),
+    }
 }
 
 fn one_line(text: &str) -> String {
@@ -201,6 +218,7 @@ fn compare_newest_common_checkpoint(
     a: &Path,
     b: &Path,
     tolerance: Tolerance,
+    obstacles: Option<usize>,
 ) -> Result<(), DiffError> {
     let steps = |dir: &Path| -> Vec<(u64, PathBuf)> { checkpoint_file::list(&dir.join("checkpoints")) };
     let (in_a, in_b) = (steps(a), steps(b));
@@ -216,7 +234,8 @@ fn compare_newest_common_checkpoint(
         let (read_a, read_b) = rayon::join(|| checkpoint_file::read(path_a), || checkpoint_file::read(path_b));
         match (read_a, read_b) {
             (Ok(checkpoint_a), Ok(checkpoint_b)) => {
-                report.checkpoint = Some(checkpoint::compare_checkpoints(&checkpoint_a, &checkpoint_b, tolerance)?);
+                report.checkpoint =
+                    Some(checkpoint::compare_checkpoints(&checkpoint_a, &checkpoint_b, tolerance, obstacles)?);
                 steps.compared = Some(*step);
                 break;
             }
