@@ -196,7 +196,6 @@ impl BodyName {
 }
 
 fn body(name: &BodyName, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: &BodyBytes<'_>) -> Vec<PartDiff> {
-    let index = name.id as usize;
     let label = format!("{} {} state", name.kind, name.id);
     let mut state = QuantitySummary::new("checkpoint", &label);
     let mut offset = 0;
@@ -204,7 +203,7 @@ fn body(name: &BodyName, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: 
         let range = offset..offset + length;
         state.vector(tolerance, step, &a.state[range.clone()], &b.state[range], || Site {
             quantity: Some(quantity),
-            ..Site::body(index as u64)
+            ..Site::body(name.id)
         });
         offset += length;
     }
@@ -212,7 +211,7 @@ fn body(name: &BodyName, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: 
     let mut lambda = QuantitySummary::new("checkpoint", &label_lambda);
     if a.lambda.len() != b.lambda.len() {
         let describe = |bytes: &[u8]| format!("{} collocation points", bytes.len() / 24);
-        lambda.text(step, Site::body(index as u64), &describe(a.lambda), &describe(b.lambda));
+        lambda.text(step, Site::body(name.id), &describe(a.lambda), &describe(b.lambda));
     } else if a.lambda == b.lambda {
         lambda.compared = (a.lambda.len() / 8) as u64;
     } else {
@@ -222,7 +221,7 @@ fn body(name: &BodyName, step: u64, tolerance: Tolerance, a: &BodyBytes<'_>, b: 
         let scale = max_magnitude(point_norms(a.lambda).into_iter(), point_norms(b.lambda).into_iter());
         for (value, (u, v)) in f64s(a.lambda).zip(f64s(b.lambda)).enumerate() {
             lambda.number(tolerance, step, u, v, scale, || Site {
-                body: Some(index as u64),
+                body: Some(name.id),
                 point: Some((value / 3) as u64),
                 component: Some((value % 3) as u64),
                 ..Site::default()

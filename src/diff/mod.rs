@@ -220,8 +220,8 @@ fn compare_newest_common_checkpoint(
     tolerance: Tolerance,
     obstacles: Option<usize>,
 ) -> Result<(), DiffError> {
-    let steps = |dir: &Path| -> Vec<(u64, PathBuf)> { checkpoint_file::list(&dir.join("checkpoints")) };
-    let (in_a, in_b) = (steps(a), steps(b));
+    let listed = |dir: &Path| checkpoint_file::list(&dir.join("checkpoints"));
+    let (in_a, in_b) = (listed(a), listed(b));
     let has = |list: &[(u64, PathBuf)], step: u64| list.iter().any(|(s, _)| *s == step);
     let mut steps = CheckpointSteps {
         only_in_a: in_a.iter().map(|(s, _)| *s).filter(|s| !has(&in_b, *s)).rev().collect(),
