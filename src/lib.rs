@@ -7,7 +7,7 @@
 //! coupling), `collisions` (Eq. 4), `obstacles`
 //! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
 //! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
-//! `config` and `cli`; `random` is the seeded generator of the random placement.
+//! `config` and `cli`; `diff` compares two runs (`squirm diff`); `random` is the seeded generator of the random placement.
 
 // Index loops mirror the component and axis sums of the equations.
 #![allow(clippy::needless_range_loop)]
@@ -17,6 +17,7 @@ pub mod cli;
 pub mod collisions;
 pub mod config;
 pub mod coupling;
+pub mod diff;
 pub mod fluid;
 pub mod grid;
 pub mod log;
