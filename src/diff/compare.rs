@@ -230,12 +230,26 @@ impl QuantitySummary {
     /// Compare two 3- or 4-vectors component by component, on the scale of their norms.
     #[inline]
     pub fn vector(&mut self, tolerance: Tolerance, step: u64, a: &[f64], b: &[f64], site: impl Fn() -> Site) {
+        self.vector_on_scale(tolerance, step, a, b, 0.0, site);
+    }
+
+    /// [`Self::vector`] on the scale of their norms or `floor`, whichever is larger.
+    #[inline]
+    pub fn vector_on_scale(
+        &mut self,
+        tolerance: Tolerance,
+        step: u64,
+        a: &[f64],
+        b: &[f64],
+        floor: f64,
+        site: impl Fn() -> Site,
+    ) {
         let same = a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
         if same {
             self.compared += a.len() as u64;
             return;
         }
-        let scale = norm(a).max(norm(b));
+        let scale = norm(a).max(norm(b)).max(floor);
         for (component, (x, y)) in a.iter().zip(b).enumerate() {
             self.number(tolerance, step, *x, *y, scale, || site().with_component(component));
         }

@@ -78,7 +78,14 @@ impl LogDiff {
 }
 
 /// Compare two logs.
-pub fn compare_logs(a: &RunLog, b: &RunLog, tolerance: Tolerance) -> Result<LogDiff, DiffError> {
+/// `box_volume`, when the configurations give it (the same in both), sets the scale of the
+/// box-mean velocity (see [`diagnostics`]).
+pub fn compare_logs(
+    a: &RunLog,
+    b: &RunLog,
+    tolerance: Tolerance,
+    box_volume: Option<f64>,
+) -> Result<LogDiff, DiffError> {
     let mut channels = vec![
         channel(
             PARTICLES_TOPIC,
@@ -109,7 +116,7 @@ pub fn compare_logs(a: &RunLog, b: &RunLog, tolerance: Tolerance) -> Result<LogD
             |r| r.step,
             &DIAGNOSTIC_QUANTITIES,
             |q, x, y| {
-                diagnostics(q, tolerance, x, y);
+                diagnostics(q, tolerance, x, y, box_volume);
                 Ok(())
             },
         )?,
@@ -200,7 +207,16 @@ fn channel<T>(
 const DIAGNOSTIC_QUANTITIES: [&str; 6] =
     ["time", "kinetic_energy", "max_divergence", "cfl", "contacts", "mean_velocity"];
 
-fn diagnostics(q: &mut [QuantitySummary], tolerance: Tolerance, a: &DiagnosticsRecord, b: &DiagnosticsRecord) {
+/// The box-mean velocity is zero up to round-off whenever momentum is conserved, so its own
+/// magnitude is no scale: it is compared on the flow's rms velocity sqrt(2 E / V), which bounds
+/// it (Cauchy-Schwarz), when the box volume V is known.
+fn diagnostics(
+    q: &mut [QuantitySummary],
+    tolerance: Tolerance,
+    a: &DiagnosticsRecord,
+    b: &DiagnosticsRecord,
+    box_volume: Option<f64>,
+) {
     let step = a.step;
     let scalars = [(a.time, b.time), (a.kinetic_energy, b.kinetic_energy), (a.max_divergence, b.max_divergence)];
     for (index, (x, y)) in scalars.into_iter().enumerate() {
@@ -209,7 +225,11 @@ fn diagnostics(q: &mut [QuantitySummary], tolerance: Tolerance, a: &DiagnosticsR
     q[3].number(tolerance, step, a.cfl, b.cfl, 0.0, Site::default);
     // A contact count is exact whatever the tolerance.
     q[4].number(Tolerance::BITWISE, step, a.contacts as f64, b.contacts as f64, 0.0, Site::default);
-    q[5].vector(tolerance, step, &a.mean_velocity, &b.mean_velocity, Site::default);
+    let rms_speed = box_volume
+        .map(|volume| (2.0 * a.kinetic_energy.max(b.kinetic_energy).max(0.0) / volume).sqrt())
+        .filter(|speed| speed.is_finite())
+        .unwrap_or(0.0);
+    q[5].vector_on_scale(tolerance, step, &a.mean_velocity, &b.mean_velocity, rms_speed, Site::default);
 }
 
 const PARTICLE_QUANTITIES: [&str; 10] = [

@@ -148,7 +148,8 @@ pub fn diff(a: &Path, b: &Path, tolerance: Tolerance) -> Result<Report, DiffErro
             let (config_a, config_b) = (read_config(a)?, read_config(b)?);
             report.config = config::compare_configs(&config_a, &config_b, tolerance);
             let (log_a, log_b) = rayon::join(|| crate::log::read_run_log(a), || crate::log::read_run_log(b));
-            compare_logs(&mut report, log_a, log_b, tolerance)?;
+            let volume = Some(box_volume(&config_a)).filter(|volume| *volume == box_volume(&config_b)).flatten();
+            compare_logs(&mut report, log_a, log_b, tolerance, volume)?;
             let obstacles =
                 Some(obstacle_count(&config_a)).filter(|count| *count == obstacle_count(&config_b)).flatten();
             compare_newest_common_checkpoint(&mut report, a, b, tolerance, obstacles)?;
@@ -156,7 +157,7 @@ pub fn diff(a: &Path, b: &Path, tolerance: Tolerance) -> Result<Report, DiffErro
         InputKind::LogSegment => {
             let read = |path: &Path| crate::log::read_segments(&[path.to_path_buf()]);
             let (log_a, log_b) = rayon::join(|| read(a), || read(b));
-            compare_logs(&mut report, log_a, log_b, tolerance)?;
+            compare_logs(&mut report, log_a, log_b, tolerance, None)?;
         }
         InputKind::Checkpoint => {
             let (checkpoint_a, checkpoint_b) = rayon::join(|| checkpoint_file::read(a), || checkpoint_file::read(b));
@@ -188,6 +189,12 @@ fn read_config(run_dir: &Path) -> Result<toml::Table, DiffError> {
     })
 }
 
+/// Lx Ly Lz of a resolved configuration.
+fn box_volume(config: &toml::Table) -> Option<f64> {
+    let length = config.get("domain")?.get("length")?.as_array()?;
+    length.iter().map(|value| value.as_float().or_else(|| value.as_integer().map(|n| n as f64))).product()
+}
+
 /// The number of `[[obstacles]]` of a resolved configuration.
 fn obstacle_count(config: &toml::Table) -> Option<usize> {
     match config.get("obstacles") {
@@ -205,11 +212,12 @@ fn compare_logs(
     a: Result<crate::log::RunLog, crate::log::LogError>,
     b: Result<crate::log::RunLog, crate::log::LogError>,
     tolerance: Tolerance,
+    box_volume: Option<f64>,
 ) -> Result<(), DiffError> {
     let unreadable = |e: crate::log::LogError| DiffError::Unreadable(e.to_string());
     let (a, b) = (a.map_err(unreadable)?, b.map_err(unreadable)?);
     report.warnings.extend(a.warnings.iter().chain(&b.warnings).cloned());
-    report.log = Some(log::compare_logs(&a, &b, tolerance)?);
+    report.log = Some(log::compare_logs(&a, &b, tolerance, box_volume)?);
     Ok(())
 }
 
