@@ -54,22 +54,12 @@ fn obstacle_drawings(config: &Config) -> Vec<ObstacleDrawing> {
                 radius: obstacle.radius.unwrap_or(1.0),
                 height: obstacle.height.unwrap_or(1.0),
             },
-            (ObstacleShape::Wedge, shape) => ObstacleDrawing::Wedge {
-                arm_length: obstacle.arm_length.unwrap_or(1.0),
-                thickness: obstacle.thickness.unwrap_or(1.0),
-                opening_angle_degrees: obstacle.opening_angle.unwrap_or(60.0),
+            (ObstacleShape::Wedge, shape) => ObstacleDrawing::Prism {
+                outline: shape.map(|shape| shape.in_plane_outline(0)).unwrap_or_default(),
                 height: obstacle.height.unwrap_or(1.0),
-                apex: shape.map(|s| wedge_apex(&s)).unwrap_or([0.0; 3]),
             },
         })
         .collect()
-}
-
-/// The wedge's apex: the vertex of its outline furthest along body -x.
-fn wedge_apex(shape: &BodyShape) -> [f64; 3] {
-    let outline = shape.in_plane_outline(0);
-    let apex = outline.iter().copied().fold([f64::INFINITY, 0.0], |best, v| if v[0] < best[0] { v } else { best });
-    [apex[0], apex[1], 0.0]
 }
 
 impl Session {

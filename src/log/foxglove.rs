@@ -1,9 +1,9 @@
 //! The Foxglove visualization channels: `/foxglove/scene` (`foxglove.SceneUpdate`: a sphere
-//! sized by the radius and an orientation arrow per squirmer, obstacles as cubes, cylinders and
-//! spheres in their pose) and `/foxglove/grid/<name>` (`foxglove.Grid`: a field plane's
-//! samples as float64 cells). Built from the squirm records alone, with only arithmetic,
-//! `sqrt` and platform-independent `libm` functions, so these payloads are as reproducible as
-//! the records themselves.
+//! sized by the radius and an orientation arrow per squirmer, obstacles as spheres, cylinders
+//! and triangle-mesh prisms in their pose) and `/foxglove/grid/<name>` (`foxglove.Grid`: a
+//! field plane's samples as float64 cells). Built from the squirm records alone, with only
+//! arithmetic, `sqrt` and platform-independent `libm` functions, so these payloads are as
+//! reproducible as the records themselves.
 
 use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
 use crate::particles::{quaternion_product, rotate};
@@ -17,32 +17,36 @@ pub enum ObstacleDrawing {
     Sphere { radius: f64 },
     /// A cylinder centred on the body origin, axis along body z.
     Cylinder { radius: f64, height: f64 },
-    /// Two straight arms (boxes of `arm_length` x `thickness` x `height`) from the vertex
-    /// `apex` (body frame) at +-`opening_angle_degrees`/2 about body +x, in the body x-y plane.
-    Wedge { arm_length: f64, thickness: f64, opening_angle_degrees: f64, height: f64, apex: [f64; 3] },
+    /// A right prism from body z = -height/2 to +height/2 over the cross section `outline`
+    /// (body x-y, counter-clockwise, first vertex not repeated), drawn as a closed triangle
+    /// mesh. The outline must be star-shaped from its first vertex, which the caps are fanned
+    /// from: true of any convex outline, and of the wedge's chevron from its apex (the apex lies
+    /// in both convex arms). Two boxes cannot draw the chevron: they overlap at the apex and
+    /// stick out beyond it.
+    Prism { outline: Vec<[f64; 2]>, height: f64 },
 }
 
 impl ObstacleDrawing {
     /// Why the drawing cannot be drawn, if it cannot: every size must be finite and positive,
-    /// the apex finite.
+    /// an outline needs three finite vertices.
     pub(crate) fn problem(&self) -> Option<String> {
-        let (sizes, apex): (Vec<(&str, f64)>, [f64; 3]) = match self {
-            ObstacleDrawing::Sphere { radius } => (vec![("radius", *radius)], [0.0; 3]),
-            ObstacleDrawing::Cylinder { radius, height } => (vec![("radius", *radius), ("height", *height)], [0.0; 3]),
-            ObstacleDrawing::Wedge { arm_length, thickness, opening_angle_degrees, height, apex } => (
-                vec![
-                    ("arm_length", *arm_length),
-                    ("thickness", *thickness),
-                    ("opening_angle_degrees", *opening_angle_degrees),
-                    ("height", *height),
-                ],
-                *apex,
-            ),
+        let sizes: Vec<(&str, f64)> = match self {
+            ObstacleDrawing::Sphere { radius } => vec![("radius", *radius)],
+            ObstacleDrawing::Cylinder { radius, height } => vec![("radius", *radius), ("height", *height)],
+            ObstacleDrawing::Prism { outline, height } => {
+                if outline.len() < 3 {
+                    return Some(format!("a prism outline needs at least 3 vertices, not {}", outline.len()));
+                }
+                if let Some(vertex) = outline.iter().find(|vertex| !vertex.iter().all(|value| value.is_finite())) {
+                    return Some(format!("outline vertex {vertex:?} is not finite"));
+                }
+                vec![("height", *height)]
+            }
         };
-        if let Some((name, value)) = sizes.iter().find(|(_, value)| !(value.is_finite() && *value > 0.0)) {
-            return Some(format!("{name} = {value} must be a finite positive number"));
-        }
-        apex.iter().any(|value| !value.is_finite()).then(|| format!("apex {apex:?} is not finite"))
+        sizes
+            .iter()
+            .find(|(_, value)| !(value.is_finite() && *value > 0.0))
+            .map(|(name, value)| format!("{name} = {value} must be a finite positive number"))
     }
 
     /// The drawing as primitives posed in the body frame.
@@ -54,35 +58,40 @@ impl ObstacleDrawing {
             ObstacleDrawing::Cylinder { radius, height } => {
                 vec![Part::Cylinder { pose: Pose::identity(), size: [2.0 * radius, 2.0 * radius, *height] }]
             }
-            ObstacleDrawing::Wedge { arm_length, thickness, opening_angle_degrees, height, apex } => {
-                let half = 0.5 * opening_angle_degrees.to_radians();
-                [1.0, -1.0]
-                    .iter()
-                    .map(|side| {
-                        let angle = side * half;
-                        let direction = [libm::cos(angle), libm::sin(angle), 0.0];
-                        let centre = [
-                            apex[0] + 0.5 * arm_length * direction[0],
-                            apex[1] + 0.5 * arm_length * direction[1],
-                            apex[2],
-                        ];
-                        let orientation = [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)];
-                        Part::Cube {
-                            pose: Pose { position: centre, orientation },
-                            size: [*arm_length, *thickness, *height],
-                        }
-                    })
-                    .collect()
+            ObstacleDrawing::Prism { outline, height } => {
+                let (points, indices) = prism_mesh(outline, *height);
+                vec![Part::Triangles { pose: Pose::identity(), points, indices }]
             }
         }
     }
+}
+
+/// The closed, outward-wound triangle mesh of a prism: points `0..n` are the outline at
+/// z = -height/2, `n..2n` at +height/2; two fanned caps and two triangles per side face.
+fn prism_mesh(outline: &[[f64; 2]], height: f64) -> (Vec<[f64; 3]>, Vec<u32>) {
+    let count = outline.len() as u32;
+    let points = [-0.5 * height, 0.5 * height]
+        .iter()
+        .flat_map(|z| outline.iter().map(move |vertex| [vertex[0], vertex[1], *z]))
+        .collect();
+    let mut indices = Vec::with_capacity(12 * outline.len());
+    for k in 1..count - 1 {
+        // Counter-clockwise seen from +z on the top, from -z on the bottom.
+        indices.extend_from_slice(&[count, count + k, count + k + 1]);
+        indices.extend_from_slice(&[0, k + 1, k]);
+    }
+    for k in 0..count {
+        let next = (k + 1) % count;
+        indices.extend_from_slice(&[k, next, count + next, k, count + next, count + k]);
+    }
+    (points, indices)
 }
 
 /// A primitive in a body frame.
 enum Part {
     Sphere { pose: Pose, diameter: f64 },
     Cylinder { pose: Pose, size: [f64; 3] },
-    Cube { pose: Pose, size: [f64; 3] },
+    Triangles { pose: Pose, points: Vec<[f64; 3]>, indices: Vec<u32> },
 }
 
 /// Position and unit quaternion `[w, x, y, z]`.
@@ -199,11 +208,14 @@ struct Sphere {
     color: Color,
 }
 
+/// A triangle list: every three `indices` name one triangle's `points`.
 #[derive(Serialize)]
-struct Cube {
+struct TriangleList {
     pose: JsonPose,
-    size: Vector3,
+    points: Vec<Vector3>,
     color: Color,
+    colors: Vec<Unused>,
+    indices: Vec<u32>,
 }
 
 #[derive(Serialize)]
@@ -239,11 +251,11 @@ struct SceneEntity {
     frame_locked: bool,
     metadata: Vec<Unused>,
     arrows: Vec<Arrow>,
-    cubes: Vec<Cube>,
+    cubes: Vec<Unused>,
     spheres: Vec<Sphere>,
     cylinders: Vec<Cylinder>,
     lines: Vec<Unused>,
-    triangles: Vec<Unused>,
+    triangles: Vec<TriangleList>,
     texts: Vec<Unused>,
     models: Vec<Unused>,
 }
@@ -321,10 +333,12 @@ pub(crate) fn obstacles_scene(record: &ObstaclesRecord, drawings: &[ObstacleDraw
                     top_scale: 1.0,
                     color: OBSTACLE_COLOR,
                 }),
-                Part::Cube { pose, size } => entity.cubes.push(Cube {
+                Part::Triangles { pose, points, indices } => entity.triangles.push(TriangleList {
                     pose: body.compose(&pose).to_json(),
-                    size: Vector3 { x: size[0], y: size[1], z: size[2] },
+                    points: points.iter().map(|point| Vector3 { x: point[0], y: point[1], z: point[2] }).collect(),
                     color: OBSTACLE_COLOR,
+                    colors: Vec::new(),
+                    indices,
                 }),
             }
         }

@@ -76,12 +76,9 @@ pub fn obstacle_drawings() -> Vec<ObstacleDrawing> {
     vec![
         ObstacleDrawing::Sphere { radius: 1.5 },
         ObstacleDrawing::Cylinder { radius: 3.0, height: 2.0 },
-        ObstacleDrawing::Wedge {
-            arm_length: 6.0,
-            thickness: 1.0,
-            opening_angle_degrees: 60.0,
+        ObstacleDrawing::Prism {
+            outline: vec![[-2.0, 0.0], [3.0, -3.0], [2.5, -2.0], [0.0, 0.0], [2.5, 2.0], [3.0, 3.0]],
             height: 2.0,
-            apex: [-2.0, 0.0, 0.0],
         },
     ]
 }
