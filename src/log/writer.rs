@@ -3,10 +3,14 @@
 //!
 //! Layout of a segment: metadata records (`squirm`: version and resolved configuration;
 //! `squirm.build`; `squirm.host`, the only place for wall-clock facts such as the thread
-//! count), then a first chunk with every schema and channel (closed at once, so even a segment
-//! torn a moment later declares its channels), then the message chunks. [`SegmentWriter::flush`]
-//! closes the open chunk and syncs the file; the run loop calls it at every checkpoint, so a
-//! crash loses only messages after the newest checkpoint, which a resume writes again.
+//! count), then a first chunk with every schema and channel and the messages of the segment's
+//! first logged step (closed when the next step begins, so even a segment torn a moment later
+//! declares its channels), then the message chunks. The declarations share a chunk with
+//! messages because a chunk's `message_start_time` comes from its messages: a chunk of
+//! declarations alone says 0, and Foxglove starts the timeline at the smallest chunk start, so
+//! a resumed segment would appear to start at t = 0. [`SegmentWriter::flush`] closes the open chunk and syncs the file;
+//! the run loop calls it at every checkpoint, so a crash loses only messages after the newest
+//! checkpoint, which a resume writes again.
 
 use super::foxglove::{self, ObstacleDrawing, PlaneSamples};
 use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s};
@@ -73,6 +77,18 @@ pub struct SegmentWriter {
     by_topic: BTreeMap<String, usize>,
     /// Sequences of channels this segment does not have, carried through unchanged.
     carried: ChannelSequences,
+    first_chunk: FirstChunk,
+}
+
+/// Where the segment's first chunk stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FirstChunk {
+    /// It holds the declarations alone: it must not be closed yet.
+    Declarations,
+    /// It also holds the messages of this step.
+    Step(u64),
+    /// It is closed.
+    Closed,
 }
 
 impl SegmentWriter {
@@ -106,10 +122,10 @@ impl SegmentWriter {
             channels: Vec::new(),
             by_topic: BTreeMap::new(),
             carried: start.clone(),
+            first_chunk: FirstChunk::Declarations,
         };
         writer.write_metadata(metadata)?;
         writer.declare_channels(start)?;
-        writer.flush()?;
         Ok(writer)
     }
 
@@ -326,6 +342,11 @@ impl SegmentWriter {
 
     fn emit(&mut self, topic: &str, step: u64, time: f64, payload: &[u8]) -> Result<(), LogError> {
         let log_time = self.log_time(topic, step, time)?;
+        match self.first_chunk {
+            FirstChunk::Declarations => self.first_chunk = FirstChunk::Step(step),
+            FirstChunk::Step(first) if first != step => self.flush()?,
+            FirstChunk::Step(_) | FirstChunk::Closed => {}
+        }
         let Some(&index) = self.by_topic.get(topic) else {
             return Err(self.bad_record(topic, step, "no such channel in this segment".into()));
         };
@@ -337,9 +358,13 @@ impl SegmentWriter {
     }
 
     /// Close the open chunk and sync the file, so that everything logged so far survives a
-    /// crash. Call it at every checkpoint.
+    /// crash. Call it at every checkpoint. Before the first message there is nothing to lose,
+    /// and the declarations wait in the open chunk for it.
     pub fn flush(&mut self) -> Result<(), LogError> {
-        self.mcap.flush().map_err(|error| LogError::mcap(&self.path, error))?;
+        if self.first_chunk != FirstChunk::Declarations {
+            self.mcap.flush().map_err(|error| LogError::mcap(&self.path, error))?;
+            self.first_chunk = FirstChunk::Closed;
+        }
         self.sync_handle.sync_data().map_err(|error| LogError::io(&self.path, "sync the log segment", error))
     }
 
