@@ -158,6 +158,30 @@ fn velocity_correlation_of_a_single_fourier_mode_is_its_cosine() {
     }
 }
 
+/// C_uu is over the real fluid only (Eq. 30 with the paper's Fig. 5 rule): the same single mode
+/// with a band of rows inside a body, where the (fictitious) fluid moves at 100, gives the same
+/// cos(k r) along x, since each fluid row alone averages to it (1e-10).
+#[test]
+fn velocity_correlation_leaves_out_the_fluid_inside_bodies() {
+    let size = [32, 32];
+    let spacing = 0.5;
+    let wavenumber = 2.0 * PI * 2.0 / (spacing * size[0] as f64);
+    let (mut u, mut solid) = (Vec::new(), Vec::new());
+    for j in 0..size[1] {
+        for i in 0..size[0] {
+            let inside = (10..16).contains(&j);
+            u.push(if inside { 100.0 } else { (wavenumber * spacing * (i as f64 + 0.5)).cos() });
+            solid.push(if inside { 1.0 } else { 0.0 });
+        }
+    }
+    let zeros = vec![0.0; u.len()];
+    let records: Vec<_> = (0..2).map(|k| plane(k, k as f64, size, spacing, &u, &zeros, &solid)).collect();
+    let correlation = c_uu::compute(&records).unwrap();
+    for (k, r) in correlation.r.iter().enumerate() {
+        assert!((correlation.along_x[k] - (wavenumber * r).cos()).abs() < 1e-10, "r = {r}: {}", correlation.along_x[k]);
+    }
+}
+
 /// An obstacle turned by 30 degrees moving and pushed along 100 degrees in the lab has all of U,
 /// F_H and F_C at 70 degrees in its body frame: the whole probability sits in bin 7 (70-80
 /// degrees), p Δθ = 1 there and 0 elsewhere.

@@ -306,7 +306,8 @@ pub struct PlaneConfig {
     pub name: String,
     /// "x", "y" or "z".
     pub normal: String,
-    /// Coordinate along the normal; snapped to the nearest cell-centre plane.
+    /// Coordinate along the normal, sampled there by linear interpolation between the two
+    /// cell-centre layers around it.
     pub coordinate: f64,
 }
 

@@ -79,8 +79,8 @@ pub struct ObstaclesRecord {
     pub obstacles: Vec<ObstacleRecord>,
 }
 
-/// `/fields/<name>`: velocity, pressure and solid fraction sampled at the cell centres of one
-/// grid plane. Arrays are base64 of little-endian f64, row-major with the first in-plane axis
+/// `/fields/<name>`: velocity, pressure and solid mask sampled on one plane at its coordinate
+/// (`simulation::observe::field_planes` says how). Arrays are base64 of little-endian f64, row-major with the first in-plane axis
 /// fastest (`index = i + rows_first * j`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -91,7 +91,8 @@ pub struct FieldPlaneRecord {
     pub name: String,
     /// Normal axis of the plane: "x", "y" or "z".
     pub normal: String,
-    /// Coordinate of the plane along its normal (a cell-centre coordinate).
+    /// Coordinate of the plane along its normal, where it was sampled (the configured one, or
+    /// the outermost cell centre next to a bounded z boundary).
     pub coordinate: f64,
     /// Number of samples along the first and second in-plane axes (x,y for a z plane; x,z for a
     /// y plane; y,z for an x plane).
@@ -106,7 +107,7 @@ pub struct FieldPlaneRecord {
     pub w: String,
     /// Pressure, base64 f64 LE.
     pub p: String,
-    /// Solid fraction in [0, 1] from the particles' and obstacles' shapes, base64 f64 LE.
+    /// Solid mask (1 inside a squirmer or obstacle at the sample point, else 0), base64 f64 LE.
     pub solid: String,
 }
 

@@ -2,12 +2,16 @@
 //!
 //! C_uu(r) = < mean_x u(x + r, t) . u(x, t) > / < mean_x |u(x, t)|^2 >,
 //!
-//! the overbar a spatial mean over the monolayer plane, the angle brackets a time mean, u the
-//! in-plane velocity (u, v) on the logged z plane. The spatial mean for every separation r at
-//! once is the periodic autocorrelation of each component, computed through 2-D FFTs
-//! (Wiener-Khinchin: mean_x f(x + r) f(x) = IFFT(|FFT f|^2)(r) / n^2 for n samples), summed over
-//! frames, then averaged over the separations in rings of width one sample spacing. The FFTs
-//! use rustfft's scalar planner, so no CPU-feature choice of kernel can change a bit.
+//! the overbar a spatial mean over the fluid of the monolayer plane, the angle brackets a time
+//! mean, u the in-plane velocity (u, v) on the logged z plane. "Fluid" is the real fluid: pairs
+//! with either end inside a body (the fictitious fluid of the DF/FD method, by the logged solid
+//! mask) are left out, as the paper does for the PDF of Fig. 5, so that C_uu, `pdf_u` and
+//! `mean_speeds` describe the same flow. With the fluid mask m, the mean over fluid pairs at
+//! separation r is A[m u](r) / A[m](r), A[f](r) = mean_x f(x + r) f(x) the periodic
+//! autocorrelation, computed for every r at once through 2-D FFTs (Wiener-Khinchin:
+//! A[f] = IFFT(|FFT f|^2) / n^2 for n samples), summed over frames; C_uu is that ratio over its
+//! value at r = 0, then averaged over the separations in rings of width one sample spacing. The
+//! FFTs use rustfft's scalar planner, so no CPU-feature choice of kernel can change a bit.
 
 use super::fields::decode_plane;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
@@ -98,6 +102,7 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
     let spacing = first.spacing;
     let mut transform = PlaneTransform::new(first.size);
     let mut sum = vec![0.0; nx * ny];
+    let mut pairs = vec![0.0; nx * ny];
     for record in planes {
         let plane = decode_plane(record)?;
         if plane.size != first.size {
@@ -108,11 +113,19 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
                 ),
             });
         }
-        transform.add_autocorrelation(&plane.u, &mut sum);
-        transform.add_autocorrelation(&plane.v, &mut sum);
+        let mask: Vec<f64> = (0..plane.u.len()).map(|index| if plane.is_fluid(index) { 1.0 } else { 0.0 }).collect();
+        let masked = |values: &[f64]| values.iter().zip(&mask).map(|(value, m)| value * m).collect::<Vec<f64>>();
+        transform.add_autocorrelation(&masked(&plane.u), &mut sum);
+        transform.add_autocorrelation(&masked(&plane.v), &mut sum);
+        transform.add_autocorrelation(&mask, &mut pairs);
     }
-    let zero = sum[0];
-    let normalized: Vec<f64> = sum.iter().map(|s| if zero > 0.0 { s / zero } else { f64::NAN }).collect();
+    // One fluid pair in one frame adds 1/n^2 to `pairs`; less than half of that is FFT round-off
+    // at a separation no fluid pair has.
+    let least = 0.5 / (nx * ny) as f64 / (nx * ny) as f64;
+    let pair_mean: Vec<f64> =
+        sum.iter().zip(&pairs).map(|(s, count)| if *count > least { s / count } else { f64::NAN }).collect();
+    let zero = pair_mean[0];
+    let normalized: Vec<f64> = pair_mean.iter().map(|s| if zero > 0.0 { s / zero } else { f64::NAN }).collect();
     let rings = nx.min(ny) / 2 + 1;
     let mut ring_sum = vec![0.0; rings];
     let mut ring_count = vec![0usize; rings];
@@ -123,8 +136,9 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
         for i in 0..nx {
             let (dx, dy) = (signed(i, nx), signed(j, ny));
             let ring = (dx * dx + dy * dy).sqrt().round() as usize;
-            if ring < rings {
-                ring_sum[ring] += normalized[i + nx * j];
+            let value = normalized[i + nx * j];
+            if ring < rings && value.is_finite() {
+                ring_sum[ring] += value;
                 ring_count[ring] += 1;
             }
         }

@@ -8,7 +8,7 @@ use crate::config::Config;
 use crate::log::records::{FieldPlaneRecord, decode_f64s};
 use std::collections::BTreeMap;
 
-/// One decoded z plane: the in-plane velocity components and the solid fraction.
+/// One decoded z plane: the in-plane velocity components and the solid mask.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaneSample {
     /// Samples along x and along y.
@@ -19,7 +19,7 @@ pub struct PlaneSample {
     pub u: Vec<f64>,
     /// v, same layout.
     pub v: Vec<f64>,
-    /// Solid fraction in [0, 1], same layout.
+    /// Solid mask (1 inside a body), same layout.
     pub solid: Vec<f64>,
 }
 

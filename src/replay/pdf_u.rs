@@ -1,6 +1,6 @@
 //! PDF of the in-plane velocity fluctuation (Fig. 5): u' = u - <mean u>, normalized by
 //! sigma' = sqrt(<mean u'^2>), the means over fluid samples of the monolayer plane (cell centres
-//! outside every body by the logged solid fraction, so the fictitious fluid inside particles is
+//! outside every body by the logged solid mask, so the fictitious fluid inside particles is
 //! left out, as the paper does) and over frames. The table gives sigma' x PDF against u'/sigma'
 //! with the standard Gaussian for reference. Two passes over the records: moments, then counts.
 

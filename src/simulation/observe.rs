@@ -1,7 +1,7 @@
 //! What the run loop reads off the simulation for the logs: the channel records of
 //! `log::records`, filled from the state through public accessors only.
 
-use crate::grid::{Field, Location};
+use crate::grid::{Field, Grid, Location};
 use crate::log::records::{
     DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
@@ -79,14 +79,40 @@ fn is_solid(simulation: &Simulation, point: [f64; 3]) -> bool {
     })
 }
 
-/// Cell-centred samples of velocity, pressure and solid fraction on every configured plane.
+/// The two cell-centre layers along `axis` that bracket `coordinate`, the weight of the upper
+/// one, and the coordinate actually sampled. Centres lie at (k + 1/2) dx. Along a periodic
+/// axis the layers wrap, so every coordinate is sampled where asked; along a bounded z axis a
+/// coordinate within half a cell of the boundary is sampled at the outermost centre (no
+/// extrapolation), and that centre's coordinate is the one reported.
+fn bracketing_layers(grid: &Grid, axis: usize, coordinate: f64) -> (usize, usize, f64, f64) {
+    let count = grid.cells[axis];
+    let periodic = axis < 2 || grid.z_periodic();
+    let mut position = coordinate / grid.spacing - 0.5;
+    if !periodic {
+        position = position.clamp(0.0, (count - 1) as f64);
+    }
+    let lower = position.floor();
+    let weight = position - lower;
+    let wrap = |layer: f64| (layer as i64).rem_euclid(count as i64) as usize;
+    let (below, above) =
+        if periodic { (wrap(lower), wrap(lower + 1.0)) } else { (lower as usize, (lower as usize + 1).min(count - 1)) };
+    let used = if periodic { coordinate } else { (position + 0.5) * grid.spacing };
+    (below, above, weight, used)
+}
+
+/// Samples of velocity, pressure and solid mask on every configured plane, at the plane's own
+/// coordinate: velocity (interpolated to cell centres) and pressure linearly between the two
+/// cell-centre layers that bracket it (one layer exactly when it is on a centre), the solid
+/// mask evaluated at the sample point itself from the bodies' shapes. In plane, samples sit at
+/// the cell centres.
 pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
     let grid = &simulation.grid;
     let fluid = &simulation.state.fluid;
     let components = &fluid.velocity.components;
-    let centred = |component: usize, i: usize, j: usize, k: usize| {
+    let centred = |component: usize, index: [usize; 3]| {
         let field: &Field = &components[component];
-        let mut next = [i, j, k];
+        let [i, j, k] = index;
+        let mut next = index;
         next[component] += 1;
         if component < 2 {
             next[component] %= grid.cells[component];
@@ -94,6 +120,10 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
             next[2] = 0;
         }
         0.5 * (field.data[field.index(i, j, k)] + field.data[field.index(next[0], next[1], next[2])])
+    };
+    let sample = |index: [usize; 3]| {
+        let [i, j, k] = index;
+        [centred(0, index), centred(1, index), centred(2, index), fluid.pressure.data[fluid.pressure.index(i, j, k)]]
     };
     simulation
         .config
@@ -106,7 +136,7 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
                 "y" => 1,
                 _ => 2,
             };
-            let layer = ((plane.coordinate / grid.spacing).floor() as usize).min(grid.cells[axis] - 1);
+            let (below, above, weight, coordinate) = bracketing_layers(grid, axis, plane.coordinate);
             let (first, second) = match axis {
                 0 => (1, 2),
                 1 => (0, 2),
@@ -118,26 +148,35 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
             for b in 0..size[1] {
                 for a in 0..size[0] {
                     let mut index = [0; 3];
-                    index[axis] = layer;
                     index[first] = a;
                     index[second] = b;
-                    let [i, j, k] = index;
-                    for component in 0..3 {
-                        values[component].push(centred(component, i, j, k));
+                    let (mut lower, mut upper) = (index, index);
+                    lower[axis] = below;
+                    upper[axis] = above;
+                    let low = sample(lower);
+                    // On a centre, that layer's values exactly (a zero-weight blend could turn -0 into +0).
+                    let blended = if weight == 0.0 {
+                        low
+                    } else {
+                        let high = sample(upper);
+                        std::array::from_fn(|q| (1.0 - weight) * low[q] + weight * high[q])
+                    };
+                    for (quantity, value) in blended.into_iter().enumerate() {
+                        values[quantity].push(value);
                     }
-                    values[3].push(fluid.pressure.data[fluid.pressure.index(i, j, k)]);
-                    let centre = grid.node_position(Location::Centre, index);
-                    values[4].push(if is_solid(simulation, centre) { 1.0 } else { 0.0 });
+                    let mut point = grid.node_position(Location::Centre, index);
+                    point[axis] = coordinate;
+                    values[4].push(if is_solid(simulation, point) { 1.0 } else { 0.0 });
                 }
             }
             let mut origin = grid.node_position(Location::Centre, [0, 0, 0]);
-            origin[axis] = (layer as f64 + 0.5) * grid.spacing;
+            origin[axis] = coordinate;
             FieldPlaneRecord {
                 step: simulation.state.step,
                 time: simulation.state.time,
                 name: plane.name.clone(),
                 normal: plane.normal.clone(),
-                coordinate: origin[axis],
+                coordinate,
                 size: [size[0] as u32, size[1] as u32],
                 origin,
                 spacing: grid.spacing,
@@ -149,4 +188,25 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Boundary;
+
+    #[test]
+    fn planes_are_bracketed_by_the_two_nearest_centre_layers() {
+        // Centres at 0.25, 0.75, ..., 3.75 (dx = 0.5, 8 cells).
+        let bounded = Grid::new([8, 8, 8], [4.0, 4.0, 4.0], Boundary::Wall);
+        assert_eq!(bracketing_layers(&bounded, 2, 2.0), (3, 4, 0.5, 2.0));
+        assert_eq!(bracketing_layers(&bounded, 2, 2.25), (4, 5, 0.0, 2.25));
+        assert_eq!(bracketing_layers(&bounded, 2, 2.375), (4, 5, 0.25, 2.375));
+        // Within half a cell of a wall: the outermost centre.
+        assert_eq!(bracketing_layers(&bounded, 2, 0.0), (0, 1, 0.0, 0.25));
+        assert_eq!(bracketing_layers(&bounded, 2, 4.0), (7, 7, 0.0, 3.75));
+        // Periodic axes wrap instead.
+        assert_eq!(bracketing_layers(&bounded, 0, 0.0), (7, 0, 0.5, 0.0));
+        assert_eq!(bracketing_layers(&bounded, 1, 3.875), (7, 0, 0.25, 3.875));
+    }
 }
