@@ -5,7 +5,8 @@
 //! solvers and transposes), `fluid` (Eqs. 16-20), `particles` (squirmers, collocation points,
 //! delta function, direct forcing, Eqs. 1-3 and 21-29), `collisions` (Eq. 4), `obstacles`
 //! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
-//! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
+//! and the run loop), `log` (MCAP), `checkpoint`, `export` (VTK files for ParaView), `replay`
+//! (the statistics of Sec. III),
 //! `config` and `cli`; `random` is the seeded generator of the random placement.
 
 // Index loops mirror the component and axis sums of the equations.
@@ -15,6 +16,7 @@ pub mod checkpoint;
 pub mod cli;
 pub mod collisions;
 pub mod config;
+pub mod export;
 pub mod fluid;
 pub mod grid;
 pub mod log;

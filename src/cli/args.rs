@@ -32,6 +32,8 @@ pub enum Command {
     },
     /// Recompute the paper's statistics from a run's logs into DIR/stats (tables and plots).
     Replay(ReplayArgs),
+    /// Write a checkpoint's 3-D fields and bodies as VTK files for ParaView.
+    Export(ExportArgs),
     /// Describe a run folder, a checkpoint or a log segment.
     Info {
         path: PathBuf,
@@ -102,4 +104,17 @@ pub struct ReplayArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Step of the checkpoint to export [default: the newest that verifies].
+    #[arg(long)]
+    pub step: Option<u64>,
+    /// The fields file, ending in .vti; the bodies go beside it as <stem>-bodies.vtp and
+    /// <stem>-obstacles.vtp [default: DIR/export/step-NNNNNNNN.vti].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

@@ -4,6 +4,7 @@
 //! clean checkpoint).
 
 pub mod args;
+mod export;
 mod inspect;
 mod replay;
 mod session;
@@ -57,6 +58,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Hash { path } => inspect::hash(&path),
         Command::Info { path, json } => inspect::info(&path, json),
         Command::Replay(args) => replay::replay(args),
+        Command::Export(args) => export::export(args),
     }
 }
 

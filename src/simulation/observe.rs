@@ -5,7 +5,7 @@ use crate::grid::{Field, Grid, Location};
 use crate::log::records::{
     DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
-use crate::particles::{BodyKind, norm, rotate_inverse};
+use crate::particles::{Body, BodyKind, norm, rotate_inverse};
 
 use super::Simulation;
 
@@ -65,18 +65,113 @@ pub fn obstacles(simulation: &Simulation) -> ObstaclesRecord {
     ObstaclesRecord { step: simulation.state.step, time: simulation.state.time, obstacles }
 }
 
-/// Whether `point` lies inside any body (squirmer sphere or obstacle shape).
-fn is_solid(simulation: &Simulation, point: [f64; 3]) -> bool {
+/// Whether `point` lies inside `body` (its squirmer sphere or obstacle shape), minimum image.
+fn body_contains(simulation: &Simulation, body: &Body, point: [f64; 3]) -> bool {
     let model = &simulation.collision_model;
-    simulation.state.bodies.iter().any(|body| {
-        let arm = model.periodic_box.separation(body.rigid.position, point);
-        match body.kind {
-            BodyKind::Squirmer => norm(arm) < simulation.squirmer.radius,
-            BodyKind::Obstacle { index } => {
-                model.obstacle_shapes[index].signed_distance(rotate_inverse(body.rigid.quaternion, arm)) < 0.0
+    let arm = model.periodic_box.separation(body.rigid.position, point);
+    match body.kind {
+        BodyKind::Squirmer => norm(arm) < simulation.squirmer.radius,
+        BodyKind::Obstacle { index } => {
+            model.obstacle_shapes[index].signed_distance(rotate_inverse(body.rigid.quaternion, arm)) < 0.0
+        }
+    }
+}
+
+/// Whether `point` lies inside any body.
+fn is_solid(simulation: &Simulation, point: [f64; 3]) -> bool {
+    simulation.state.bodies.iter().any(|body| body_contains(simulation, body, point))
+}
+
+/// Velocity component `component` at the centre of cell `index`: the mean of the two faces of
+/// the cell it lives on (the upper face wraps along periodic axes; a bounded z axis stores both
+/// boundary faces).
+fn centred_velocity(simulation: &Simulation, component: usize, index: [usize; 3]) -> f64 {
+    let grid = &simulation.grid;
+    let field: &Field = &simulation.state.fluid.velocity.components[component];
+    let [i, j, k] = index;
+    let mut next = index;
+    next[component] += 1;
+    if component < 2 {
+        next[component] %= grid.cells[component];
+    } else if next[2] >= field.shape[2] {
+        next[2] = 0;
+    }
+    0.5 * (field.data[field.index(i, j, k)] + field.data[field.index(next[0], next[1], next[2])])
+}
+
+/// The whole flow at the cell centres, x fastest (`i + nx * (j + ny * k)`), for export.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellCentredFields {
+    pub cells: [usize; 3],
+    pub spacing: f64,
+    /// u, v, w at the cell centres, as [`field_planes`] samples them.
+    pub velocity: [Vec<f64>; 3],
+    pub pressure: Vec<f64>,
+    /// 1 where the cell centre lies inside a squirmer or an obstacle, else 0.
+    pub solid: Vec<u8>,
+}
+
+/// Velocity, pressure and solid mask at every cell centre. The mask visits only the cells in
+/// each body's bounding box (a full test of every cell against every body would take minutes
+/// at the paper's size).
+pub fn cell_centred_fields(simulation: &Simulation) -> CellCentredFields {
+    let grid = &simulation.grid;
+    let [nx, ny, nz] = grid.cells;
+    let count = nx * ny * nz;
+    let mut velocity: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(count));
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                for (component, values) in velocity.iter_mut().enumerate() {
+                    values.push(centred_velocity(simulation, component, [i, j, k]));
+                }
             }
         }
-    })
+    }
+    let mut solid = vec![0u8; count];
+    let model = &simulation.collision_model;
+    let periodic = model.periodic_box.periodic;
+    for body in &simulation.state.bodies {
+        let reach = match body.kind {
+            BodyKind::Squirmer => simulation.squirmer.radius,
+            BodyKind::Obstacle { index } => {
+                let shape = &model.obstacle_shapes[index];
+                shape.in_plane_extent().hypot(0.5 * shape.height())
+            }
+        };
+        // Cell index ranges covering centre +- reach, wrapped along periodic axes.
+        let ranges: [Vec<usize>; 3] = std::array::from_fn(|axis| {
+            let low = ((body.rigid.position[axis] - reach) / grid.spacing - 0.5).floor() as i64;
+            let high = ((body.rigid.position[axis] + reach) / grid.spacing - 0.5).ceil() as i64;
+            let cells = grid.cells[axis] as i64;
+            let mut indices: Vec<usize> = (low..=high)
+                .filter_map(|n| {
+                    if periodic[axis] {
+                        Some(n.rem_euclid(cells) as usize)
+                    } else {
+                        (0..cells).contains(&n).then_some(n as usize)
+                    }
+                })
+                .collect();
+            indices.sort_unstable();
+            indices.dedup();
+            indices
+        });
+        for &k in &ranges[2] {
+            for &j in &ranges[1] {
+                for &i in &ranges[0] {
+                    let cell = i + nx * (j + ny * k);
+                    if solid[cell] == 0
+                        && body_contains(simulation, body, grid.node_position(Location::Centre, [i, j, k]))
+                    {
+                        solid[cell] = 1;
+                    }
+                }
+            }
+        }
+    }
+    let pressure = simulation.state.fluid.pressure.data.clone();
+    CellCentredFields { cells: grid.cells, spacing: grid.spacing, velocity, pressure, solid }
 }
 
 /// The two cell-centre layers along `axis` that bracket `coordinate`, the weight of the upper
@@ -108,19 +203,7 @@ fn bracketing_layers(grid: &Grid, axis: usize, coordinate: f64) -> (usize, usize
 pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
     let grid = &simulation.grid;
     let fluid = &simulation.state.fluid;
-    let components = &fluid.velocity.components;
-    let centred = |component: usize, index: [usize; 3]| {
-        let field: &Field = &components[component];
-        let [i, j, k] = index;
-        let mut next = index;
-        next[component] += 1;
-        if component < 2 {
-            next[component] %= grid.cells[component];
-        } else if next[2] >= field.shape[2] {
-            next[2] = 0;
-        }
-        0.5 * (field.data[field.index(i, j, k)] + field.data[field.index(next[0], next[1], next[2])])
-    };
+    let centred = |component: usize, index: [usize; 3]| centred_velocity(simulation, component, index);
     let sample = |index: [usize; 3]| {
         let [i, j, k] = index;
         [centred(0, index), centred(1, index), centred(2, index), fluid.pressure.data[fluid.pressure.index(i, j, k)]]
