@@ -65,3 +65,28 @@ fn python_mcap_reader_accepts_a_resumed_segment_and_a_repaired_one() {
     assert!(!report.already_complete);
     check_with_python(&torn, &[]);
 }
+
+/// The README's Python recipe (`tests/python/read_segment.py`) reads every message of every
+/// complete chunk of a torn segment, as squirm's own reader does, and the whole of a complete
+/// one. (Python's readers in their default log-time order yield nothing from a torn file.)
+#[test]
+fn the_readme_python_recipe_reads_a_torn_segment() {
+    let dir = fresh_dir("python_recipe_torn");
+    write_segment(&segment_path(&dir, 0), (0..8).map(|k| 10 * k), 2, false, true, &ChannelSequences::new(), 3);
+    let complete = std::fs::read(segment_path(&dir, 0)).expect("read");
+    let torn_dir = fresh_dir("python_recipe_torn_cut");
+    std::fs::create_dir_all(torn_dir.join("log")).expect("log folder");
+    std::fs::write(segment_path(&torn_dir, 0), &complete[..complete.len() * 2 / 3]).expect("write torn copy");
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/read_segment.py");
+    for run in [&dir, &torn_dir] {
+        let log = squirm::log::read_run_log(run).expect("squirm reads it");
+        let output =
+            Command::new(python_env::python()).arg(script).arg(segment_path(run, 0)).output().expect("run python");
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(output.status.success(), "{stdout}{}", String::from_utf8_lossy(&output.stderr));
+        let steps: Vec<u64> = log.particles.iter().map(|record| record.step).collect();
+        assert!(!steps.is_empty());
+        let expected = format!("/particles {} {} {}", steps.len(), steps[0], steps[steps.len() - 1]);
+        assert!(stdout.lines().any(|line| line == expected), "{expected} not in:\n{stdout}");
+    }
+}
