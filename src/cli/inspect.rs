@@ -5,9 +5,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::checkpoint;
-use crate::log::describe_log;
 use crate::log::segment_paths;
 use crate::log::verify_segment;
+use crate::log::{describe_log, describe_segment};
 
 use super::{CliError, newest_valid_checkpoint};
 
@@ -80,6 +80,55 @@ pub fn hash(path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
+/// `info` of one segment: a complete one must verify; a torn one is described as far as it
+/// can be read, and said to be torn.
+fn segment_info(path: &Path, json: bool) -> Result<(), CliError> {
+    let verified = verify_segment(path);
+    let info = describe_segment(path).map_err(|e| CliError::Failure(e.to_string()))?;
+    if let Err(error) = verified
+        && info.report.complete
+    {
+        return Err(CliError::Failure(error.to_string()));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&info).expect("info serializes"));
+        return Ok(());
+    }
+    let report = &info.report;
+    let version = report.version.as_deref().unwrap_or("unknown");
+    let state = if report.complete { "complete" } else { "torn" };
+    println!(
+        "segment {}: {state}, {} bytes, {} chunks, {} messages, squirm {version}",
+        path.display(),
+        report.bytes,
+        report.chunks,
+        report.messages
+    );
+    let steps = report.channels.values().filter_map(|channel| channel.first_step.zip(channel.last_step));
+    let span = steps.reduce(|(first, last), (a, b)| (first.min(a), last.max(b)));
+    if let (Some((first, last)), Some(start), Some(end)) = (span, info.first_time, info.last_time) {
+        println!("  steps {first} to {last}, t = {start} to {end}");
+    }
+    for (topic, channel) in &report.channels {
+        let steps = match (channel.first_step, channel.last_step) {
+            (Some(first), Some(last)) => format!(", steps {first} to {last}"),
+            _ => String::new(),
+        };
+        println!("  {topic:<24} {:<22} {} messages{steps}", channel.schema, channel.messages);
+    }
+    if !report.complete {
+        println!(
+            "torn: the writing process stopped early; the above is what its {} complete chunks hold, and what \
+             `squirm resume` on the run folder keeps when it repairs the segment",
+            report.chunks
+        );
+        if let Some(warning) = &report.warning {
+            println!("  {warning}");
+        }
+    }
+    Ok(())
+}
+
 #[derive(Serialize)]
 struct CheckpointInfo {
     file: String,
@@ -91,27 +140,7 @@ struct CheckpointInfo {
 /// `squirm info PATH [--json]`.
 pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
     if is_extension(path, "mcap") {
-        let report = verify_segment(path).map_err(|e| CliError::Failure(e.to_string()))?;
-        if json {
-            println!("{}", serde_json::to_string_pretty(&report).expect("report serializes"));
-        } else {
-            let version = report.version.as_deref().unwrap_or("unknown");
-            println!(
-                "segment {}: {} bytes, {} chunks, {} messages, squirm {version}",
-                path.display(),
-                report.bytes,
-                report.chunks,
-                report.messages
-            );
-            for (topic, channel) in &report.channels {
-                let steps = match (channel.first_step, channel.last_step) {
-                    (Some(first), Some(last)) => format!(", steps {first} to {last}"),
-                    _ => String::new(),
-                };
-                println!("  {topic:<24} {:<22} {} messages{steps}", channel.schema, channel.messages);
-            }
-        }
-        return Ok(());
+        return segment_info(path, json);
     }
     if !path.is_dir() {
         let header = checkpoint::read_header(path).map_err(|e| CliError::Failure(e.to_string()))?;

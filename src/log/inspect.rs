@@ -34,10 +34,80 @@ pub struct ChannelInfo {
     pub last_step: Option<u64>,
 }
 
-/// Just the step of a squirm record; the other fields are skipped unread.
+/// Just the step and time of a squirm record; the other fields are skipped unread.
 #[derive(Deserialize)]
 struct StepOnly {
     step: u64,
+    time: f64,
+}
+
+/// One segment on its own, complete or torn: what a reader gets from it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentInfo {
+    #[serde(flatten)]
+    pub report: SegmentReport,
+    /// Simulated time of the earliest and latest squirm record read.
+    pub first_time: Option<f64>,
+    pub last_time: Option<f64>,
+}
+
+/// Describe one segment, reading a torn one up to its last complete chunk (`report.complete`
+/// says which it is, `report.warning` what a tear lost).
+pub fn describe_segment(path: &Path) -> Result<SegmentInfo, LogError> {
+    describe(path).map(|(info, _)| info)
+}
+
+/// The segment, and the steps of each squirm channel.
+fn describe(path: &Path) -> Result<(SegmentInfo, BTreeMap<String, BTreeSet<u64>>), LogError> {
+    let mut channel_steps: BTreeMap<u16, (u64, BTreeSet<u64>)> = BTreeMap::new();
+    let mut times: Option<(f64, f64)> = None;
+    let scan = scan_segment(path, Mode::Read, &mut |tables, batch| {
+        let mut found = Vec::with_capacity(batch.len());
+        for message in batch {
+            found.push((message.channel_id, step_of(tables, message.channel_id, &message.data)?));
+        }
+        for (channel_id, record) in found {
+            let entry = channel_steps.entry(channel_id).or_default();
+            entry.0 += 1;
+            if let Some(record) = record {
+                entry.1.insert(record.step);
+                let (first, last) = times.get_or_insert((record.time, record.time));
+                *first = first.min(record.time);
+                *last = last.max(record.time);
+            }
+        }
+        Ok(())
+    })?;
+    let mut report = SegmentReport {
+        path: path.to_path_buf(),
+        complete: scan.complete,
+        bytes: scan.bytes,
+        chunks: scan.chunks,
+        messages: scan.messages,
+        version: scan.version(),
+        channels: BTreeMap::new(),
+        warning: scan.warning.clone(),
+    };
+    let mut steps: BTreeMap<String, BTreeSet<u64>> = BTreeMap::new();
+    for (id, channel) in &scan.tables.channels {
+        let (messages, channel_steps) = channel_steps.remove(id).unwrap_or_default();
+        let schema = scan.tables.schemas.get(&channel.schema_id).map(|schema| schema.name.clone()).unwrap_or_default();
+        report.channels.insert(
+            channel.topic.clone(),
+            ChannelReport {
+                schema,
+                messages,
+                first_step: channel_steps.first().copied(),
+                last_step: channel_steps.last().copied(),
+            },
+        );
+        if is_squirm_topic(&channel.topic) {
+            steps.insert(channel.topic.clone(), channel_steps);
+        }
+    }
+    let info =
+        SegmentInfo { report, first_time: times.map(|(first, _)| first), last_time: times.map(|(_, last)| last) };
+    Ok((info, steps))
 }
 
 /// Describe the log of `run_dir`: every segment, and every channel with its message count and
@@ -51,48 +121,12 @@ pub fn describe_log(run_dir: &Path) -> Result<LogInfo, LogError> {
     let mut warnings = Vec::new();
     let mut steps: BTreeMap<String, BTreeSet<u64>> = BTreeMap::new();
     for (_, path) in segment_list {
-        let mut channel_steps: BTreeMap<u16, (u64, BTreeSet<u64>)> = BTreeMap::new();
-        let scan = scan_segment(&path, Mode::Read, &mut |tables, batch| {
-            let mut found = Vec::with_capacity(batch.len());
-            for message in batch {
-                found.push((message.channel_id, step_of(tables, message.channel_id, &message.data)?));
-            }
-            for (channel_id, step) in found {
-                let entry = channel_steps.entry(channel_id).or_default();
-                entry.0 += 1;
-                entry.1.extend(step);
-            }
-            Ok(())
-        })?;
-        let mut report = SegmentReport {
-            path: path.clone(),
-            complete: scan.complete,
-            bytes: scan.bytes,
-            chunks: scan.chunks,
-            messages: scan.messages,
-            version: scan.version(),
-            channels: BTreeMap::new(),
-            warning: scan.warning.clone(),
-        };
-        for (id, channel) in &scan.tables.channels {
-            let (messages, channel_steps) = channel_steps.remove(id).unwrap_or_default();
-            let schema =
-                scan.tables.schemas.get(&channel.schema_id).map(|schema| schema.name.clone()).unwrap_or_default();
-            if is_squirm_topic(&channel.topic) {
-                steps.entry(channel.topic.clone()).or_default().extend(&channel_steps);
-            }
-            report.channels.insert(
-                channel.topic.clone(),
-                ChannelReport {
-                    schema,
-                    messages,
-                    first_step: channel_steps.first().copied(),
-                    last_step: channel_steps.last().copied(),
-                },
-            );
+        let (info, segment_steps) = describe(&path)?;
+        for (topic, topic_steps) in segment_steps {
+            steps.entry(topic).or_default().extend(topic_steps);
         }
-        warnings.extend(report.warning.clone());
-        segments.push(report);
+        warnings.extend(info.report.warning.clone());
+        segments.push(info.report);
     }
     let mut channels: BTreeMap<String, ChannelInfo> = BTreeMap::new();
     for segment in &segments {
@@ -121,15 +155,15 @@ fn is_squirm_topic(topic: &str) -> bool {
     expected_schema(topic).is_some() && !topic.starts_with(FOXGLOVE_TOPICS_PREFIX)
 }
 
-/// The step of a squirm message, `None` for other channels.
-fn step_of(tables: &Tables, channel_id: u16, data: &[u8]) -> Result<Option<u64>, BatchError> {
+/// The step and time of a squirm message, `None` for other channels.
+fn step_of(tables: &Tables, channel_id: u16, data: &[u8]) -> Result<Option<StepOnly>, BatchError> {
     let channel = tables.channel(channel_id)?;
     if !is_squirm_topic(&channel.topic) {
         return Ok(None);
     }
-    serde_json::from_slice::<StepOnly>(data).map(|record| Some(record.step)).map_err(|error| {
+    serde_json::from_slice::<StepOnly>(data).map(Some).map_err(|error| {
         BatchError::Invalid(format!(
-            "{} message has no readable step: {}",
+            "{} message has no readable step and time: {}",
             channel.topic,
             super::one_line(&error.to_string())
         ))

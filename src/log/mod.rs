@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 pub use foxglove::ObstacleDrawing;
-pub use inspect::{ChannelInfo, LogInfo, describe_log};
+pub use inspect::{ChannelInfo, LogInfo, SegmentInfo, describe_log, describe_segment};
 pub use reader::{ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, repair_segment, verify_segment};
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
 

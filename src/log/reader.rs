@@ -546,6 +546,33 @@ fn looks_complete(path: &Path) -> Result<bool, LogError> {
     Ok(tail[0] == op::FOOTER && tail[1..9] == 20u64.to_le_bytes() && &tail[29..] == MAGIC)
 }
 
+/// What an incomplete file lacks at its end: the closing magic alone (the footer record is the
+/// last thing in the file, followed by part of the magic or none of it), or summary and footer.
+fn missing_tail(path: &Path) -> Result<String, LogError> {
+    let read_error = |error| LogError::io(path, "read the log segment", error);
+    let mut file = File::open(path).map_err(read_error)?;
+    let length = file.metadata().map_err(read_error)?.len();
+    let tail_length = (FOOTER_RECORD_BYTES + MAGIC.len() as u64).min(length);
+    file.seek(SeekFrom::Start(length - tail_length)).map_err(read_error)?;
+    let mut tail = vec![0u8; tail_length as usize];
+    file.read_exact(&mut tail).map_err(read_error)?;
+    for kept in (0..MAGIC.len()).rev() {
+        let footer_length = FOOTER_RECORD_BYTES as usize;
+        if length < (MAGIC.len() + footer_length + kept) as u64 || tail.len() < footer_length + kept {
+            continue;
+        }
+        let footer = &tail[tail.len() - kept - footer_length..tail.len() - kept];
+        if footer[0] == op::FOOTER && footer[1..9] == 20u64.to_le_bytes() && tail[tail.len() - kept..] == MAGIC[..kept]
+        {
+            return Ok(format!(
+                "summary and footer are complete but the closing magic after them is not ({kept} of its {} bytes)",
+                MAGIC.len()
+            ));
+        }
+    }
+    Ok("no summary and footer: the writing process stopped early".to_string())
+}
+
 /// Reads records sequentially, keeping the data and summary section CRCs.
 struct RecordSource {
     reader: BufReader<File>,
@@ -683,10 +710,8 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
         return Err(LogError::NotMcap { path: path.to_path_buf() });
     }
     if mode == Mode::Verify && !complete_tail {
-        return Err(LogError::corrupt(
-            path,
-            "no summary and footer: the writing process stopped early (`squirm resume` repairs the segment)",
-        ));
+        let missing = missing_tail(path)?;
+        return Err(LogError::corrupt(path, format!("{missing} (`squirm resume` repairs the segment)")));
     }
     let outcome = scan_records(&mut source, mode, &mut scan, on_batch);
     match outcome {
@@ -699,9 +724,9 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
             Err(LogError::corrupt(path, reason))
         }
         Err(BatchError::Invalid(reason)) => {
+            let missing = missing_tail(path)?;
             scan.warning = Some(format!(
-                "{}: torn segment (no summary or footer; the writing process stopped early): \
-                 kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}",
+                "{}: torn segment ({missing}): kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}",
                 path.display(),
                 scan.chunks,
                 scan.messages,
