@@ -6,8 +6,9 @@
 //! delta function, direct forcing, Eqs. 1-3 and 21-29), `coupling` (the implicit particle-fluid
 //! coupling), `collisions` (Eq. 4), `obstacles`
 //! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
-//! and the run loop), `log` (MCAP), `checkpoint`, `replay` (the statistics of Sec. III),
-//! `config` and `cli`; `diff` compares two runs (`squirm diff`); `random` is the seeded generator of the random placement.
+//! and the run loop), `log` (MCAP), `checkpoint`, `export` (VTK files for ParaView), `replay`
+//! (the statistics of Sec. III), `diff` (where two runs part), `config` and `cli`; `random` is
+//! the seeded generator of the random placement.
 
 // Index loops mirror the component and axis sums of the equations.
 #![allow(clippy::needless_range_loop)]
@@ -18,6 +19,7 @@ pub mod collisions;
 pub mod config;
 pub mod coupling;
 pub mod diff;
+pub mod export;
 pub mod fluid;
 pub mod grid;
 pub mod log;

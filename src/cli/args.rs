@@ -34,6 +34,8 @@ pub enum Command {
     Replay(ReplayArgs),
     /// Where two runs part: two run folders, checkpoints or log segments (exit 0 identical, 1 differ).
     Diff(DiffArgs),
+    /// Write a checkpoint's 3-D fields and bodies as VTK files for ParaView.
+    Export(ExportArgs),
     /// Describe a run folder, a checkpoint or a log segment.
     Info {
         path: PathBuf,
@@ -119,4 +121,17 @@ pub struct DiffArgs {
     /// Print one JSON document instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Step of the checkpoint to export [default: the newest that verifies].
+    #[arg(long)]
+    pub step: Option<u64>,
+    /// The fields file, ending in .vti; the bodies go beside it as <stem>-bodies.vtp and
+    /// <stem>-obstacles.vtp [default: DIR/export/step-NNNNNNNN.vti].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }

@@ -5,6 +5,7 @@
 
 pub mod args;
 mod diff;
+mod export;
 mod inspect;
 mod replay;
 mod session;
@@ -64,6 +65,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Info { path, json } => inspect::info(&path, json),
         Command::Replay(args) => replay::replay(args),
         Command::Diff(args) => diff::diff(args),
+        Command::Export(args) => export::export(args),
     }
 }
 
