@@ -5,34 +5,12 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use common::cli::{assert_usage_error, squirm, stderr};
 use common::repo_path;
 
-fn squirm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("squirm-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// Exit code 2 and exactly one `error:` line that mentions `needle`.
-fn assert_usage_error(output: &Output, needle: &str) {
-    let text = stderr(output);
-    assert_eq!(output.status.code(), Some(2), "stderr: {text}");
-    let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 1, "one line expected: {text}");
-    assert!(lines[0].starts_with("error: "), "{text}");
-    assert!(lines[0].contains(needle), "`{needle}` not named: {text}");
-    assert!(!text.contains("panicked"), "{text}");
+    common::cli::scratch("cli", name)
 }
 
 const SMALL: &str = "runs/regression/monolayer_wedge.toml";

@@ -4,11 +4,12 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::checkpoint;
+use crate::checkpoint::{self, CheckpointError};
 use crate::log::describe_log;
 use crate::log::segment_paths;
 use crate::log::verify_segment;
 
+use super::run_folder::{LockState, lock_state};
 use super::{CliError, newest_valid_checkpoint};
 
 fn is_extension(path: &Path, extension: &str) -> bool {
@@ -29,14 +30,36 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
             }
             Err(e) => faults.push(format!("{}: cannot read ({e})", run_toml.display())),
         }
+        let live = match lock_state(path) {
+            LockState::Held(pid) => Some(pid),
+            LockState::Free => None,
+        };
         for (_, checkpoint_path) in checkpoint::list(&path.join("checkpoints")) {
-            checked += 1;
-            if let Err(e) = checkpoint::read(&checkpoint_path) {
-                faults.push(e.to_string());
+            match checkpoint::read(&checkpoint_path) {
+                // A live run prunes old checkpoints: one gone since the listing was not damaged.
+                Err(CheckpointError::Io { source, .. })
+                    if live.is_some() && source.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    checked += 1;
+                    faults.push(e.to_string());
+                }
+                Ok(_) => checked += 1,
             }
         }
         match segment_paths(path) {
-            Ok(segments) => {
+            Ok(mut segments) => {
+                // The newest segment of a live run is still being written: it has no summary yet,
+                // and that is not damage.
+                if let Some(pid) = live
+                    && let Some((_, open)) = segments.pop()
+                {
+                    let holder = pid.map_or("another process".to_string(), |pid| format!("process {pid}"));
+                    println!(
+                        "in progress: {} is being written by {holder}; {} is open and not checked",
+                        path.display(),
+                        open.display()
+                    );
+                }
                 for (_, segment) in segments {
                     checked += 1;
                     if let Err(e) = verify_segment(&segment) {

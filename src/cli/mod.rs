@@ -6,6 +6,7 @@
 pub mod args;
 mod inspect;
 mod replay;
+mod run_folder;
 mod session;
 
 use std::path::{Path, PathBuf};
@@ -19,6 +20,7 @@ use crate::simulation::serialize::restore;
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
 use args::{Cli, Command, ResumeArgs, RunArgs};
+use run_folder::{Claim, holds_run};
 use session::{LOG_SEQUENCES_PART, SegmentStart, Session, config_hash};
 
 /// A failure, mapped to an exit code in one place.
@@ -105,11 +107,6 @@ fn check_memory(config: &Config) -> Result<(), CliError> {
     }
 }
 
-/// A run folder holds a run when any of its run files exist.
-fn holds_run(dir: &Path) -> bool {
-    ["run.toml", "log", "checkpoints"].iter().any(|name| dir.join(name).exists())
-}
-
 fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     let (text, source) = match &args.config {
         Some(path) => (
@@ -138,27 +135,28 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "quickstart".into());
     let run_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(stem));
-    if holds_run(&run_dir) {
-        if !args.force {
-            return Err(CliError::Usage(format!(
-                "{}: already holds a run; choose another --out, or pass --force to replace it",
-                run_dir.display()
-            )));
-        }
-        for name in ["run.toml", "log", "checkpoints", "stats"] {
-            let path = run_dir.join(name);
-            let removed = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
-            if let Err(e) = removed
-                && path.exists()
-            {
-                return Err(CliError::Failure(format!("{}: cannot remove ({e})", path.display())));
-            }
-        }
+    let refuse_existing = || {
+        CliError::Usage(format!(
+            "{}: already holds a run; choose another --out, or pass --force to replace it",
+            run_dir.display()
+        ))
+    };
+    // Refused early for a quick answer; decided again below under the lock.
+    if holds_run(&run_dir) && !args.force {
+        return Err(refuse_existing());
     }
+    // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
     let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
     std::fs::create_dir_all(&run_dir)
         .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
+    let mut claim = Claim::new(&run_dir)?;
+    if holds_run(&run_dir) {
+        if !args.force {
+            return Err(refuse_existing());
+        }
+        claim.replace_old_run(&run_dir)?;
+    }
     let config_text = config.to_toml();
     let run_toml = run_dir.join("run.toml");
     std::fs::write(&run_toml, &config_text)
@@ -170,7 +168,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         end_step: config.time.steps,
         quiet: args.quiet,
     };
-    let session = Session::open(&run_dir, &config, &config_text, &start)?;
+    let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
     drive(&mut simulation, session, config.time.steps, args.quiet)
 }
 
@@ -204,7 +202,10 @@ fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet
         }
         Err(RunFailure::BlowUp(blow_up)) => {
             // Keep everything written so far: close the log cleanly, no checkpoint of a bad state.
-            let message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
+            let mut message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
+            if let Some(aside) = session.replaced_run() {
+                message.push_str(&format!(" (the run --force replaced is kept in {})", aside.display()));
+            }
             drop(session);
             Err(CliError::Failure(message))
         }
@@ -243,6 +244,9 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
     let run_toml = args.dir.join("run.toml");
     let config_text = std::fs::read_to_string(&run_toml)
         .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
+    // Locked once the folder is known to be a run's (no lock file is left anywhere else), and
+    // before anything in it is read for use or repaired.
+    let claim = Claim::new(&args.dir)?;
     let config = Config::from_toml_with_overrides(&config_text, &[])
         .map_err(|e| CliError::Usage(format!("{}: {e}", run_toml.display())))?;
     let loaded = newest_valid_checkpoint(&args.dir, true)?;
@@ -275,6 +279,6 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
     };
     let segment_start =
         SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
-    let session = Session::open(&args.dir, &config, &config_text, &segment_start)?;
+    let session = Session::open(&args.dir, &config, &config_text, &segment_start, claim)?;
     drive(&mut simulation, session, end_step, args.quiet)
 }

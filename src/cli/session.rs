@@ -18,6 +18,7 @@ use crate::simulation::serialize::{state_hash, state_parts};
 use crate::simulation::{Observer, Simulation, observe};
 
 use super::CliError;
+use super::run_folder::Claim;
 
 /// Name of the checkpoint part holding the log's per-channel sequence counters.
 pub const LOG_SEQUENCES_PART: &str = "log_sequences";
@@ -37,6 +38,8 @@ pub struct Session {
     writer: Option<SegmentWriter>,
     progress: ProgressBar,
     last_checkpoint_step: Option<u64>,
+    /// The folder's lock, held for the whole session, and the run a `--force` replaced.
+    claim: Claim,
 }
 
 /// blake3 of the resolved configuration text.
@@ -73,8 +76,15 @@ fn wedge_apex(shape: &BodyShape) -> [f64; 3] {
 }
 
 impl Session {
-    /// Open the next log segment of `run_dir` and a progress bar up to `end_step`.
-    pub fn open(run_dir: &Path, config: &Config, config_text: &str, start: &SegmentStart) -> Result<Self, CliError> {
+    /// Open the next log segment of `run_dir` (locked by `claim`) and a progress bar up to
+    /// `end_step`.
+    pub fn open(
+        run_dir: &Path,
+        config: &Config,
+        config_text: &str,
+        start: &SegmentStart,
+        claim: Claim,
+    ) -> Result<Self, CliError> {
         let SegmentStart { segment, sequences, start_step, end_step, quiet } = start;
         let (segment, start_step, end_step, quiet) = (*segment, *start_step, *end_step, *quiet);
         let metadata = LogMetadata {
@@ -112,7 +122,13 @@ impl Session {
             writer: Some(writer),
             progress,
             last_checkpoint_step: None,
+            claim,
         })
+    }
+
+    /// Where the run that `--force` replaced is still kept (the session has no checkpoint yet).
+    pub fn replaced_run(&self) -> Option<&Path> {
+        self.claim.replaced_run()
     }
 
     fn writer(&mut self) -> &mut SegmentWriter {
@@ -136,6 +152,7 @@ impl Session {
         checkpoint::prune(&directory, simulation.config.output.keep_checkpoints)
             .map_err(|e| CliError::Failure(e.to_string()))?;
         self.last_checkpoint_step = Some(simulation.state.step);
+        self.claim.checkpoint_written();
         Ok(path)
     }
 

@@ -3,6 +3,8 @@
 //! quantity over the last window of a run, reporting how much it still changed.
 #![allow(dead_code)]
 
+pub mod cli;
+
 use std::path::{Path, PathBuf};
 
 use squirm::config::Config;

@@ -1,0 +1,36 @@
+//! Running the real binary in temporary folders, and the contract's shape of an error.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+pub fn squirm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
+}
+
+/// An empty folder of its own for the test `name` of the test binary `suite`.
+pub fn scratch(suite: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("squirm-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// Exit `code` and exactly one `error:` line on stderr that mentions `needle`.
+pub fn assert_one_error(output: &Output, code: i32, needle: &str) {
+    let text = stderr(output);
+    assert_eq!(output.status.code(), Some(code), "stderr: {text}");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1, "one line expected: {text}");
+    assert!(lines[0].starts_with("error: "), "{text}");
+    assert!(lines[0].contains(needle), "`{needle}` not named: {text}");
+    assert!(!text.contains("panicked") && !text.contains("internal error"), "{text}");
+}
+
+/// Exit code 2 and exactly one `error:` line that mentions `needle`.
+pub fn assert_usage_error(output: &Output, needle: &str) {
+    assert_one_error(output, 2, needle);
+}

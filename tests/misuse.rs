@@ -1,0 +1,161 @@
+//! Issue 11, "no run folder ever loses data silently": the binary used as a hostile user would,
+//! one regression test per case of the issue, named for the bug it pins. Every case runs on a
+//! 16^3 periodic box with one squirmer (a few hundredths of a second per run).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::cli::{assert_one_error, assert_usage_error, squirm, stderr};
+
+const TINY: &str = "\
+[domain]
+length = [8.0, 8.0, 8.0]
+cells = [16, 16, 16]
+boundary = [\"periodic\", \"periodic\", \"periodic\"]
+[time]
+dt = 0.01
+steps = 20
+[[squirmers.list]]
+position = [4.0, 4.0, 4.0]
+orientation = [0.0, 0.0, 1.0]
+[output]
+log_every = 2
+field_every = 10
+checkpoint_every = 10
+";
+
+/// A scratch folder holding `tiny.toml`; returns (folder, config path).
+fn setup(name: &str) -> (PathBuf, String) {
+    let dir = common::cli::scratch("misuse", name);
+    let config = dir.join("tiny.toml");
+    std::fs::write(&config, TINY).unwrap();
+    (dir, config.to_string_lossy().into_owned())
+}
+
+fn run(config: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["run", config, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(extra);
+    squirm(&args)
+}
+
+fn succeeded(output: std::process::Output) -> std::process::Output {
+    assert!(output.status.success(), "{}", stderr(&output));
+    output
+}
+
+/// Every file under `dir` with its bytes, the lock file aside (it names the last holder).
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(folder) = pending.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path);
+            } else if path.file_name().unwrap() != "squirm.lock" {
+                files.push((path.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn spawn(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
+}
+
+fn interrupt(child: &Child) {
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+}
+
+/// Wait until `dir`'s lock file names `pid` (the run holds the folder).
+fn wait_for_lock(dir: &Path, pid: u32) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while std::fs::read_to_string(dir.join("squirm.lock")).ok().and_then(|t| t.trim().parse().ok()) != Some(pid) {
+        assert!(Instant::now() < deadline, "the run never took its lock");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn force_with_a_failing_configuration_keeps_the_old_run() {
+    let (dir, config) = setup("force");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &[]));
+    let before = snapshot(&out);
+    // An impossible placement, a grid beyond memory, an obstacle wider than the box: each used
+    // to be found only after the old run was deleted.
+    for bad in [
+        "squirmers.random.count=1000",
+        "domain.cells=[4096,4096,4096]",
+        "obstacles=[{shape=\"sphere\",center=[4.0,4.0,4.0],radius=3.9}]",
+    ] {
+        let output = run(&config, &out, &["--force", "--set", bad]);
+        assert_eq!(output.status.code(), Some(2), "{bad}: {}", stderr(&output));
+        assert_eq!(snapshot(&out), before, "{bad}: the old run must be untouched");
+    }
+    // A forced run that starts replaces the old one, and keeps nothing of it once it has a
+    // checkpoint.
+    succeeded(run(&config, &out, &["--force", "--steps", "10"]));
+    assert!(!out.join("replaced-run").exists());
+    assert!(out.join("checkpoints/step-00000010.ckpt").exists());
+    assert!(!out.join("checkpoints/step-00000020.ckpt").exists(), "the old run's checkpoints are gone");
+}
+
+#[test]
+fn force_keeps_the_old_run_aside_until_the_new_run_has_a_checkpoint() {
+    let (dir, config) = setup("force-aside");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &[]));
+    let before = snapshot(&out);
+    // The new run blows up at its first step, before any checkpoint: the old run is kept whole.
+    let blow_up = ["--force", "--set", "fluid.initial=\"taylor-green\"", "--set", "time.dt=0.5"];
+    let output = run(&config, &out, &blow_up);
+    assert_one_error(&output, 1, "replaced-run");
+    assert_eq!(snapshot(&out.join("replaced-run")), before);
+    // A second --force does not guess which of the two runs is wanted.
+    assert_usage_error(&run(&config, &out, &["--force"]), "replaced-run");
+    assert_eq!(snapshot(&out.join("replaced-run")), before);
+}
+
+#[test]
+fn a_second_process_on_a_run_folder_in_use_is_refused() {
+    let (dir, config) = setup("lock");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "10"]));
+    let child = spawn(&["resume", out.to_str().unwrap(), "--steps", "100000000", "--quiet"]);
+    wait_for_lock(&out, child.id());
+    let pid = child.id().to_string();
+    let started = Instant::now();
+    assert_usage_error(&squirm(&["resume", out.to_str().unwrap(), "--steps", "10", "--quiet"]), &pid);
+    assert_usage_error(&run(&config, &out, &["--force"]), &pid);
+    assert!(started.elapsed() < Duration::from_secs(5), "refused at once, not after waiting");
+    // verify says the run is in progress instead of suggesting a resume of a torn segment.
+    let verify = squirm(&["verify", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&verify.stdout);
+    assert!(verify.status.success(), "{}{text}", stderr(&verify));
+    assert!(text.contains("in progress") && text.contains(&pid), "{text}");
+    interrupt(&child);
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+    // The holder has gone: the folder is free again, and the log of both segments is whole.
+    succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "2", "--quiet"]));
+    succeeded(squirm(&["verify", out.to_str().unwrap()]));
+}
+
+#[test]
+fn a_killed_holder_does_not_block_its_run_folder() {
+    let (dir, config) = setup("lock-killed");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "10"]));
+    let mut child = spawn(&["resume", out.to_str().unwrap(), "--steps", "100000000", "--quiet"]);
+    wait_for_lock(&out, child.id());
+    child.kill().unwrap();
+    child.wait().unwrap();
+    succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "2", "--quiet"]));
+}
