@@ -159,3 +159,150 @@ fn a_killed_holder_does_not_block_its_run_folder() {
     child.wait().unwrap();
     succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "2", "--quiet"]));
 }
+
+/// `run` of the tiny case with `--set` overrides must fail at once: exit 2, one `error:` line
+/// naming `needle`.
+fn assert_refused_at_once(dir: &Path, config: &str, overrides: &[&str], needle: &str) {
+    let mut args = Vec::new();
+    for set in overrides {
+        args.extend(["--set", set]);
+    }
+    let started = Instant::now();
+    let output = run(config, &dir.join("refused"), &args);
+    assert_usage_error(&output, needle);
+    assert!(started.elapsed() < Duration::from_secs(3), "{overrides:?} took {:?}", started.elapsed());
+    assert!(!dir.join("refused/run.toml").exists(), "{overrides:?}: nothing may be written");
+}
+
+#[test]
+fn absurd_values_that_panicked_are_refused() {
+    let (dir, config) = setup("panics");
+    assert_refused_at_once(&dir, &config, &["squirmers.radius=1e300"], "squirmers.radius");
+    let count = ["squirmers.list=[]", "squirmers.random.count=9223372036854775807"];
+    assert_refused_at_once(&dir, &config, &count, "squirmers.random");
+}
+
+#[test]
+fn absurd_sizes_that_aborted_on_allocation_are_refused() {
+    let (dir, config) = setup("aborts");
+    let huge_sphere = "obstacles=[{shape=\"sphere\",center=[4.0,4.0,4.0],radius=1e6}]";
+    assert_refused_at_once(&dir, &config, &["squirmers.list=[]", huge_sphere], "obstacles[0]");
+    let count = ["squirmers.list=[]", "squirmers.random.count=1000000000000"];
+    assert_refused_at_once(&dir, &config, &count, "squirmers.random");
+    // A body wider than the periodic box overlaps its own image.
+    let wide_cylinder = "obstacles=[{shape=\"cylinder\",center=[4.0,4.0,4.0],radius=4.5,height=2.0}]";
+    assert_refused_at_once(&dir, &config, &["squirmers.list=[]", wide_cylinder], "periodic image");
+
+    // A sparse segment whose first record claims 64 GB: the reader bounds record sizes.
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &[]));
+    let segment = out.join("log/segment-0000.mcap");
+    let mut forged = b"\x89MCAP0\r\n\x01".to_vec();
+    forged.extend_from_slice(&64_000_000_000u64.to_le_bytes());
+    std::fs::write(&segment, &forged).unwrap();
+    std::fs::OpenOptions::new().write(true).open(&segment).unwrap().set_len(64_000_000_100).unwrap();
+    for command in ["info", "verify"] {
+        let started = Instant::now();
+        let output = squirm(&[command, segment.to_str().unwrap()]);
+        assert_one_error(&output, 1, "segment-0000.mcap");
+        assert!(started.elapsed() < Duration::from_secs(3));
+    }
+    let output = squirm(&["replay", out.to_str().unwrap(), "--quiet"]);
+    assert!(matches!(output.status.code(), Some(0 | 1)), "{}", stderr(&output));
+    assert!(stderr(&output).contains("claims 64000000000 bytes"), "{}", stderr(&output));
+}
+
+#[test]
+fn absurd_requests_that_hung_are_refused_at_once() {
+    let (dir, config) = setup("hangs");
+    let crowd = ["squirmers.list=[]", "squirmers.random.count=1000000"];
+    assert_refused_at_once(&dir, &config, &crowd, "densest packing");
+    assert_refused_at_once(&dir, &config, &["time.collision_substeps=4000000000"], "time.collision_substeps");
+    let mut planes = String::from(TINY);
+    for index in 0..50_000 {
+        planes.push_str(&format!("[[output.planes]]\nname = \"p{index}\"\nnormal = \"z\"\ncoordinate = 4.0\n"));
+    }
+    let many = dir.join("planes.toml");
+    std::fs::write(&many, planes).unwrap();
+    assert_refused_at_once(&dir, many.to_str().unwrap(), &[], "output.planes");
+}
+
+#[test]
+fn a_squirmer_list_beside_a_random_placement_is_refused_not_ignored() {
+    let (dir, config) = setup("list-and-random");
+    assert_refused_at_once(&dir, &config, &["squirmers.random.count=2"], "squirmers.list");
+}
+
+#[test]
+fn an_orientation_whose_length_overflows_is_refused_not_replaced() {
+    let (dir, config) = setup("orientation");
+    assert_refused_at_once(&dir, &config, &["squirmers.list.0.orientation=[1e300,1e300,0.0]"], "orientation");
+}
+
+#[test]
+fn resume_steps_that_overflow_are_refused_not_wrapped() {
+    let (dir, config) = setup("steps-overflow");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "10"]));
+    let before = snapshot(&out);
+    let output = squirm(&["resume", out.to_str().unwrap(), "--steps", "18446744073709551615", "--quiet"]);
+    assert_usage_error(&output, "--steps");
+    assert_eq!(snapshot(&out), before);
+}
+
+#[test]
+fn threads_beyond_reason_are_bad_usage() {
+    let (dir, config) = setup("threads");
+    assert_usage_error(&run(&config, &dir.join("run"), &["--threads", "100000"]), "--threads");
+}
+
+/// A run whose set-up takes seconds: 600 squirmers on 82% of the plane, far past what random
+/// placement reaches, so it spends all its 1.2 million attempts before giving up.
+fn slow_set_up(config: &str, out: &Path) -> Child {
+    let slow = [
+        "--set",
+        "domain.length=[48.0,48.0,4.0]",
+        "--set",
+        "domain.cells=[96,96,8]",
+        "--set",
+        "squirmers.list=[]",
+        "--set",
+        "squirmers.confine=\"monolayer\"",
+        "--set",
+        "squirmers.random={count=600,min_gap=0.0}",
+    ];
+    let mut args = vec!["run", config, "--out", out.to_str().unwrap(), "--quiet"];
+    args.extend_from_slice(&slow);
+    spawn(&args)
+}
+
+fn terminate(child: &Child) {
+    let status = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+}
+
+#[test]
+fn a_signal_during_set_up_stops_cleanly() {
+    let (dir, config) = setup("signal-set-up");
+    let out = dir.join("run");
+    let child = slow_set_up(&config, &out);
+    std::thread::sleep(Duration::from_millis(300));
+    terminate(&child);
+    let output = child.wait_with_output().unwrap();
+    assert_one_error(&output, 130, "interrupted during set-up");
+    assert!(!out.join("run.toml").exists(), "nothing may be written");
+}
+
+#[test]
+fn a_second_signal_stops_at_once() {
+    let (dir, config) = setup("second-signal");
+    let child = slow_set_up(&config, &dir.join("run"));
+    std::thread::sleep(Duration::from_millis(300));
+    terminate(&child);
+    std::thread::sleep(Duration::from_millis(50));
+    let second = Instant::now();
+    terminate(&child);
+    let output = child.wait_with_output().unwrap();
+    assert!(second.elapsed() < Duration::from_secs(1), "the second signal took {:?}", second.elapsed());
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+}

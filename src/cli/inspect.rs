@@ -173,7 +173,7 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
             }
         })
         .collect();
-    let squirmers = config.squirmers.random.as_ref().and_then(|r| r.count).unwrap_or(config.squirmers.list.len());
+    let squirmers = config.requested_squirmers();
     if json {
         let value = serde_json::json!({
             "run": path.display().to_string(),

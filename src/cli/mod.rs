@@ -39,7 +39,7 @@ impl CliError {
         match self {
             CliError::Usage(_) => 2,
             CliError::Failure(_) => 1,
-            CliError::Interrupted(_) => 130,
+            CliError::Interrupted(_) => INTERRUPTED_EXIT,
         }
     }
 
@@ -62,27 +62,45 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
     }
 }
 
+/// Most worker threads accepted: more never changes a result and only costs memory.
+const MAX_THREADS: usize = 1024;
+
 fn set_threads(threads: Option<usize>) -> Result<(), CliError> {
     if let Some(threads) = threads {
-        if threads == 0 {
-            return Err(CliError::Usage("--threads: must be at least 1".into()));
+        if !(1..=MAX_THREADS).contains(&threads) {
+            return Err(CliError::Usage(format!("--threads: {threads} must be from 1 to {MAX_THREADS}")));
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global()
-            .map_err(|e| CliError::Failure(format!("--threads: {e}")))?;
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().map_err(|e| {
+            CliError::Usage(format!("--threads: cannot start {threads} worker threads ({e}); use fewer"))
+        })?;
     }
     Ok(())
 }
 
-/// SIGINT and SIGTERM raise the returned flag; the run loop stops between steps.
+/// Exit code of a run stopped by a signal.
+const INTERRUPTED_EXIT: i32 = 130;
+
+/// SIGINT and SIGTERM raise the returned flag; the run loop stops between steps. Installed
+/// before any set-up, so that a signal during set-up is a clean stop too; a second signal exits
+/// at once (a step can be long), leaving checkpoints and closed log chunks as they are.
 fn stop_flag() -> Result<Arc<AtomicBool>, CliError> {
     let flag = Arc::new(AtomicBool::new(false));
+    let install = |e: std::io::Error| CliError::Failure(format!("cannot install the signal handler: {e}"));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&flag))
-            .map_err(|e| CliError::Failure(format!("cannot install the signal handler: {e}")))?;
+        // Registered first, so it sees the flag as the previous signal left it.
+        signal_hook::flag::register_conditional_shutdown(signal, INTERRUPTED_EXIT, Arc::clone(&flag))
+            .map_err(install)?;
+        signal_hook::flag::register(signal, Arc::clone(&flag)).map_err(install)?;
     }
     Ok(flag)
+}
+
+/// A signal that arrived during set-up stops the command before it writes anything.
+fn stop_if_interrupted(stop: &AtomicBool, what: &str) -> Result<(), CliError> {
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(CliError::Interrupted(format!("interrupted during set-up; {what}")));
+    }
+    Ok(())
 }
 
 /// Bytes per cell of state and workspace (measured: docs/performance.md), with a margin.
@@ -126,6 +144,7 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
 }
 
 fn run(args: RunArgs) -> Result<(), CliError> {
+    let stop = stop_flag()?;
     set_threads(args.threads)?;
     let (config, _) = load_config(&args)?;
     let stem = args
@@ -147,7 +166,10 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     }
     // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
-    let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    let built = Simulation::new(&config);
+    // A signal during a long placement is answered as a stop, whatever the placement found.
+    stop_if_interrupted(&stop, "nothing was written")?;
+    let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
     std::fs::create_dir_all(&run_dir)
         .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
     let mut claim = Claim::new(&run_dir)?;
@@ -169,14 +191,19 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         quiet: args.quiet,
     };
     let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
-    drive(&mut simulation, session, config.time.steps, args.quiet)
+    drive(&mut simulation, session, config.time.steps, &stop, args.quiet)
 }
 
-fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet: bool) -> Result<(), CliError> {
-    let stop = stop_flag()?;
+fn drive(
+    simulation: &mut Simulation,
+    mut session: Session,
+    end_step: u64,
+    stop: &AtomicBool,
+    quiet: bool,
+) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let start_step = simulation.state.step;
-    let outcome = run_loop(simulation, end_step, &mut session, &stop);
+    let outcome = run_loop(simulation, end_step, &mut session, stop);
     let run_dir = session.run_dir.clone();
     match outcome {
         Ok(end) => {
@@ -240,6 +267,7 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Resul
 }
 
 fn resume(args: ResumeArgs) -> Result<(), CliError> {
+    let stop = stop_flag()?;
     set_threads(args.threads)?;
     let run_toml = args.dir.join("run.toml");
     let config_text = std::fs::read_to_string(&run_toml)
@@ -264,6 +292,14 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
     let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let start = simulation.state.step;
+    let end_step = match args.steps {
+        Some(steps) => start.checked_add(steps).ok_or_else(|| {
+            CliError::Usage(format!("--steps: {steps} more steps after step {start} is past the largest step count"))
+        })?,
+        None => config.time.steps.max(start),
+    };
+    stop_if_interrupted(&stop, "nothing new was written")?;
     let segments = segment_paths(&args.dir).map_err(|e| CliError::Failure(e.to_string()))?;
     // Only the newest segment can be torn: every earlier one was closed before a later run began.
     if let Some((_, newest)) = segments.last()
@@ -272,13 +308,8 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
     }
     let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
-    let start = simulation.state.step;
-    let end_step = match args.steps {
-        Some(steps) => start + steps,
-        None => config.time.steps.max(start),
-    };
     let segment_start =
         SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
     let session = Session::open(&args.dir, &config, &config_text, &segment_start, claim)?;
-    drive(&mut simulation, session, end_step, args.quiet)
+    drive(&mut simulation, session, end_step, &stop, args.quiet)
 }

@@ -409,6 +409,21 @@ impl Config {
         toml::to_string(self).expect("a validated configuration always serializes")
     }
 
+    /// How many squirmers the run asks for: the random count (an `area_fraction` of the x-y
+    /// plane turned into one) or the list's length.
+    pub fn requested_squirmers(&self) -> usize {
+        let squirmers = &self.squirmers;
+        let [lx, ly, _] = self.domain.length;
+        match &squirmers.random {
+            Some(RandomPlacement { count: Some(count), .. }) => *count,
+            Some(RandomPlacement { area_fraction: Some(fraction), .. }) => {
+                (fraction * lx * ly / (std::f64::consts::PI * squirmers.radius * squirmers.radius)).round() as usize
+            }
+            Some(_) => 0,
+            None => squirmers.list.len(),
+        }
+    }
+
     /// Grid spacing (dx = dy = dz after validation).
     pub fn dx(&self) -> f64 {
         self.domain.length[0] / self.domain.cells[0] as f64

@@ -32,6 +32,42 @@ fn at_least_one(key: &str, value: u64) -> Result<(), ConfigError> {
     if value >= 1 { Ok(()) } else { Err(ConfigError::new(key, "must be at least 1")) }
 }
 
+/// Most collision sub-steps per fluid step accepted (each is a full pass over the contacts).
+pub const MAX_COLLISION_SUBSTEPS: u32 = 1000;
+/// Most field sample planes accepted.
+pub const MAX_PLANES: usize = 256;
+/// Densest packing of equal discs (hexagonal) and of equal spheres (Kepler).
+const DISC_PACKING: f64 = 0.9069;
+const SPHERE_PACKING: f64 = 0.7405;
+
+/// Refuse a random placement that no packing could hold, before the placement spends its
+/// attempts on it: the squirmers, each grown by half the requested gap, must cover less than the
+/// densest packing of the plane (monolayer) or of the box.
+fn check_packing(config: &Config, random: &super::RandomPlacement) -> Result<(), ConfigError> {
+    let [lx, ly, lz] = config.domain.length;
+    let count = config.requested_squirmers() as f64;
+    let radius = config.squirmers.radius + 0.5 * random.min_gap * config.dx();
+    let pi = std::f64::consts::PI;
+    let (covered, packing, what) = if config.squirmers.confine == Confinement::Monolayer {
+        (count * pi * radius * radius / (lx * ly), DISC_PACKING, "area")
+    } else {
+        (count * 4.0 / 3.0 * pi * radius.powi(3) / (lx * ly * lz), SPHERE_PACKING, "volume")
+    };
+    if covered >= packing {
+        return Err(ConfigError::new(
+            "squirmers.random",
+            format!(
+                "{count} squirmers of radius {} with min_gap {} cells would cover {} of the box's {what}, \
+                 more than the densest packing ({packing}): lower the count or area_fraction, or min_gap",
+                config.squirmers.radius,
+                random.min_gap,
+                format!("{covered:.3}")
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Check every key of a resolved configuration.
 pub fn validate(config: &Config) -> Result<(), ConfigError> {
     let domain = &config.domain;
@@ -86,6 +122,16 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     let time = &config.time;
     positive("time.dt", time.dt)?;
     at_least_one("time.collision_substeps", u64::from(time.collision_substeps))?;
+    if time.collision_substeps > MAX_COLLISION_SUBSTEPS {
+        return Err(ConfigError::new(
+            "time.collision_substeps",
+            format!(
+                "{} is more than {MAX_COLLISION_SUBSTEPS}: sub-steps resolve contacts within one fluid step \
+                 (the paper uses about 10); for stiffer contacts lower time.dt instead",
+                time.collision_substeps
+            ),
+        ));
+    }
     positive("time.cfl_limit", time.cfl_limit)?;
 
     let squirmers = &config.squirmers;
@@ -101,10 +147,30 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         ));
     }
     let dx = spacing[0];
-    if squirmers.radius < 2.0 * dx && (!squirmers.list.is_empty() || squirmers.random.is_some()) {
+    let has_squirmers = !squirmers.list.is_empty() || squirmers.random.is_some();
+    if squirmers.radius < 2.0 * dx && has_squirmers {
         return Err(ConfigError::new(
             "squirmers.radius",
             format!("{} is less than two cells (dx = {dx}): refine domain.cells", squirmers.radius),
+        ));
+    }
+    if has_squirmers {
+        // A body as wide as the box would overlap its own periodic image (or not fit between walls).
+        let shortest = domain.length.iter().copied().fold(f64::INFINITY, f64::min);
+        if 2.0 * squirmers.radius >= shortest {
+            return Err(ConfigError::new(
+                "squirmers.radius",
+                format!(
+                    "{} is too large: a squirmer's diameter must be less than the shortest box side ({shortest})",
+                    squirmers.radius
+                ),
+            ));
+        }
+    }
+    if !squirmers.list.is_empty() && squirmers.random.is_some() {
+        return Err(ConfigError::new(
+            "squirmers.list",
+            "and squirmers.random are both given: place squirmers either by list or at random, not both",
         ));
     }
     for (index, placement) in squirmers.list.iter().enumerate() {
@@ -114,6 +180,13 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         let norm: f64 = placement.orientation.iter().map(|c| c * c).sum::<f64>().sqrt();
         if norm < 1e-12 {
             return Err(ConfigError::new(format!("{key}.orientation"), "must be a non-zero vector"));
+        }
+        // Its length overflows: normalized it would silently become another direction.
+        if !norm.is_finite() {
+            return Err(ConfigError::new(
+                format!("{key}.orientation"),
+                "is too long to normalize (its length overflows): give a unit vector",
+            ));
         }
         for axis in 0..3 {
             let inside = 0.0..domain.length[axis];
@@ -155,6 +228,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 format!("{} must be a finite number >= 0", random.min_gap),
             ));
         }
+        check_packing(config, random)?;
     }
 
     positive("collision.stiffness", config.collision.stiffness)?;
@@ -237,8 +311,23 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         }
         // The shape's own rules (a wedge's arms must be longer than their cusp is deep), with
         // the error keyed to this obstacle.
-        crate::obstacles::geometry::BodyShape::from_config(obstacle)
+        let shape = crate::obstacles::geometry::BodyShape::from_config(obstacle)
             .map_err(|error| ConfigError::new(error.key.replacen("obstacles", &key, 1), error.message))?;
+        let width = 2.0 * shape.in_plane_extent();
+        let narrowest = domain.length[0].min(domain.length[1]);
+        if width >= narrowest || shape.height() > domain.length[2] {
+            return Err(ConfigError::new(
+                key,
+                format!(
+                    "is {width} wide and {} high, larger than the box ({} x {} x {}): it would overlap its own \
+                     periodic image; enlarge domain.length or shrink the obstacle",
+                    shape.height(),
+                    domain.length[0],
+                    domain.length[1],
+                    domain.length[2]
+                ),
+            ));
+        }
     }
 
     let output = &config.output;
@@ -246,6 +335,17 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     at_least_one("output.field_every", output.field_every)?;
     at_least_one("output.checkpoint_every", output.checkpoint_every)?;
     at_least_one("output.keep_checkpoints", output.keep_checkpoints as u64)?;
+    if output.planes.len() > MAX_PLANES {
+        return Err(ConfigError::new(
+            "output.planes",
+            format!(
+                "{} planes is more than {MAX_PLANES}: each is a log channel written every output.field_every steps",
+                output.planes.len()
+            ),
+        ));
+    }
+    // A set, not a scan of the earlier names: the check stays linear in the plane count.
+    let mut plane_names = std::collections::HashSet::new();
     for (index, plane) in output.planes.iter().enumerate() {
         let key = format!("output.planes[{index}]");
         let axis = match plane.normal.as_str() {
@@ -273,7 +373,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 format!("\"{}\" must be letters, digits, '_' or '-'", plane.name),
             ));
         }
-        if output.planes[..index].iter().any(|other| other.name == plane.name) {
+        if !plane_names.insert(plane.name.as_str()) {
             return Err(ConfigError::new(format!("{key}.name"), format!("\"{}\" is used twice", plane.name)));
         }
     }

@@ -524,6 +524,9 @@ const MAGIC: &[u8] = mcap::MAGIC;
 const FOOTER_RECORD_BYTES: u64 = 1 + 8 + 20;
 /// Largest chunk the reader decompresses, uncompressed.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
+/// Largest record the reader reads: a chunk of the largest size plus its header, with room for
+/// a compressor's worst case.
+const MAX_RECORD_BYTES: u64 = MAX_CHUNK_BYTES + (MAX_CHUNK_BYTES >> 7) + (1 << 20);
 
 fn file_length(path: &Path) -> Result<u64, LogError> {
     std::fs::metadata(path)
@@ -596,6 +599,14 @@ impl RecordSource {
         let body_length = u64::from_le_bytes(length_bytes);
         if body_length > remaining - 9 {
             return Err(format!("the file ends inside a {} record that starts at byte {offset}", record_name(opcode)));
+        }
+        // The file's length alone does not bound a record: a sparse file can claim terabytes.
+        if body_length > MAX_RECORD_BYTES {
+            return Err(format!(
+                "the {} record at byte {offset} claims {body_length} bytes, more than the {MAX_RECORD_BYTES} \
+                 any squirm record can hold",
+                record_name(opcode)
+            ));
         }
         let mut body = vec![0u8; body_length as usize];
         self.read_exact(&mut body)?;

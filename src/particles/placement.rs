@@ -94,7 +94,6 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         obstacle_shapes.push(shape);
     }
 
-    let squirmer_points = Arc::new(collocation::sphere(squirmers.radius, spacing, retraction));
     let clearance = config.squirmers.random.as_ref().map_or(config.collision.range, |r| r.min_gap) * dx;
     let placements = if let Some(random) = &squirmers.random {
         random_placements(config, &obstacle_bodies, random.seed, clearance)?
@@ -113,8 +112,27 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         }
         placements
     };
-    let mobility = if confined { Mobility::InPlane } else { Mobility::Free };
-    let squirmer_bodies: Vec<Body> = placements
+    // Squirmers first: their ids are their indices.
+    let mut all = squirmer_bodies(config, placements);
+    all.append(&mut bodies);
+    Ok(InitialBodies { bodies: all, obstacle_shapes })
+}
+
+/// The squirmers at their placements. The point set is built only when there is one: validation
+/// sizes squirmers.radius against the box only then.
+fn squirmer_bodies(config: &Config, placements: Vec<(Vector, Vector)>) -> Vec<Body> {
+    if placements.is_empty() {
+        return Vec::new();
+    }
+    let squirmers = &config.squirmers;
+    let dx = config.dx();
+    let points = Arc::new(collocation::sphere(
+        squirmers.radius,
+        config.forcing.point_spacing * dx,
+        config.forcing.retraction * dx,
+    ));
+    let mobility = if squirmers.confine == Confinement::Monolayer { Mobility::InPlane } else { Mobility::Free };
+    placements
         .into_iter()
         .map(|(position, orientation)| Body {
             kind: BodyKind::Squirmer,
@@ -126,16 +144,12 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
                 velocity: [0.0; 3],
                 angular_velocity: [0.0; 3],
             },
-            points: Arc::clone(&squirmer_points),
-            lambda: vec![[0.0; 3]; squirmer_points.offsets.len()],
+            points: Arc::clone(&points),
+            lambda: vec![[0.0; 3]; points.offsets.len()],
             loads: Loads::default(),
             spin: [0.0; 3],
         })
-        .collect();
-    // Squirmers first: their ids are their indices.
-    let mut all = squirmer_bodies;
-    all.append(&mut bodies);
-    Ok(InitialBodies { bodies: all, obstacle_shapes })
+        .collect()
 }
 
 fn check_inside_walls(config: &Config, key: &str, position: Vector, half_height: f64) -> Result<(), ConfigError> {
@@ -183,15 +197,10 @@ fn random_placements(
     gap: f64,
 ) -> Result<Vec<(Vector, Vector)>, ConfigError> {
     let squirmers = &config.squirmers;
-    let random = squirmers.random.as_ref().expect("called with a random placement");
     let [lx, ly, lz] = config.domain.length;
     let radius = squirmers.radius;
     let confined = squirmers.confine == Confinement::Monolayer;
-    let count = match (random.count, random.area_fraction) {
-        (Some(count), _) => count,
-        (None, Some(fraction)) => (fraction * lx * ly / (std::f64::consts::PI * radius * radius)).round() as usize,
-        (None, None) => 0,
-    };
+    let count = config.requested_squirmers();
     let mut generator = SplitMix64(seed);
     let mut placed: Vec<(Vector, Vector)> = Vec::with_capacity(count);
     let walls = config.domain.boundary[2] == Boundary::Wall;
