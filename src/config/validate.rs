@@ -57,11 +57,9 @@ fn check_packing(config: &Config, random: &super::RandomPlacement) -> Result<(),
         return Err(ConfigError::new(
             "squirmers.random",
             format!(
-                "{count} squirmers of radius {} with min_gap {} cells would cover {} of the box's {what}, \
+                "{count} squirmers of radius {} with min_gap {} cells would cover {covered:.3} of the box's {what}, \
                  more than the densest packing ({packing}): lower the count or area_fraction, or min_gap",
-                config.squirmers.radius,
-                random.min_gap,
-                format!("{covered:.3}")
+                config.squirmers.radius, random.min_gap,
             ),
         ));
     }
