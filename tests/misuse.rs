@@ -306,3 +306,39 @@ fn a_second_signal_stops_at_once() {
     assert!(second.elapsed() < Duration::from_secs(1), "the second signal took {:?}", second.elapsed());
     assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
 }
+
+#[test]
+fn verify_fails_when_the_log_is_deleted() {
+    let (dir, config) = setup("log-deleted");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &[]));
+    std::fs::remove_dir_all(out.join("log")).unwrap();
+    let verify = squirm(&["verify", out.to_str().unwrap()]);
+    assert_eq!(verify.status.code(), Some(1), "{}", stderr(&verify));
+    assert!(stderr(&verify).starts_with("error: ") && stderr(&verify).contains("log"), "{}", stderr(&verify));
+}
+
+#[test]
+fn verify_and_replay_report_the_steps_a_cut_segment_lost() {
+    let (dir, config) = setup("log-cut");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "20"]));
+    let segment = out.join("log/segment-0000.mcap");
+    let length = std::fs::metadata(&segment).unwrap().len();
+    std::fs::OpenOptions::new().write(true).open(&segment).unwrap().set_len(length / 2).unwrap();
+    // Resume continues from step 20 and repairs the cut segment: the steps it lost stay lost.
+    succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "4", "--quiet"]));
+    let verify = squirm(&["verify", out.to_str().unwrap()]);
+    assert_eq!(verify.status.code(), Some(1), "{}", stderr(&verify));
+    for topic in ["/diagnostics", "/particles", "/fields/mid_z"] {
+        assert!(stderr(&verify).contains(&format!("{topic}: step")), "{topic}: {}", stderr(&verify));
+    }
+    let replay = succeeded(squirm(&["replay", out.to_str().unwrap(), "--quiet"]));
+    let warnings: Vec<String> = stderr(&replay).lines().filter(|l| l.contains("missing")).map(String::from).collect();
+    assert!(warnings.iter().all(|l| l.starts_with("warning: ")), "{warnings:?}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("stats/summary.json")).unwrap()).unwrap();
+    let gaps = summary["log_gaps"].as_array().unwrap();
+    assert_eq!(gaps.len(), warnings.len(), "one warning per gap: {warnings:?}");
+    assert!(gaps.iter().any(|g| g["topic"] == "/diagnostics" && g["last_step"] == 20), "{gaps:?}");
+}

@@ -8,6 +8,7 @@ use crate::checkpoint::{self, CheckpointError};
 use crate::log::describe_log;
 use crate::log::segment_paths;
 use crate::log::verify_segment;
+use crate::log::{last_logged_step, log_gaps, read_run_log};
 
 use super::run_folder::{LockState, lock_state};
 use super::{CliError, newest_valid_checkpoint};
@@ -22,14 +23,16 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
     let mut checked = 0;
     if path.is_dir() {
         let run_toml = path.join("run.toml");
-        match std::fs::read_to_string(&run_toml) {
-            Ok(text) => {
-                if let Err(e) = crate::config::Config::from_toml_with_overrides(&text, &[]) {
-                    faults.push(format!("{}: {e}", run_toml.display()));
-                }
+        let config = match std::fs::read_to_string(&run_toml) {
+            Ok(text) => crate::config::Config::from_toml_with_overrides(&text, &[])
+                .map_err(|e| faults.push(format!("{}: {e}", run_toml.display())))
+                .ok(),
+            Err(e) => {
+                faults.push(format!("{}: cannot read ({e})", run_toml.display()));
+                None
             }
-            Err(e) => faults.push(format!("{}: cannot read ({e})", run_toml.display())),
-        }
+        };
+        let mut newest_checkpoint = 0;
         let live = match lock_state(path) {
             LockState::Held(pid) => Some(pid),
             LockState::Free => None,
@@ -43,7 +46,10 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
                     checked += 1;
                     faults.push(e.to_string());
                 }
-                Ok(_) => checked += 1,
+                Ok(loaded) => {
+                    checked += 1;
+                    newest_checkpoint = newest_checkpoint.max(loaded.header.step);
+                }
             }
         }
         match segment_paths(path) {
@@ -69,6 +75,13 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
             }
             Err(e) => faults.push(e.to_string()),
         }
+        // A live run's open segment is not read, so its steps would count as missing.
+        if let Some(config) = &config
+            && live.is_none()
+            && faults.is_empty()
+        {
+            faults.extend(completeness_faults(path, config, newest_checkpoint));
+        }
     } else if is_extension(path, "mcap") {
         checked += 1;
         if let Err(e) = verify_segment(path) {
@@ -89,6 +102,19 @@ pub fn verify(path: &Path) -> Result<(), CliError> {
             eprintln!("error: {fault}");
         }
         Err(CliError::Failure(last))
+    }
+}
+
+/// The gaps of the log of `run_dir` against its schedule, up to the newest checkpoint (or the
+/// newest logged step, when later), one fault each.
+fn completeness_faults(run_dir: &Path, config: &crate::config::Config, newest_checkpoint: u64) -> Vec<String> {
+    let log_dir = crate::log::log_dir(run_dir);
+    match read_run_log(run_dir) {
+        Ok(log) => {
+            let up_to = newest_checkpoint.max(last_logged_step(&log));
+            log_gaps(&log, config, up_to).iter().map(|gap| format!("{}: {gap}", log_dir.display())).collect()
+        }
+        Err(e) => vec![e.to_string()],
     }
 }
 

@@ -7,7 +7,7 @@ use std::path::Path;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::config::Config;
-use crate::log::read_run_log;
+use crate::log::{last_logged_step, log_gaps, read_run_log};
 use crate::replay::{self, ReplayInput, StatName, TimeWindow};
 
 use super::CliError;
@@ -24,7 +24,13 @@ fn load_run(dir: &Path) -> Result<ReplayInput, CliError> {
     for warning in &log.warnings {
         eprintln!("warning: {warning}");
     }
+    // Only gaps before the newest logged step can be seen from the log alone.
+    let gaps = log_gaps(&log, &config, last_logged_step(&log));
+    for gap in &gaps {
+        eprintln!("warning: {}: {gap}; the statistics leave these steps out", dir.join("log").display());
+    }
     Ok(ReplayInput {
+        gaps,
         config,
         diagnostics: log.diagnostics,
         particles: log.particles,

@@ -15,6 +15,7 @@
 //! round-trip form and reads them back bitwise (`float_roundtrip`). serde_json would write a
 //! NaN or infinity as `null`, so the writer refuses any non-finite value, naming the field.
 
+mod completeness;
 mod foxglove;
 mod inspect;
 mod reader;
@@ -25,6 +26,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+pub use completeness::{LogGap, last_logged_step, log_gaps};
 pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, describe_log};
 pub use reader::{ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, repair_segment, verify_segment};

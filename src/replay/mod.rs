@@ -58,6 +58,8 @@ pub struct ReplayInput {
     pub obstacles: Vec<ObstaclesRecord>,
     /// `/fields/<name>` by plane name.
     pub fields: BTreeMap<String, Vec<FieldPlaneRecord>>,
+    /// Scheduled steps the log lacks (reported in `summary.json`).
+    pub gaps: Vec<crate::log::LogGap>,
 }
 
 /// The statistics of the contract, in its order.

@@ -96,6 +96,8 @@ pub struct ReplaySummary {
     pub mean_fluid_speed: Option<f64>,
     /// Each obstacle.
     pub obstacles: Vec<ObstacleSummary>,
+    /// Scheduled steps missing from the log, per channel (empty when the log is complete).
+    pub log_gaps: Vec<crate::log::LogGap>,
 }
 
 fn finite(value: f64) -> Option<f64> {
@@ -183,5 +185,6 @@ pub fn compute(
         mean_particle_speed: finite(mean_particle_speed(records.particles)),
         mean_fluid_speed: mean_fluid,
         obstacles: obstacle_summaries(records.obstacles, &records.periodic),
+        log_gaps: input.gaps.clone(),
     })
 }
