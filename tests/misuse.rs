@@ -342,3 +342,48 @@ fn verify_and_replay_report_the_steps_a_cut_segment_lost() {
     assert_eq!(gaps.len(), warnings.len(), "one warning per gap: {warnings:?}");
     assert!(gaps.iter().any(|g| g["topic"] == "/diagnostics" && g["last_step"] == 20), "{gaps:?}");
 }
+
+/// (offset, total length) of every chunk record of an MCAP file, walked by the record framing.
+fn chunk_records(bytes: &[u8]) -> Vec<(usize, usize)> {
+    let mut chunks = Vec::new();
+    let mut offset = 8;
+    while offset + 9 <= bytes.len() {
+        let length = u64::from_le_bytes(bytes[offset + 1..offset + 9].try_into().unwrap()) as usize;
+        if bytes[offset] == 0x06 {
+            chunks.push((offset, 9 + length));
+        }
+        if bytes[offset] == 0x0f {
+            break; // data end: the summary follows
+        }
+        offset += 9 + length;
+    }
+    chunks
+}
+
+#[test]
+fn repair_keeps_every_chunk_after_a_damaged_one() {
+    let (dir, config) = setup("repair");
+    let out = dir.join("run");
+    // A checkpoint closes the chunk, so every logged step is a chunk of its own.
+    succeeded(run(&config, &out, &["--set", "output.checkpoint_every=2"]));
+    let segment = out.join("log/segment-0000.mcap");
+    let mut bytes = std::fs::read(&segment).unwrap();
+    let chunks = chunk_records(&bytes);
+    assert!(chunks.len() >= 8, "{} chunks", chunks.len());
+    // Damage the third chunk and tear the file as a kill would: no summary, no footer.
+    let (offset, length) = chunks[2];
+    bytes[offset + length / 2] ^= 0xff;
+    let (last, last_length) = chunks[chunks.len() - 1];
+    bytes.truncate(last + last_length);
+    std::fs::write(&segment, &bytes).unwrap();
+
+    let output = succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "2", "--quiet"]));
+    let text = stderr(&output);
+    assert!(text.contains("skipped 1 damaged chunks") && text.contains(&format!("bytes {offset}..")), "{text}");
+    let torn = out.join("log/segment-0000.mcap.torn");
+    assert!(text.contains(torn.to_str().unwrap()), "{text}");
+    assert_eq!(std::fs::read(&torn).unwrap(), bytes, "the original is kept as it was");
+    let steps: Vec<u64> = squirm::log::read_run_log(&out).unwrap().diagnostics.iter().map(|d| d.step).collect();
+    let lost: Vec<u64> = (1..=11).map(|k| 2 * k).filter(|step| !steps.contains(step)).collect();
+    assert_eq!(lost.len(), 1, "only the damaged chunk's step is lost: {steps:?}");
+}

@@ -305,7 +305,18 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
     if let Some((_, newest)) = segments.last()
         && crate::log::verify_segment(newest).is_err()
     {
-        crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
+        let report = crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
+        let kept = report.kept_original.map(|p| format!("; the original is kept as {}", p.display()));
+        eprintln!(
+            "warning: repaired {}: kept {} chunks with {} messages ({} of {} bytes){}{}",
+            newest.display(),
+            report.chunks_kept,
+            report.messages_kept,
+            report.bytes_after,
+            report.bytes_before,
+            report.dropped.map(|d| format!("; {d}")).unwrap_or_default(),
+            kept.unwrap_or_default()
+        );
     }
     let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
     let segment_start =

@@ -9,8 +9,8 @@
 //!
 //! A segment that ends with a footer and the closing magic is complete, and any fault in it
 //! is an error: the file is corrupt. A segment without them was left by a process that was
-//! killed: it is read up to its last complete chunk (a chunk is taken whole or not at all) and
-//! a warning says what was dropped.
+//! killed: it is read up to its last complete chunk (a chunk is taken whole or not at all),
+//! skipping any chunk in between that fails its checks, and a warning says what was dropped.
 
 use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use super::writer::segment_options;
@@ -82,6 +82,10 @@ pub struct RepairReport {
     pub bytes_after: u64,
     /// What the torn tail held that could not be kept.
     pub dropped: Option<String>,
+    /// Damaged chunks skipped (every chunk that verifies is kept).
+    pub damaged_chunks: u64,
+    /// The original file, kept as `*.mcap.torn` when damaged chunks were skipped.
+    pub kept_original: Option<PathBuf>,
 }
 
 /// Read every segment of `run_dir` in order and decode the squirm channels. Steps logged again
@@ -155,8 +159,8 @@ pub fn verify_segment(path: &Path) -> Result<SegmentReport, LogError> {
 }
 
 /// Rewrite a torn segment (one without summary and footer) as a valid, indexed MCAP file
-/// holding its metadata, channels and complete chunks. Atomic: the new file is written beside
-/// it, synced, and renamed over it. A complete segment is only verified, never rewritten.
+/// holding its metadata, channels and every chunk that verifies. Atomic: the new file is
+/// written beside it, synced, and renamed over it. A complete segment is only verified, never rewritten.
 pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
     let bytes_before = file_length(path)?;
     if looks_complete(path)? {
@@ -169,6 +173,8 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
             bytes_before,
             bytes_after: bytes_before,
             dropped: None,
+            damaged_chunks: 0,
+            kept_original: None,
         });
     }
     let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
@@ -188,6 +194,16 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
             return Err(error);
         }
     };
+    // The original stays reachable as `*.mcap.torn` (a second name, so the segment's own name
+    // never goes missing) until the repaired file has replaced it; it is kept for good when
+    // damaged chunks were skipped, since only it still holds their bytes.
+    let original = path.with_file_name(format!("{name}.torn"));
+    let keep_original = |error| LogError::io(&original, "keep the torn segment", error);
+    match std::fs::remove_file(&original) {
+        Err(error) if error.kind() != std::io::ErrorKind::NotFound => return Err(keep_original(error)),
+        _ => {}
+    }
+    std::fs::hard_link(path, &original).map_err(keep_original)?;
     std::fs::rename(&temporary, path)
         .map_err(|error| LogError::io(path, "replace the torn segment with its repair", error))?;
     if let Some(parent) = path.parent().filter(|parent| !parent.as_os_str().is_empty()) {
@@ -195,6 +211,12 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
             .and_then(|folder| folder.sync_all())
             .map_err(|error| LogError::io(parent, "sync the log folder", error))?;
     }
+    let kept_original = if scan.damaged.is_empty() {
+        std::fs::remove_file(&original).map_err(keep_original)?;
+        None
+    } else {
+        Some(original)
+    };
     Ok(RepairReport {
         path: path.to_path_buf(),
         already_complete: false,
@@ -203,6 +225,8 @@ pub fn repair_segment(path: &Path) -> Result<RepairReport, LogError> {
         bytes_before,
         bytes_after: file_length(path)?,
         dropped: scan.warning,
+        damaged_chunks: scan.damaged.len() as u64,
+        kept_original,
     })
 }
 
@@ -506,6 +530,8 @@ pub(crate) struct Scan {
     pub(crate) chunks: u64,
     pub(crate) messages: u64,
     pub(crate) warning: Option<String>,
+    /// Damaged chunks of a torn segment that were skipped, one description each.
+    pub(crate) damaged: Vec<String>,
 }
 
 impl Scan {
@@ -684,8 +710,15 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
         summary_crc: crc32fast::Hasher::new(),
         in_summary: false,
     };
-    let mut scan =
-        Scan { tables: Tables::default(), complete: false, bytes: length, chunks: 0, messages: 0, warning: None };
+    let mut scan = Scan {
+        tables: Tables::default(),
+        complete: false,
+        bytes: length,
+        chunks: 0,
+        messages: 0,
+        warning: None,
+        damaged: Vec::new(),
+    };
     let magic_present = (length as usize).min(MAGIC.len());
     let mut magic = vec![0u8; magic_present];
     source.read_exact(&mut magic).map_err(|reason| LogError::corrupt(path, reason))?;
@@ -699,7 +732,11 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
             "no summary and footer: the writing process stopped early (`squirm resume` repairs the segment)",
         ));
     }
-    let outcome = scan_records(&mut source, mode, &mut scan, on_batch);
+    // In a torn segment, a chunk that fails its checks is skipped and reading goes on: the
+    // records after it are framed by their own lengths and carry their own CRCs, so every chunk
+    // that verifies is kept. In a complete segment any fault is corruption.
+    let skip_damaged = mode == Mode::Read && !complete_tail;
+    let outcome = scan_records(&mut source, mode, skip_damaged, &mut scan, on_batch);
     match outcome {
         Ok(()) => {
             scan.complete = true;
@@ -710,9 +747,13 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
             Err(LogError::corrupt(path, reason))
         }
         Err(BatchError::Invalid(reason)) => {
+            let damaged = match scan.damaged.len() {
+                0 => String::new(),
+                count => format!("; skipped {count} damaged chunks: {}", scan.damaged.join("; ")),
+            };
             scan.warning = Some(format!(
                 "{}: torn segment (no summary or footer; the writing process stopped early): \
-                 kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}",
+                 kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}{damaged}",
                 path.display(),
                 scan.chunks,
                 scan.messages,
@@ -727,6 +768,7 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
 fn scan_records(
     source: &mut RecordSource,
     mode: Mode,
+    skip_damaged: bool,
     scan: &mut Scan,
     on_batch: &mut BatchSink<'_>,
 ) -> Result<(), BatchError> {
@@ -771,7 +813,14 @@ fn scan_records(
                 scan.messages += 1;
             }
             op::CHUNK => {
-                let messages = read_chunk(&mut scan.tables, offset, &body).map_err(invalid)?;
+                let messages = match read_chunk(&mut scan.tables, offset, &body) {
+                    Ok(messages) => messages,
+                    Err(reason) if skip_damaged => {
+                        scan.damaged.push(damaged_chunk(offset, &body, reason));
+                        continue;
+                    }
+                    Err(reason) => return Err(invalid(reason)),
+                };
                 for message in &messages {
                     scan.tables.channel(message.channel_id)?;
                 }
@@ -962,6 +1011,21 @@ fn parse_message(offset: u64, body: &[u8]) -> Result<RawMessage, String> {
 }
 
 /// Decompress and check one chunk; record its schemas and channels, return its messages.
+/// What a skipped chunk covered: its bytes and, when its header still parses, the simulated
+/// times of its messages.
+fn damaged_chunk(offset: u64, body: &[u8], reason: String) -> String {
+    let end = offset + 9 + body.len() as u64;
+    let times = match parse(op::CHUNK, offset, body) {
+        Ok(Record::Chunk { header, .. }) => format!(
+            ", messages of t = {} to {}",
+            header.message_start_time as f64 / 1e9,
+            header.message_end_time as f64 / 1e9
+        ),
+        _ => String::new(),
+    };
+    format!("bytes {offset}..{end}{times} ({reason})")
+}
+
 fn read_chunk(tables: &mut Tables, offset: u64, body: &[u8]) -> Result<Vec<RawMessage>, String> {
     let Record::Chunk { header, data } = parse(op::CHUNK, offset, body)? else {
         return Err(format!("bad chunk record at byte {offset}"));
