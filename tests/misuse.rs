@@ -387,3 +387,39 @@ fn repair_keeps_every_chunk_after_a_damaged_one() {
     let lost: Vec<u64> = (1..=11).map(|k| 2 * k).filter(|step| !steps.contains(step)).collect();
     assert_eq!(lost.len(), 1, "only the damaged chunk's step is lost: {steps:?}");
 }
+
+#[test]
+fn toml_syntax_errors_and_duplicate_keys_give_line_and_column() {
+    let (dir, _) = setup("toml");
+    for (text, needle) in
+        [("[domain]\nlength = [8.0, 8.0\n", "line 2, column 19"), ("[time]\ndt = 0.1\ndt = 0.2\n", "line 3, column 1")]
+    {
+        let config = dir.join("bad.toml");
+        std::fs::write(&config, text).unwrap();
+        assert_usage_error(&run(config.to_str().unwrap(), &dir.join("run"), &[]), needle);
+    }
+}
+
+#[test]
+fn a_foreign_checkpoint_is_named_not_run_toml() {
+    let (dir, config) = setup("foreign");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "10"]));
+    let other = dir.join("other");
+    succeeded(run(&config, &other, &["--set", "fluid.re=2.0"]));
+    std::fs::copy(other.join("checkpoints/step-00000020.ckpt"), out.join("checkpoints/step-00000020.ckpt")).unwrap();
+    let output = squirm(&["resume", out.to_str().unwrap(), "--quiet"]);
+    assert_usage_error(&output, "step-00000020.ckpt: was written by a run of another configuration");
+}
+
+#[test]
+fn a_stale_temporary_checkpoint_is_removed_on_the_next_start() {
+    let (dir, config) = setup("stale-tmp");
+    let out = dir.join("run");
+    succeeded(run(&config, &out, &["--steps", "10"]));
+    let stale = out.join("checkpoints/.step-00000012.ckpt.tmp");
+    std::fs::write(&stale, b"half a checkpoint").unwrap();
+    let output = succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "1", "--quiet"]));
+    assert!(!stale.exists());
+    assert!(stderr(&output).contains(".step-00000012.ckpt.tmp"), "{}", stderr(&output));
+}

@@ -75,6 +75,11 @@ pub fn file_name(step: u64) -> String {
     format!("step-{step:08}.ckpt")
 }
 
+/// Path of the checkpoint of `step` in the run folder `run_dir`.
+pub fn path_of(run_dir: &Path, step: u64) -> PathBuf {
+    run_dir.join("checkpoints").join(file_name(step))
+}
+
 /// Serialize to bytes (header + compressed body).
 pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: &[(&str, &[u8])]) -> Vec<u8> {
     let mut raw = Vec::with_capacity(parts.iter().map(|(_, b)| b.len()).sum());

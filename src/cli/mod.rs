@@ -252,6 +252,11 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Resul
     for (_, path) in found {
         match checkpoint::read(&path) {
             Ok(loaded) => return Ok(loaded),
+            // Only a file that fails its checks is quarantined: one that cannot be read (its
+            // permissions, an I/O error) may be perfectly good, and an older one is no substitute.
+            Err(e @ checkpoint::CheckpointError::Io { .. }) if quarantine => {
+                return Err(CliError::Failure(format!("{e}; fix the file's access, then resume again")));
+            }
             Err(e) => {
                 eprintln!("warning: skipping {e}");
                 if quarantine {
@@ -280,9 +285,10 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
     let loaded = newest_valid_checkpoint(&args.dir, true)?;
     if loaded.header.config_hash != config_hash(&config_text) {
         return Err(CliError::Usage(format!(
-            "{}: does not match the configuration of the checkpoint at step {} (run.toml was edited?)",
-            run_toml.display(),
-            loaded.header.step
+            "{}: was written by a run of another configuration than {} (their configuration hashes \
+             differ): remove the checkpoint if it was copied in, or restore run.toml if it was edited",
+            checkpoint::path_of(&args.dir, loaded.header.step).display(),
+            run_toml.display()
         )));
     }
     let (state_parts, sequence_part): (Vec<_>, Vec<_>) =

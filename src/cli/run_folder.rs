@@ -112,9 +112,12 @@ pub struct Claim {
 }
 
 impl Claim {
-    /// Lock `dir`, which must exist.
+    /// Lock `dir`, which must exist, and clear the temporary files an interrupted write left
+    /// there (under the lock no other process can be writing them).
     pub fn new(dir: &Path) -> Result<Self, CliError> {
-        Ok(Self { _lock: RunLock::acquire(dir)?, replaced: None })
+        let lock = RunLock::acquire(dir)?;
+        remove_stale_temporaries(dir);
+        Ok(Self { _lock: lock, replaced: None })
     }
 
     /// Move the old run aside (see [`move_aside`]); it is deleted by [`Claim::checkpoint_written`].
@@ -135,6 +138,22 @@ impl Claim {
             && let Err(e) = std::fs::remove_dir_all(&aside)
         {
             eprintln!("warning: {}: cannot delete the replaced run ({e}); delete it by hand", aside.display());
+        }
+    }
+}
+
+/// Remove `checkpoints/.step-*.ckpt.tmp` and `log/*.repair.tmp`: half-written copies of files
+/// whose final names were never given (a full disk, a kill), each named in a warning.
+fn remove_stale_temporaries(dir: &Path) {
+    for (folder, suffix) in [("checkpoints", ".ckpt.tmp"), ("log", ".repair.tmp")] {
+        let Ok(entries) = std::fs::read_dir(dir.join(folder)) else { continue };
+        for path in entries.flatten().map(|entry| entry.path()) {
+            if path.to_str().is_some_and(|name| name.ends_with(suffix)) {
+                match std::fs::remove_file(&path) {
+                    Ok(()) => eprintln!("warning: removed {}, left by an interrupted write", path.display()),
+                    Err(e) => eprintln!("warning: {}: cannot remove a stale temporary file ({e})", path.display()),
+                }
+            }
         }
     }
 }

@@ -361,7 +361,7 @@ impl Config {
     /// Parse TOML text, apply `KEY=VALUE` overrides, resolve defaults and validate.
     pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
         let table: toml::Table =
-            text.parse().map_err(|error: toml::de::Error| ConfigError::new("", one_line(error.message())))?;
+            text.parse().map_err(|error: toml::de::Error| ConfigError::new("", located(text, &error)))?;
         let mut tree = toml::Value::Table(table);
         for assignment in overrides {
             apply_override(&mut tree, assignment)?;
@@ -428,6 +428,17 @@ impl Config {
     pub fn dx(&self) -> f64 {
         self.domain.length[0] / self.domain.cells[0] as f64
     }
+}
+
+/// A TOML syntax error with the line and column where it starts.
+fn located(text: &str, error: &toml::de::Error) -> String {
+    let message = one_line(error.message());
+    let Some(before) = error.span().and_then(|span| text.get(..span.start)) else {
+        return message;
+    };
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |current| current.chars().count()) + 1;
+    format!("line {line}, column {column}: {message}")
 }
 
 fn one_line(message: &str) -> String {

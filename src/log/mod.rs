@@ -147,7 +147,13 @@ impl LogError {
     }
 
     pub(crate) fn mcap(path: &Path, error: mcap::McapError) -> Self {
-        LogError::Mcap { path: path.to_path_buf(), reason: one_line(&error.to_string()) }
+        match error {
+            // The crate's own message for these hides the OS error ("No space left on device").
+            mcap::McapError::Io(source) => {
+                LogError::Io { path: path.to_path_buf(), action: "write the log segment", source }
+            }
+            other => LogError::Mcap { path: path.to_path_buf(), reason: one_line(&other.to_string()) },
+        }
     }
 }
 
