@@ -104,22 +104,42 @@ fn stop_if_interrupted(stop: &AtomicBool, what: &str) -> Result<(), CliError> {
 }
 
 /// Bytes per cell of state and workspace (measured: docs/performance.md), with a margin.
-const BYTES_PER_CELL: u64 = 240;
+const BYTES_PER_CELL: f64 = 240.0;
+/// Bytes per collocation point of each body (its lambda, the interpolated velocity and the
+/// forcing scratch), with a margin.
+const BYTES_PER_POINT: f64 = 128.0;
 
-/// Refuse a grid that cannot fit in this machine's memory, before allocating anything (an
-/// allocation failure would abort the process).
+/// Collocation points of every body, over-estimated from their volumes: spheres hold one point
+/// per (point_spacing dx)^3, obstacles one per dx^2 times the smaller of dx and height/3.
+fn estimated_points(config: &Config) -> f64 {
+    let dx = config.dx();
+    let radius = config.squirmers.radius;
+    let squirmer = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / (config.forcing.point_spacing * dx).powi(3);
+    let obstacles: f64 = config
+        .obstacles
+        .iter()
+        .filter_map(|obstacle| crate::obstacles::geometry::BodyShape::from_config(obstacle).ok())
+        .map(|shape| shape.volume() / (dx * dx * (shape.height() / 3.0).min(dx)) + 1.0)
+        .sum();
+    config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles
+}
+
+/// Refuse a run whose grid and bodies cannot fit in this machine's memory, before allocating
+/// anything (an allocation failure would abort the process).
 fn check_memory(config: &Config) -> Result<(), CliError> {
-    let cells: u64 = config.domain.cells.iter().map(|&n| n as u64).product();
-    let needed = cells * BYTES_PER_CELL;
+    let cells: f64 = config.domain.cells.iter().map(|&n| n as f64).product();
+    let points = estimated_points(config);
+    let needed = cells * BYTES_PER_CELL + points * BYTES_PER_POINT;
     let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
         let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
-        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib as f64 * 1024.0)
     });
     match total {
         Some(total) if needed > total => Err(CliError::Usage(format!(
-            "domain.cells: {cells} cells need about {:.1} GB, this machine has {:.1} GB; use fewer cells",
-            needed as f64 / 1e9,
-            total as f64 / 1e9
+            "domain.cells: {cells} cells and about {points:.0} collocation points need about {:.1} GB, \
+             this machine has {:.1} GB; use fewer cells or smaller or fewer bodies",
+            needed / 1e9,
+            total / 1e9
         ))),
         _ => Ok(()),
     }

@@ -9,16 +9,30 @@ pub const MAX_CELLS_PER_AXIS: usize = 4096;
 /// Largest total cell count accepted.
 pub const MAX_CELLS_TOTAL: usize = 1 << 31;
 
+/// A number in a message, in its shortest form: `1e-300`, not three hundred digits.
+struct Shown(f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude != 0.0 && !(1e-4..1e16).contains(&magnitude) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::new(key, format!("{value} must be a finite number > 0")))
+        Err(ConfigError::new(key, format!("{} must be a finite number > 0", Shown(value))))
     }
 }
 
 fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() { Ok(()) } else { Err(ConfigError::new(key, format!("{value} must be finite"))) }
+    if value.is_finite() { Ok(()) } else { Err(ConfigError::new(key, format!("{} must be finite", Shown(value)))) }
 }
 
 fn finite_vector(key: &str, vector: &[f64]) -> Result<(), ConfigError> {
@@ -107,7 +121,9 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 "domain.cells",
                 format!(
                     "dx = {}, dy = {}, dz = {} must be equal: choose cells proportional to length",
-                    spacing[0], spacing[1], spacing[2]
+                    Shown(spacing[0]),
+                    Shown(spacing[1]),
+                    Shown(spacing[2])
                 ),
             ));
         }
@@ -149,7 +165,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     if squirmers.radius < 2.0 * dx && has_squirmers {
         return Err(ConfigError::new(
             "squirmers.radius",
-            format!("{} is less than two cells (dx = {dx}): refine domain.cells", squirmers.radius),
+            format!("{} is less than two cells (dx = {}): refine domain.cells", Shown(squirmers.radius), Shown(dx)),
         ));
     }
     if has_squirmers {
@@ -159,8 +175,9 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
             return Err(ConfigError::new(
                 "squirmers.radius",
                 format!(
-                    "{} is too large: a squirmer's diameter must be less than the shortest box side ({shortest})",
-                    squirmers.radius
+                    "{} is too large: a squirmer's diameter must be less than the shortest box side ({})",
+                    Shown(squirmers.radius),
+                    Shown(shortest)
                 ),
             ));
         }
@@ -295,7 +312,11 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
             if *name != "opening_angle" && value < dx {
                 return Err(ConfigError::new(
                     format!("{key}.{name}"),
-                    format!("{value} is thinner than one cell (dx = {dx}): refine domain.cells or enlarge it"),
+                    format!(
+                        "{} is thinner than one cell (dx = {}): refine domain.cells or enlarge it",
+                        Shown(value),
+                        Shown(dx)
+                    ),
                 ));
             }
         }
@@ -317,12 +338,13 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
             return Err(ConfigError::new(
                 key,
                 format!(
-                    "is {width} wide and {} high, larger than the box ({} x {} x {}): it would overlap its own \
+                    "is {} wide and {} high, larger than the box ({} x {} x {}): it would overlap its own \
                      periodic image; enlarge domain.length or shrink the obstacle",
-                    shape.height(),
-                    domain.length[0],
-                    domain.length[1],
-                    domain.length[2]
+                    Shown(width),
+                    Shown(shape.height()),
+                    Shown(domain.length[0]),
+                    Shown(domain.length[1]),
+                    Shown(domain.length[2])
                 ),
             ));
         }
