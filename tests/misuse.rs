@@ -423,3 +423,12 @@ fn a_stale_temporary_checkpoint_is_removed_on_the_next_start() {
     assert!(!stale.exists());
     assert!(stderr(&output).contains(".step-00000012.ckpt.tmp"), "{}", stderr(&output));
 }
+
+#[test]
+fn numbers_in_messages_print_in_shortest_form() {
+    let (dir, config) = setup("shortest");
+    let tiny_box = ["domain.length=[1e-300,1e-300,1e-300]"];
+    let output = run(&config, &dir.join("run"), &["--set", tiny_box[0]]);
+    assert_usage_error(&output, "1e-300");
+    assert!(!stderr(&output).contains("0.0000"), "{}", stderr(&output));
+}
