@@ -8,6 +8,7 @@ mod diff;
 mod export;
 mod inspect;
 mod replay;
+mod run_folder;
 mod session;
 
 use std::path::{Path, PathBuf};
@@ -21,6 +22,7 @@ use crate::simulation::serialize::restore;
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
 use args::{Cli, Command, ResumeArgs, RunArgs};
+use run_folder::{Claim, holds_run};
 use session::{LOG_SEQUENCES_PART, SegmentStart, Session, config_hash};
 
 /// A failure, mapped to an exit code in one place.
@@ -42,7 +44,7 @@ impl CliError {
         match self {
             CliError::Usage(_) => 2,
             CliError::Failure(_) | CliError::Differs => 1,
-            CliError::Interrupted(_) => 130,
+            CliError::Interrupted(_) => INTERRUPTED_EXIT,
         }
     }
 
@@ -69,54 +71,87 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
     }
 }
 
+/// Most worker threads accepted: more never changes a result and only costs memory.
+const MAX_THREADS: usize = 1024;
+
 fn set_threads(threads: Option<usize>) -> Result<(), CliError> {
     if let Some(threads) = threads {
-        if threads == 0 {
-            return Err(CliError::Usage("--threads: must be at least 1".into()));
+        if !(1..=MAX_THREADS).contains(&threads) {
+            return Err(CliError::Usage(format!("--threads: {threads} must be from 1 to {MAX_THREADS}")));
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global()
-            .map_err(|e| CliError::Failure(format!("--threads: {e}")))?;
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().map_err(|e| {
+            CliError::Usage(format!("--threads: cannot start {threads} worker threads ({e}); use fewer"))
+        })?;
     }
     Ok(())
 }
 
-/// SIGINT and SIGTERM raise the returned flag; the run loop stops between steps.
+/// Exit code of a run stopped by a signal.
+const INTERRUPTED_EXIT: i32 = 130;
+
+/// SIGINT and SIGTERM raise the returned flag; the run loop stops between steps. Installed
+/// before any set-up, so that a signal during set-up is a clean stop too; a second signal exits
+/// at once (a step can be long), leaving checkpoints and closed log chunks as they are.
 fn stop_flag() -> Result<Arc<AtomicBool>, CliError> {
     let flag = Arc::new(AtomicBool::new(false));
+    let install = |e: std::io::Error| CliError::Failure(format!("cannot install the signal handler: {e}"));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&flag))
-            .map_err(|e| CliError::Failure(format!("cannot install the signal handler: {e}")))?;
+        // Registered first, so it sees the flag as the previous signal left it.
+        signal_hook::flag::register_conditional_shutdown(signal, INTERRUPTED_EXIT, Arc::clone(&flag))
+            .map_err(install)?;
+        signal_hook::flag::register(signal, Arc::clone(&flag)).map_err(install)?;
     }
     Ok(flag)
 }
 
-/// Bytes per cell of state and workspace (measured: docs/performance.md), with a margin.
-const BYTES_PER_CELL: u64 = 240;
+/// A signal that arrived during set-up stops the command before it writes anything.
+fn stop_if_interrupted(stop: &AtomicBool, what: &str) -> Result<(), CliError> {
+    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(CliError::Interrupted(format!("interrupted during set-up; {what}")));
+    }
+    Ok(())
+}
 
-/// Refuse a grid that cannot fit in this machine's memory, before allocating anything (an
-/// allocation failure would abort the process).
+/// Bytes per cell of state and workspace (measured: docs/performance.md), with a margin.
+const BYTES_PER_CELL: f64 = 240.0;
+/// Bytes per collocation point of each body (its lambda, the interpolated velocity and the
+/// forcing scratch), with a margin.
+const BYTES_PER_POINT: f64 = 128.0;
+
+/// Collocation points of every body, over-estimated from their volumes: spheres hold one point
+/// per (point_spacing dx)^3, obstacles one per dx^2 times the smaller of dx and height/3.
+fn estimated_points(config: &Config) -> f64 {
+    let dx = config.dx();
+    let radius = config.squirmers.radius;
+    let squirmer = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / (config.forcing.point_spacing * dx).powi(3);
+    let obstacles: f64 = config
+        .obstacles
+        .iter()
+        .filter_map(|obstacle| crate::obstacles::geometry::BodyShape::from_config(obstacle).ok())
+        .map(|shape| shape.volume() / (dx * dx * (shape.height() / 3.0).min(dx)) + 1.0)
+        .sum();
+    config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles
+}
+
+/// Refuse a run whose grid and bodies cannot fit in this machine's memory, before allocating
+/// anything (an allocation failure would abort the process).
 fn check_memory(config: &Config) -> Result<(), CliError> {
-    let cells: u64 = config.domain.cells.iter().map(|&n| n as u64).product();
-    let needed = cells * BYTES_PER_CELL;
+    let cells: f64 = config.domain.cells.iter().map(|&n| n as f64).product();
+    let points = estimated_points(config);
+    let needed = cells * BYTES_PER_CELL + points * BYTES_PER_POINT;
     let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
         let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
-        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib as f64 * 1024.0)
     });
     match total {
         Some(total) if needed > total => Err(CliError::Usage(format!(
-            "domain.cells: {cells} cells need about {:.1} GB, this machine has {:.1} GB; use fewer cells",
-            needed as f64 / 1e9,
-            total as f64 / 1e9
+            "domain.cells: {cells} cells and about {points:.0} collocation points need about {:.1} GB, \
+             this machine has {:.1} GB; use fewer cells or smaller or fewer bodies",
+            needed / 1e9,
+            total / 1e9
         ))),
         _ => Ok(()),
     }
-}
-
-/// A run folder holds a run when any of its run files exist.
-fn holds_run(dir: &Path) -> bool {
-    ["run.toml", "log", "checkpoints"].iter().any(|name| dir.join(name).exists())
 }
 
 fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
@@ -138,6 +173,7 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
 }
 
 fn run(args: RunArgs) -> Result<(), CliError> {
+    let stop = stop_flag()?;
     set_threads(args.threads)?;
     let (config, _) = load_config(&args)?;
     let stem = args
@@ -147,27 +183,31 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "quickstart".into());
     let run_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(stem));
-    if holds_run(&run_dir) {
-        if !args.force {
-            return Err(CliError::Usage(format!(
-                "{}: already holds a run; choose another --out, or pass --force to replace it",
-                run_dir.display()
-            )));
-        }
-        for name in ["run.toml", "log", "checkpoints", "stats"] {
-            let path = run_dir.join(name);
-            let removed = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
-            if let Err(e) = removed
-                && path.exists()
-            {
-                return Err(CliError::Failure(format!("{}: cannot remove ({e})", path.display())));
-            }
-        }
+    let refuse_existing = || {
+        CliError::Usage(format!(
+            "{}: already holds a run; choose another --out, or pass --force to replace it",
+            run_dir.display()
+        ))
+    };
+    // Refused early for a quick answer; decided again below under the lock.
+    if holds_run(&run_dir) && !args.force {
+        return Err(refuse_existing());
     }
+    // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
-    let mut simulation = Simulation::new(&config).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    let built = Simulation::new(&config);
+    // A signal during a long placement is answered as a stop, whatever the placement found.
+    stop_if_interrupted(&stop, "nothing was written")?;
+    let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
     std::fs::create_dir_all(&run_dir)
         .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
+    let mut claim = Claim::new(&run_dir)?;
+    if holds_run(&run_dir) {
+        if !args.force {
+            return Err(refuse_existing());
+        }
+        claim.replace_old_run(&run_dir)?;
+    }
     let config_text = config.to_toml();
     let run_toml = run_dir.join("run.toml");
     std::fs::write(&run_toml, &config_text)
@@ -179,15 +219,20 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         end_step: config.time.steps,
         quiet: args.quiet,
     };
-    let session = Session::open(&run_dir, &config, &config_text, &start)?;
-    drive(&mut simulation, session, config.time.steps, args.quiet)
+    let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
+    drive(&mut simulation, session, config.time.steps, &stop, args.quiet)
 }
 
-fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet: bool) -> Result<(), CliError> {
-    let stop = stop_flag()?;
+fn drive(
+    simulation: &mut Simulation,
+    mut session: Session,
+    end_step: u64,
+    stop: &AtomicBool,
+    quiet: bool,
+) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let start_step = simulation.state.step;
-    let outcome = run_loop(simulation, end_step, &mut session, &stop);
+    let outcome = run_loop(simulation, end_step, &mut session, stop);
     let run_dir = session.run_dir.clone();
     match outcome {
         Ok(end) => {
@@ -213,7 +258,10 @@ fn drive(simulation: &mut Simulation, mut session: Session, end_step: u64, quiet
         }
         Err(RunFailure::BlowUp(blow_up)) => {
             // Keep everything written so far: close the log cleanly, no checkpoint of a bad state.
-            let message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
+            let mut message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
+            if let Some(aside) = session.replaced_run() {
+                message.push_str(&format!(" (the run --force replaced is kept in {})", aside.display()));
+            }
             drop(session);
             Err(CliError::Failure(message))
         }
@@ -233,6 +281,11 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Resul
     for (_, path) in found {
         match checkpoint::read(&path) {
             Ok(loaded) => return Ok(loaded),
+            // Only a file that fails its checks is quarantined: one that cannot be read (its
+            // permissions, an I/O error) may be perfectly good, and an older one is no substitute.
+            Err(e @ checkpoint::CheckpointError::Io { .. }) if quarantine => {
+                return Err(CliError::Failure(format!("{e}; fix the file's access, then resume again")));
+            }
             Err(e) => {
                 eprintln!("warning: skipping {e}");
                 if quarantine {
@@ -248,18 +301,23 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Resul
 }
 
 fn resume(args: ResumeArgs) -> Result<(), CliError> {
+    let stop = stop_flag()?;
     set_threads(args.threads)?;
     let run_toml = args.dir.join("run.toml");
     let config_text = std::fs::read_to_string(&run_toml)
         .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
+    // Locked once the folder is known to be a run's (no lock file is left anywhere else), and
+    // before anything in it is read for use or repaired.
+    let claim = Claim::new(&args.dir)?;
     let config = Config::from_toml_with_overrides(&config_text, &[])
         .map_err(|e| CliError::Usage(format!("{}: {e}", run_toml.display())))?;
     let loaded = newest_valid_checkpoint(&args.dir, true)?;
     if loaded.header.config_hash != config_hash(&config_text) {
         return Err(CliError::Usage(format!(
-            "{}: does not match the configuration of the checkpoint at step {} (run.toml was edited?)",
-            run_toml.display(),
-            loaded.header.step
+            "{}: was written by a run of another configuration than {} (their configuration hashes \
+             differ): remove the checkpoint if it was copied in, or restore run.toml if it was edited",
+            checkpoint::path_of(&args.dir, loaded.header.step).display(),
+            run_toml.display()
         )));
     }
     let (state_parts, sequence_part): (Vec<_>, Vec<_>) =
@@ -269,21 +327,35 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
     let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let start = simulation.state.step;
+    let end_step = match args.steps {
+        Some(steps) => start.checked_add(steps).ok_or_else(|| {
+            CliError::Usage(format!("--steps: {steps} more steps after step {start} is past the largest step count"))
+        })?,
+        None => config.time.steps.max(start),
+    };
+    stop_if_interrupted(&stop, "nothing new was written")?;
     let segments = segment_paths(&args.dir).map_err(|e| CliError::Failure(e.to_string()))?;
     // Only the newest segment can be torn: every earlier one was closed before a later run began.
     if let Some((_, newest)) = segments.last()
         && crate::log::verify_segment(newest).is_err()
     {
-        crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
+        let report = crate::log::repair_segment(newest).map_err(|e| CliError::Failure(e.to_string()))?;
+        let kept = report.kept_original.map(|p| format!("; the original is kept as {}", p.display()));
+        eprintln!(
+            "warning: repaired {}: kept {} chunks with {} messages ({} of {} bytes){}{}",
+            newest.display(),
+            report.chunks_kept,
+            report.messages_kept,
+            report.bytes_after,
+            report.bytes_before,
+            report.dropped.map(|d| format!("; {d}")).unwrap_or_default(),
+            kept.unwrap_or_default()
+        );
     }
     let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
-    let start = simulation.state.step;
-    let end_step = match args.steps {
-        Some(steps) => start + steps,
-        None => config.time.steps.max(start),
-    };
     let segment_start =
         SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
-    let session = Session::open(&args.dir, &config, &config_text, &segment_start)?;
-    drive(&mut simulation, session, end_step, args.quiet)
+    let session = Session::open(&args.dir, &config, &config_text, &segment_start, claim)?;
+    drive(&mut simulation, session, end_step, &stop, args.quiet)
 }

@@ -387,7 +387,7 @@ impl Config {
     /// Parse TOML text, apply `KEY=VALUE` overrides, resolve defaults and validate.
     pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
         let table: toml::Table =
-            text.parse().map_err(|error: toml::de::Error| ConfigError::new("", one_line(error.message())))?;
+            text.parse().map_err(|error: toml::de::Error| ConfigError::new("", located(text, &error)))?;
         let mut tree = toml::Value::Table(table);
         for assignment in overrides {
             apply_override(&mut tree, assignment)?;
@@ -435,10 +435,36 @@ impl Config {
         toml::to_string(self).expect("a validated configuration always serializes")
     }
 
+    /// How many squirmers the run asks for: the random count (an `area_fraction` of the x-y
+    /// plane turned into one) or the list's length.
+    pub fn requested_squirmers(&self) -> usize {
+        let squirmers = &self.squirmers;
+        let [lx, ly, _] = self.domain.length;
+        match &squirmers.random {
+            Some(RandomPlacement { count: Some(count), .. }) => *count,
+            Some(RandomPlacement { area_fraction: Some(fraction), .. }) => {
+                (fraction * lx * ly / (std::f64::consts::PI * squirmers.radius * squirmers.radius)).round() as usize
+            }
+            Some(_) => 0,
+            None => squirmers.list.len(),
+        }
+    }
+
     /// Grid spacing (dx = dy = dz after validation).
     pub fn dx(&self) -> f64 {
         self.domain.length[0] / self.domain.cells[0] as f64
     }
+}
+
+/// A TOML syntax error with the line and column where it starts.
+fn located(text: &str, error: &toml::de::Error) -> String {
+    let message = one_line(error.message());
+    let Some(before) = error.span().and_then(|span| text.get(..span.start)) else {
+        return message;
+    };
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |current| current.chars().count()) + 1;
+    format!("line {line}, column {column}: {message}")
 }
 
 fn one_line(message: &str) -> String {

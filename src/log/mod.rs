@@ -15,6 +15,7 @@
 //! round-trip form and reads them back bitwise (`float_roundtrip`). serde_json would write a
 //! NaN or infinity as `null`, so the writer refuses any non-finite value, naming the field.
 
+mod completeness;
 mod foxglove;
 mod inspect;
 mod reader;
@@ -25,6 +26,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+pub use completeness::{LogGap, last_logged_step, log_gaps};
 pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, SegmentInfo, describe_log, describe_segment};
 pub use reader::{
@@ -147,7 +149,13 @@ impl LogError {
     }
 
     pub(crate) fn mcap(path: &Path, error: mcap::McapError) -> Self {
-        LogError::Mcap { path: path.to_path_buf(), reason: one_line(&error.to_string()) }
+        match error {
+            // The crate's own message for these hides the OS error ("No space left on device").
+            mcap::McapError::Io(source) => {
+                LogError::Io { path: path.to_path_buf(), action: "write the log segment", source }
+            }
+            other => LogError::Mcap { path: path.to_path_buf(), reason: one_line(&other.to_string()) },
+        }
     }
 }
 
