@@ -61,7 +61,9 @@ fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
     assert!((neutral - 1.0).abs() < 0.05, "neutral: U/U0 = {neutral} (box-corrected)");
     // Pusher and puller at a/dx = 4, 1500 steps: only forward, at the right order of magnitude
     // (measured 0.928 and 0.844 box-corrected, with +-3% grid-locking fluctuations at this
-    // resolution); 25% catches a sign or a factor-2 error in the B2 handling.
+    // resolution). In Stokes flow a lone squirmer's speed is 2 B1 / 3 whatever B2, so this check
+    // does not see a B2 sign or factor-2 error (a flipped beta passes it); the stresslet flow that
+    // B2 controls is tested in tests/squirmer_stresslet_matches_blake.rs.
     for beta in [-3.0, 3.0] {
         let (speed, _) = steady_speed(4.0, 16, 0.01, beta, 1500, &[]);
         let speed = unbounded(speed, 4.0);
