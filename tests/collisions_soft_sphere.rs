@@ -1,8 +1,10 @@
 //! The soft-sphere collision model of Eq. (4), without the fluid: pairwise forces are equal and
 //! opposite (they sum to zero over all pairs), head-on spheres at the swimming speed never
 //! overlap at the paper's stiffness (energy balance: the closest gap is
-//! d_c - sqrt(2 d_c U^2 / kappa_0) = 0.228 for d_c = 0.25, U = 1, kappa_0 = 1000), and the cell
-//! list finds exactly the contacts a brute-force pair loop finds, for 10^4 particles.
+//! d_c - sqrt(2 d_c U^2 / kappa_0) = 0.468 for d_c = 2 cells = 0.5, U = 1, kappa_0 = 1000: a
+//! penetration of 0.0316, matched to 10%), and the cell list finds exactly the contacts a
+//! brute-force pair loop finds, for 10^4 particles. The same contact through `Simulation`, with
+//! the stiffness x mass wiring of the real run, is tests/collision_stiffness_through_simulation.rs.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -68,8 +70,11 @@ fn head_on_spheres_do_not_overlap_and_forces_balance() {
     let predicted = model.range - (2.0 * model.range / config.collision.stiffness).sqrt();
     assert!(touched, "the spheres must reach the contact zone");
     assert!(closest > 0.0, "overlap {closest}");
-    // Discrete sub-steps follow the energy balance closely: within 10% of d_c.
-    assert!((closest - predicted).abs() < 0.1 * model.range, "closest gap {closest}, energy balance {predicted}");
+    // Discrete sub-steps follow the energy balance closely: the penetration within 10% (a factor
+    // 2 in the stiffness changes it by sqrt 2).
+    let (penetration, expected) = (model.range - closest, model.range - predicted);
+    eprintln!("penetration {penetration}, energy balance {expected}");
+    assert!((penetration / expected - 1.0).abs() < 0.1, "closest gap {closest}, energy balance {predicted}");
     // They part again: elastic repulsion.
     assert!(bodies[0].rigid.velocity[0] < 0.0 && bodies[1].rigid.velocity[0] > 0.0);
 }
