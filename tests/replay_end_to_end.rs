@@ -3,15 +3,15 @@
 //! bad requests and bad data give errors naming the culprit instead of panics.
 
 use squirm::replay::{self, ReplayError, StatName, TimeWindow};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+mod common;
 mod replay_support;
 use replay_support::*;
 
-fn scratch(name: &str) -> PathBuf {
-    let path = std::env::temp_dir().join(format!("squirm-replay-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&path);
-    path
+/// A scratch folder, removed when the test ends.
+fn scratch(name: &str) -> common::Scratch {
+    common::Scratch::new("replay-test", name)
 }
 
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
