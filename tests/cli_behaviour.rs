@@ -4,7 +4,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use common::repo_path;
@@ -13,10 +13,10 @@ fn squirm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("squirm-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+/// An empty scratch folder, removed when the test ends.
+fn scratch(name: &str) -> common::Scratch {
+    let dir = common::Scratch::new("cli", name);
+    std::fs::create_dir_all(&*dir).unwrap();
     dir
 }
 
@@ -96,10 +96,23 @@ fn bad_configurations_are_refused_with_the_key_named() {
     let out = dir.join("set");
     let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "time.dt=-1", "--quiet"]);
     assert_usage_error(&output, "time.dt");
-    // A grid far beyond this machine's memory is refused before anything is allocated.
-    let config = write_config(&dir, "[domain]\nlength = [64.0, 64.0, 1.0]\ncells = [4096, 4096, 64]\n");
-    let output = squirm(&["run", &config, "--out", out.to_str().unwrap(), "--quiet"]);
-    assert_usage_error(&output, "GB");
+    // The largest grid validation allows (2^31 cells, 2048 x 1024 x 1024: about 515 GB at the
+    // 240 bytes a cell that the check assumes) is refused before anything is allocated on any
+    // machine with less memory than that. The old 4096 x 4096 x 64 grid (258 GB) was not refused
+    // on a larger node; on a machine with more than 515 GB no valid grid can reach the memory
+    // check, so this part is skipped there, saying so.
+    let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+        line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+    });
+    match total {
+        Some(total) if total < (1u64 << 31) * 240 => {
+            let config = write_config(&dir, "[domain]\nlength = [128.0, 64.0, 64.0]\ncells = [2048, 1024, 1024]\n");
+            let output = squirm(&["run", &config, "--out", out.to_str().unwrap(), "--quiet"]);
+            assert_usage_error(&output, "GB");
+        }
+        _ => eprintln!("memory refusal not checked: this machine holds the largest valid grid ({total:?} bytes)"),
+    }
     let output = squirm(&["run", "--out", out.to_str().unwrap(), "--set", "collision.stifness=3", "--quiet"]);
     assert_usage_error(&output, "stifness");
     let output = squirm(&["run", dir.join("missing.toml").to_str().unwrap(), "--quiet"]);
@@ -251,4 +264,77 @@ fn a_blow_up_stops_the_run_naming_the_step_and_keeps_the_log() {
     // What was written before the blow-up is intact and readable.
     assert!(out.join("run.toml").exists());
     squirm::log::read_run_log(&out).expect("the log stays readable");
+}
+
+/// `--threads 0` is a usage error naming the flag (rayon would read 0 as "all cores", silently
+/// ignoring the request), for `run` and `resume` alike; `--threads 1` and `--threads 2` give the
+/// same hash (the contract: the thread count never changes a result). Checked against a hand
+/// mutation (reverted): the `threads == 0` check removed from `set_threads` in src/cli/mod.rs,
+/// the run starts and the test fails on the exit code.
+#[test]
+fn threads_zero_is_refused_and_thread_counts_agree() {
+    let dir = scratch("threads");
+    let mut hashes = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.join(format!("run{threads}"));
+        let output = squirm(&[
+            "run",
+            repo_path(SMALL).to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--steps",
+            "10",
+            "--quiet",
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        hashes.push(hash_line(&out));
+    }
+    assert_eq!(hashes[0], hashes[1], "--threads 1 and 2 differ");
+    let out = dir.join("zero");
+    let output = squirm(&[
+        "run",
+        repo_path(SMALL).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "0",
+        "--quiet",
+    ]);
+    assert_usage_error(&output, "--threads");
+    assert!(!out.join("run.toml").exists(), "nothing may be written");
+    let resumed = dir.join("run1");
+    let output = squirm(&["resume", resumed.to_str().unwrap(), "--threads", "0", "--quiet"]);
+    assert_usage_error(&output, "--threads");
+}
+
+/// `resume` refuses a run whose `run.toml` was edited after its checkpoints were written (the
+/// checkpoint records the configuration hash), naming run.toml, and leaves the run untouched.
+/// Checked against a hand mutation (reverted): the config-hash comparison in `resume` of
+/// src/cli/mod.rs disabled (`if false && ...`), the resume runs on, and the test fails.
+#[test]
+fn resume_refuses_an_edited_run_toml() {
+    let dir = scratch("edited");
+    let out = dir.join("run");
+    let output = squirm(&[
+        "run",
+        repo_path(SMALL).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--steps",
+        "10",
+        "--quiet",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let run_toml = out.join("run.toml");
+    let text = std::fs::read_to_string(&run_toml).unwrap();
+    let edited = text.replacen("re = 0.5", "re = 0.25", 1);
+    assert_ne!(edited, text, "the edit must change run.toml");
+    std::fs::write(&run_toml, &edited).unwrap();
+    let before = hash_line(&out);
+    let output = squirm(&["resume", out.to_str().unwrap(), "--steps", "10", "--quiet"]);
+    assert_usage_error(&output, "run.toml");
+    assert!(stderr(&output).contains("edited"), "{}", stderr(&output));
+    assert_eq!(hash_line(&out), before, "the refused resume must not advance the run");
 }
