@@ -10,10 +10,9 @@
 //! that the process was still running when signalled and that the signal, not the end of the
 //! run, ended it. Timeouts are generous (120 s) so a slow machine waits instead of failing.
 //!
-//! Checked against: a SIGKILL sent before the first checkpoint (the old 400 ms sleep on a loaded
-//! machine) is no longer possible; with `--set time.steps=2` the run ends before the event and
-//! the test fails with "timed out waiting for a checkpoint" or "the run had already ended",
-//! instead of passing vacuously as the old SIGINT test did.
+//! A trial that cannot interrupt a running process (a run too short to reach the event, or
+//! one that ends before the signal) now fails, naming why, instead of passing vacuously as the
+//! old SIGINT test did when the run finished first.
 
 mod common;
 

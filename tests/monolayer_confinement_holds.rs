@@ -6,10 +6,12 @@
 //! frozen state).
 //!
 //! Checked against hand mutations (each reverted):
-//! - the `Mobility::InPlane` clamp `body.rigid.velocity[2] = 0.0` removed in
-//!   src/particles/forcing.rs: z drifts, fails;
-//! - the in-plane angular response not restricted to z (`angular_response` returning the full
-//!   3-D response in src/particles/mod.rs): fails on omega_x, omega_y.
+//! - the `Mobility::InPlane` clamps of U_z removed in both places (src/particles/forcing.rs after
+//!   Eq. 25 and src/collisions/mod.rs in the sub-step): squirmer 0 leaves the plane at step 1
+//!   (z = 1.4999965), fails. Removing only the forcing clamp passes: the collision sub-step
+//!   clamps U_z again before any body moves, so either clamp alone keeps the plane;
+//! - the in-plane angular response made 3-D (`Mobility::InPlane` answered like `Free` in
+//!   `Body::angular_response`, src/particles/mod.rs): omega_x = -1.4e-3, fails.
 
 mod common;
 

@@ -7,10 +7,12 @@
 //! 2nd-order error at 32^2 and the half-cell face average are below 0.006).
 //!
 //! Checked against hand mutations (each reverted):
-//! - `checkpoint::prune(&directory, keep + 1)` in src/cli/session.rs: three checkpoints left, fails;
-//! - the field cadence read from `log_every` (`step.is_multiple_of(output.log_every)` for the
-//!   planes): planes at 5, 10, .., fails;
-//! - the plane's u and v swapped in src/simulation/observe.rs: error 1.3, fails.
+//! - `checkpoint::prune(&directory, keep_checkpoints + 1)` in src/cli/session.rs: checkpoints
+//!   20, 25, 30 left, fails;
+//! - the field cadence read from `log_every` in `Session::write_scheduled`: planes at
+//!   5, 10, .., 30, fails;
+//! - the plane's u written from the v samples in src/simulation/observe.rs: differs from
+//!   Taylor-Green by 0.98, fails.
 
 mod common;
 
