@@ -67,6 +67,10 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Also serve the run live over the Foxglove WebSocket protocol on ADDR (IP:PORT; port 0
+    /// picks a free one) [default when given without ADDR: 127.0.0.1:8765].
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 #[derive(Debug, Args)]
@@ -82,6 +86,9 @@ pub struct ResumeArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Also serve the run live over the Foxglove WebSocket protocol, as `run --live`.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 #[derive(Debug, Args)]

@@ -178,6 +178,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         start_step: 0,
         end_step: config.time.steps,
         quiet: args.quiet,
+        live: args.live,
     };
     let session = Session::open(&run_dir, &config, &config_text, &start)?;
     drive(&mut simulation, session, config.time.steps, args.quiet)
@@ -282,8 +283,14 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         Some(steps) => start + steps,
         None => config.time.steps.max(start),
     };
-    let segment_start =
-        SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
+    let segment_start = SegmentStart {
+        segment: next_segment,
+        sequences,
+        start_step: start,
+        end_step,
+        quiet: args.quiet,
+        live: args.live,
+    };
     let session = Session::open(&args.dir, &config, &config_text, &segment_start)?;
     drive(&mut simulation, session, end_step, args.quiet)
 }

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::checkpoint;
 use crate::config::{Config, ObstacleShape};
 use crate::log::ObstacleDrawing;
-use crate::log::{ChannelLayout, LogMetadata, SegmentWriter};
+use crate::log::{ChannelLayout, LiveView, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
 use crate::obstacles::geometry::BodyShape;
 use crate::simulation::serialize::{state_hash, state_parts};
@@ -29,6 +29,8 @@ pub struct SegmentStart {
     pub start_step: u64,
     pub end_step: u64,
     pub quiet: bool,
+    /// Serve the segment's messages live on this address too (`--live`).
+    pub live: Option<std::net::SocketAddr>,
 }
 
 pub struct Session {
@@ -65,7 +67,7 @@ fn obstacle_drawings(config: &Config) -> Vec<ObstacleDrawing> {
 impl Session {
     /// Open the next log segment of `run_dir` and a progress bar up to `end_step`.
     pub fn open(run_dir: &Path, config: &Config, config_text: &str, start: &SegmentStart) -> Result<Self, CliError> {
-        let SegmentStart { segment, sequences, start_step, end_step, quiet } = start;
+        let SegmentStart { segment, sequences, start_step, end_step, quiet, live } = start;
         let (segment, start_step, end_step, quiet) = (*segment, *start_step, *end_step, *quiet);
         let metadata = LogMetadata {
             config_toml: config_text.to_string(),
@@ -83,8 +85,15 @@ impl Session {
             squirmer_radius: config.squirmers.radius,
             obstacle_shapes: obstacle_drawings(config),
         };
-        let writer = SegmentWriter::create(&segment_path(run_dir, segment), &metadata, &layout, sequences)
+        let mut writer = SegmentWriter::create(&segment_path(run_dir, segment), &metadata, &layout, sequences)
             .map_err(|e| CliError::Failure(e.to_string()))?;
+        if let Some(address) = live {
+            let view = LiveView::start(*address, &layout).map_err(|e| CliError::Failure(e.to_string()))?;
+            if !quiet {
+                eprintln!("live view: ws://{} (Foxglove: Open connection)", view.address());
+            }
+            writer.mirror_to(std::sync::Arc::new(view));
+        }
         let progress = if quiet || !std::io::stderr().is_terminal() {
             ProgressBar::hidden()
         } else {

@@ -17,6 +17,7 @@
 
 mod foxglove;
 mod inspect;
+mod live;
 mod reader;
 pub mod records;
 mod writer;
@@ -27,6 +28,7 @@ use std::path::{Path, PathBuf};
 
 pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, SegmentInfo, describe_log, describe_segment};
+pub use live::{LiveError, LiveView};
 pub use reader::{
     ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, read_segments, repair_segment, verify_segment,
 };

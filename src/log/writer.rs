@@ -13,6 +13,7 @@
 //! checkpoint, which a resume writes again.
 
 use super::foxglove::{self, ObstacleDrawing, PlaneSamples};
+use super::live::LiveView;
 use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s};
 use super::{
     ChannelSchema, ChannelSequences, DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX,
@@ -25,6 +26,7 @@ use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Uncompressed bytes after which the `mcap` writer closes a chunk on its own.
 const CHUNK_BYTES: u64 = 4 * 1024 * 1024;
@@ -62,6 +64,26 @@ struct Channel {
     next_sequence: u32,
 }
 
+/// Every channel of a layout with its schema, in declaration order: the segment's and the
+/// live view's.
+pub(crate) fn channel_topics(layout: &ChannelLayout) -> Vec<(String, ChannelSchema)> {
+    let mut topics: Vec<(String, ChannelSchema)> = vec![
+        (DIAGNOSTICS_TOPIC.to_string(), DIAGNOSTICS_SCHEMA),
+        (PARTICLES_TOPIC.to_string(), PARTICLES_SCHEMA),
+        (OBSTACLES_TOPIC.to_string(), OBSTACLES_SCHEMA),
+    ];
+    for name in &layout.plane_names {
+        topics.push((format!("{FIELDS_TOPIC_PREFIX}{name}"), FIELD_PLANE_SCHEMA));
+    }
+    if layout.foxglove {
+        topics.push((SCENE_TOPIC.to_string(), SCENE_UPDATE_SCHEMA));
+        for name in &layout.plane_names {
+            topics.push((format!("{GRID_TOPIC_PREFIX}{name}"), GRID_SCHEMA));
+        }
+    }
+    topics
+}
+
 /// Writes one segment. Create it with [`SegmentWriter::create`], call the `write_*` methods
 /// in step order, [`SegmentWriter::flush`] at checkpoints and [`SegmentWriter::finish`] at the
 /// end. Dropped without `finish` (an error unwinding the run), the `mcap` writer still writes
@@ -78,6 +100,8 @@ pub struct SegmentWriter {
     /// Sequences of channels this segment does not have, carried through unchanged.
     carried: ChannelSequences,
     first_chunk: FirstChunk,
+    /// Where every written message is also sent (`--live`).
+    live: Option<Arc<LiveView>>,
 }
 
 /// Where the segment's first chunk stands.
@@ -123,10 +147,16 @@ impl SegmentWriter {
             by_topic: BTreeMap::new(),
             carried: start.clone(),
             first_chunk: FirstChunk::Declarations,
+            live: None,
         };
         writer.write_metadata(metadata)?;
         writer.declare_channels(start)?;
         Ok(writer)
+    }
+
+    /// Also send every message written from now on to `live`, after it is in the segment.
+    pub fn mirror_to(&mut self, live: Arc<LiveView>) {
+        self.live = Some(live);
     }
 
     /// The segment's path.
@@ -150,20 +180,7 @@ impl SegmentWriter {
     }
 
     fn declare_channels(&mut self, start: &ChannelSequences) -> Result<(), LogError> {
-        let mut topics: Vec<(String, ChannelSchema)> = vec![
-            (DIAGNOSTICS_TOPIC.to_string(), DIAGNOSTICS_SCHEMA),
-            (PARTICLES_TOPIC.to_string(), PARTICLES_SCHEMA),
-            (OBSTACLES_TOPIC.to_string(), OBSTACLES_SCHEMA),
-        ];
-        for name in &self.layout.plane_names {
-            topics.push((format!("{FIELDS_TOPIC_PREFIX}{name}"), FIELD_PLANE_SCHEMA));
-        }
-        if self.layout.foxglove {
-            topics.push((SCENE_TOPIC.to_string(), SCENE_UPDATE_SCHEMA));
-            for name in &self.layout.plane_names {
-                topics.push((format!("{GRID_TOPIC_PREFIX}{name}"), GRID_SCHEMA));
-            }
-        }
+        let topics = channel_topics(&self.layout);
         let mut schema_ids: BTreeMap<&str, u16> = BTreeMap::new();
         for (topic, schema) in topics {
             let schema_id = match schema_ids.get(schema.name) {
@@ -354,7 +371,11 @@ impl SegmentWriter {
         let header =
             MessageHeader { channel_id: channel.id, sequence: channel.next_sequence, log_time, publish_time: log_time };
         channel.next_sequence = channel.next_sequence.wrapping_add(1);
-        self.mcap.write_to_known_channel(&header, payload).map_err(|error| LogError::mcap(&self.path, error))
+        self.mcap.write_to_known_channel(&header, payload).map_err(|error| LogError::mcap(&self.path, error))?;
+        if let Some(live) = &self.live {
+            live.publish(topic, log_time, payload);
+        }
+        Ok(())
     }
 
     /// Close the open chunk and sync the file, so that everything logged so far survives a
