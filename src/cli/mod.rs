@@ -218,6 +218,7 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         start_step: 0,
         end_step: config.time.steps,
         quiet: args.quiet,
+        live: args.live,
     };
     let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
     drive(&mut simulation, session, config.time.steps, &stop, args.quiet)
@@ -354,8 +355,14 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         );
     }
     let next_segment = segments.last().map_or(0, |(n, _)| n + 1);
-    let segment_start =
-        SegmentStart { segment: next_segment, sequences, start_step: start, end_step, quiet: args.quiet };
+    let segment_start = SegmentStart {
+        segment: next_segment,
+        sequences,
+        start_step: start,
+        end_step,
+        quiet: args.quiet,
+        live: args.live,
+    };
     let session = Session::open(&args.dir, &config, &config_text, &segment_start, claim)?;
     drive(&mut simulation, session, end_step, &stop, args.quiet)
 }
