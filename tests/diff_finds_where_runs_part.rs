@@ -140,11 +140,16 @@ fn a_torn_segment_is_read_up_to_its_last_complete_chunk_as_replay_reads_it() {
     let whole = run(&dir, "whole", &[]);
     let torn = dir.join("torn");
     copy_dir(&whole, &torn);
-    // Cut the segment inside its second chunk (a chunk closes at every checkpoint, step 5), as
-    // a killed process leaves it.
+    // Cut the segment inside its last chunk, steps 6 to 10 (a chunk closes at every checkpoint,
+    // step 5, and after the first step), as a killed process leaves it.
     let segment = torn.join("log/segment-0000.mcap");
     let bytes = std::fs::read(&segment).unwrap();
-    std::fs::write(&segment, &bytes[..bytes.len() * 3 / 4]).unwrap();
+    let summary = mcap::Summary::read(&bytes).expect("summary").expect("a summary");
+    let mut chunks: Vec<(u64, u64)> =
+        summary.chunk_indexes.iter().map(|index| (index.chunk_start_offset, index.chunk_length)).collect();
+    chunks.sort_unstable();
+    let (start, length) = *chunks.last().unwrap();
+    std::fs::write(&segment, &bytes[..(start + length / 2) as usize]).unwrap();
     let output = diff(&whole, &torn, &[]);
     let (stdout, stderr) = (text(&output.stdout), text(&output.stderr));
     assert_eq!(output.status.code(), Some(1), "{stdout}{stderr}");

@@ -344,29 +344,45 @@ fn field_plane(
         return Ok(());
     }
     let rows = u64::from(a.size[0].max(1));
-    for (index, (x, y)) in
-        [(&a.u, &b.u), (&a.v, &b.v), (&a.w, &b.w), (&a.p, &b.p), (&a.solid, &b.solid)].into_iter().enumerate()
-    {
+    let decode = |index: usize, text: &str| {
+        decode_f64s(text).ok_or_else(|| {
+            DiffError::Unreadable(format!(
+                "{topic} at step {step}: {} is not base64 of f64",
+                FIELD_QUANTITIES[2 + index]
+            ))
+        })
+    };
+    let arrays = [(&a.u, &b.u), (&a.v, &b.v), (&a.w, &b.w), (&a.p, &b.p), (&a.solid, &b.solid)];
+    let mut decoded = Vec::with_capacity(arrays.len());
+    for (index, (x, y)) in arrays.into_iter().enumerate() {
+        // Equal text is equal bits: no need to decode.
+        decoded.push(if x == y { None } else { Some((decode(index, x)?, decode(index, y)?)) });
+    }
+    // The velocity components share one scale, the plane's largest speed component: a component
+    // that vanishes by symmetry on the plane (w on the monolayer's own plane) is round-off, and
+    // its own magnitude is no scale for it.
+    let velocity_scale = if decoded[..3].iter().all(Option::is_none) {
+        0.0
+    } else {
+        let mut scale = 0.0_f64;
+        for index in 0..3 {
+            let (x, y) = (decode(index, arrays[index].0)?, decode(index, arrays[index].1)?);
+            scale = scale.max(max_magnitude(x.iter().copied(), y.iter().copied()));
+        }
+        scale
+    };
+    for (index, pair) in decoded.into_iter().enumerate() {
         let summary = &mut q[2 + index];
-        if x == y {
-            // Equal text is equal bits: skip decoding, count the samples.
+        let Some((x, y)) = pair else {
             summary.compared += u64::from(a.size[0]) * u64::from(a.size[1]);
             continue;
-        }
-        let decode = |text: &str| {
-            decode_f64s(text).ok_or_else(|| {
-                DiffError::Unreadable(format!(
-                    "{topic} at step {step}: {} is not base64 of f64",
-                    FIELD_QUANTITIES[2 + index]
-                ))
-            })
         };
-        let (x, y) = (decode(x)?, decode(y)?);
         if x.len() != y.len() {
             summary.text(step, Site::default(), &format!("{} samples", x.len()), &format!("{} samples", y.len()));
             continue;
         }
-        let scale = max_magnitude(x.iter().copied(), y.iter().copied());
+        let own = max_magnitude(x.iter().copied(), y.iter().copied());
+        let scale = if index < 3 { own.max(velocity_scale) } else { own };
         for (sample, (u, v)) in x.iter().zip(&y).enumerate() {
             let sample = sample as u64;
             summary.number(tolerance, step, *u, *v, scale, || Site {
