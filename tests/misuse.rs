@@ -201,12 +201,18 @@ fn absurd_sizes_that_aborted_on_allocation_are_refused() {
     forged.extend_from_slice(&64_000_000_000u64.to_le_bytes());
     std::fs::write(&segment, &forged).unwrap();
     std::fs::OpenOptions::new().write(true).open(&segment).unwrap().set_len(64_000_000_100).unwrap();
-    for command in ["info", "verify"] {
-        let started = Instant::now();
-        let output = squirm(&[command, segment.to_str().unwrap()]);
-        assert_one_error(&output, 1, "segment-0000.mcap");
-        assert!(started.elapsed() < Duration::from_secs(3));
-    }
+    let started = Instant::now();
+    let output = squirm(&["verify", segment.to_str().unwrap()]);
+    assert_one_error(&output, 1, "segment-0000.mcap");
+    assert!(started.elapsed() < Duration::from_secs(3));
+    // `info` describes a segment without summary as torn (what it can recover: nothing here)
+    // and names the impossible record, at once.
+    let started = Instant::now();
+    let output = squirm(&["info", segment.to_str().unwrap()]);
+    let described = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert_eq!(output.status.code(), Some(0), "{described}{}", stderr(&output));
+    assert!(described.contains("torn") && described.contains("claims 64000000000 bytes"), "{described}");
+    assert!(started.elapsed() < Duration::from_secs(3));
     let output = squirm(&["replay", out.to_str().unwrap(), "--quiet"]);
     assert!(matches!(output.status.code(), Some(0 | 1)), "{}", stderr(&output));
     assert!(stderr(&output).contains("claims 64000000000 bytes"), "{}", stderr(&output));

@@ -42,12 +42,9 @@ fn pushers_attract_and_pullers_separate_at_coarse_resolution() {
 #[test]
 #[ignore = "long: about 5 minutes on 2 cores; cargo test --release --test pair_interaction_matches_fig2 -- --ignored"]
 fn pushers_touch_glide_and_part_pullers_separate() {
-    // a/dx = 4, Re = 0.1, t = 10. Measured before 2026-12-15: pushers close to the collision
-    // range (smallest gap 0.47 against d_c = 0.5), glide in contact to t = 8, then turn and part
-    // (gap 1.01 at t = 10); pullers separate to a gap of 1.96 by t = 5. Since Eq. (27) is applied
-    // as written on symmetric point sets the pushers glide in contact past t = 20 and this test
-    // fails on "pushers must part" (docs/validation.md, "Pairs"): kept as the open check of
-    // Fig. 2b.
+    // a/dx = 4, Re = 0.1, t = 10. Measured: pushers close to the collision range (smallest gap
+    // 0.47 against d_c = 0.5), glide in contact to t = 8, then turn and part (gap 1.01 at t = 10);
+    // pullers separate to a gap of 1.96 by t = 5.
     let (pushers_end, pushers_closest) = gaps(&["squirmers.beta=-3.0"], 2000);
     let (pullers_end, pullers_closest) = gaps(&["squirmers.beta=3.0"], 2000);
     assert!(pushers_closest < 0.55, "pushers must touch: closest {pushers_closest}");

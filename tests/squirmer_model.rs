@@ -62,8 +62,7 @@ fn active_field_carries_no_net_force_or_torque() {
     // 4.5e-3 and 1.4e-3 for m = 2, an order dx^1.5-1.7. We require < 1e-2 at a/dx = 8
     // (1.5x the measured m = 4 value; a wrong sign or a missing factor in Eq. 3 gives O(1)) and
     // a fall of at least 2.5x from a/dx = 8 to 16. The torque vanishes by the axisymmetry of
-    // u_a about e up to the discreteness of the latitude rings (oblique e): measured 3e-6 at
-    // a/dx 8 for m 2 (1.2e-5 for m 4) and round-off for beta 0, required
+    // u_a about e up to the irregularity of the Fibonacci shells: measured < 4e-5, required
     // < 1e-3.
     for beta in [-3.0, 0.0, 3.0] {
         for exponent in [2, 4] {
@@ -157,9 +156,17 @@ fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
             assert!((total - sphere_volume).abs() < 1e-12 * sphere_volume, "volume {total}");
             assert!((points.volume - sphere_volume).abs() < 1e-12 * sphere_volume);
             assert!(points.volumes.iter().all(|v| *v > 0.0));
-            // Every point inside, the outermost exactly at the retraction.
+            // Every point inside, the outermost at the retraction up to the shift that puts the
+            // points' centroid on the body centre (at most 0.002 dx, measured at a/dx 4).
             let outer = points.offsets.iter().map(|r| norm(*r)).fold(0.0, f64::max);
-            assert!((outer - (1.0 - retraction_ratio * dx)).abs() < 1e-12, "outermost radius {outer}");
+            assert!((outer - (1.0 - retraction_ratio * dx)).abs() < 0.01 * dx, "outermost radius {outer}");
+            let mut centroid = [0.0; 3];
+            for (r, v) in points.offsets.iter().zip(&points.volumes) {
+                for axis in 0..3 {
+                    centroid[axis] += r[axis] * v;
+                }
+            }
+            assert!(norm(centroid) < 1e-14, "sum r dV = {centroid:?}");
             // Volume per point (V/N)^(1/3) is the mean spacing of a uniform 3-D filling; shells a
             // spacing apart with one point per spacing^2 of area make it the spacing itself,
             // up to the rounding of the shell count and of the points per shell (measured

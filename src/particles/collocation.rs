@@ -1,16 +1,10 @@
 //! Collocation point sets (paper Sec. II B and Fig. 1 inset; Sec. III C for obstacles).
 //!
-//! A sphere is filled by concentric shells of points about h = `forcing.point_spacing` dx apart
-//! (latitude rings about the body axis on each shell), the shells h apart, the outermost
-//! retracted from the surface by `forcing.retraction` dx. Each shell owns the spherical slab
-//! between the mid-radii to its neighbours (the outermost reaching the surface), shared among
-//! its rings by their solid angle and equally inside a ring, so the point volumes sum to the
-//! sphere's volume exactly.
-//!
-//! Rings rather than the Fibonacci lattice of earlier versions: the lattice has no symmetry
-//! about the body axis, and a lone neutral squirmer on it at a/dx 5 drifted sideways at 0.6% of
-//! U and turned at 0.006 (3% and 0.03 when the constraint was enforced implicitly); on rings it
-//! swims straight to round-off when aligned with the grid (docs/validation.md).
+//! A sphere is filled by concentric shells of approximately uniform points (a Fibonacci
+//! lattice on each shell), the shells a mean spacing h = `forcing.point_spacing` dx apart, the
+//! outermost retracted from the surface by `forcing.retraction` dx. Each shell owns the
+//! spherical slab between the mid-radii to its neighbours (the outermost reaching the surface),
+//! shared equally by its points, so the point volumes sum to the sphere's volume exactly.
 //!
 //! An obstacle is filled on a lattice of spacing dx in plane and height/3 through the height
 //! (the paper), keeping lattice points at least the retraction inside the body; each point gets
@@ -37,10 +31,11 @@ pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {
         } else {
             0.0
         };
-        let slab = ball(outside) - ball(inside);
-        for (direction, fraction) in ring_shell(r, spacing) {
-            offsets.push([direction[0] * r, direction[1] * r, direction[2] * r]);
-            volumes.push(slab * fraction);
+        let count = ((4.0 * std::f64::consts::PI * r * r / (spacing * spacing)).round() as usize).max(1);
+        let share = (ball(outside) - ball(inside)) / count as f64;
+        for point in fibonacci_shell(count) {
+            offsets.push([point[0] * r, point[1] * r, point[2] * r]);
+            volumes.push(share);
         }
     }
     if centre_point {
@@ -50,28 +45,17 @@ pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {
     PointSet::new(offsets, volumes)
 }
 
-/// Unit vectors on a shell of radius `r`, about `spacing` apart, with the fraction of the
-/// shell's solid angle each owns: latitude rings about the body axis (z), ring i at polar angle
-/// (i + 1/2) pi / n, each of an even number (at least 4) of equally spaced points, every other ring turned by half a
-/// step. The set is symmetric under z -> -z, x -> -x and y -> -y (even counts) and n-fold about
-/// the axis per ring, so an axisymmetric field on it carries no sideways force or torque.
-fn ring_shell(r: f64, spacing: f64) -> Vec<(Vector, f64)> {
-    let pi = std::f64::consts::PI;
-    let rings = ((pi * r / spacing).round() as usize).max(1);
-    let mut points = Vec::new();
-    for i in 0..rings {
-        let (upper, lower) = (i as f64 * pi / rings as f64, (i + 1) as f64 * pi / rings as f64);
-        let theta = 0.5 * (upper + lower);
-        let band = 0.5 * (libm::cos(upper) - libm::cos(lower));
-        let count = 2 * ((pi * r * libm::sin(theta) / spacing).round() as usize).max(2);
-        let turn = if i % 2 == 1 { 0.5 } else { 0.0 };
-        let (sin_theta, cos_theta) = (libm::sin(theta), libm::cos(theta));
-        for j in 0..count {
-            let phi = 2.0 * pi * (j as f64 + turn) / count as f64;
-            points.push(([sin_theta * libm::cos(phi), sin_theta * libm::sin(phi), cos_theta], band / count as f64));
-        }
-    }
-    points
+/// `count` nearly uniform unit vectors (golden-angle spiral).
+fn fibonacci_shell(count: usize) -> Vec<Vector> {
+    let golden_angle = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    (0..count)
+        .map(|i| {
+            let z = 1.0 - (2 * i + 1) as f64 / count as f64;
+            let rho = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden_angle * i as f64;
+            [rho * libm::cos(phi), rho * libm::sin(phi), z]
+        })
+        .collect()
 }
 
 /// Points filling a prism-like body of `height` along z whose in-plane shape is given by its

@@ -146,7 +146,7 @@ pub struct PointSet {
 
 impl PointSet {
     /// The point set of `offsets` with their `volumes`, moved so that its volume-weighted
-    /// centroid is the body centre (sum r dV = 0 to round-off; obstacle lattices need not be): Eqs.
+    /// centroid is the body centre (sum r dV = 0; a Fibonacci shell's is not exactly): Eqs.
     /// (25)-(26) and Newton's law for the body assume it.
     pub fn new(offsets: Vec<Vector>, volumes: Vec<f64>) -> Self {
         let volume = crate::reduce::ordered_sum(volumes.iter().copied());
