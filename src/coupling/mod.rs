@@ -62,10 +62,9 @@ pub struct CouplingReport {
 const HISTORY: usize = 10;
 
 /// Iterate u (in `fluid.velocity`, with p), and every body's lambda, to the coupled solution of
-/// the step, starting from the fluid step forced by lambda^n. `scratch` is overwritten.
-#[allow(clippy::too_many_arguments)]
+/// the step, starting from the fluid step forced by lambda^n (on the solver's grid). `scratch`
+/// is overwritten.
 pub fn solve_implicit(
-    grid: &Grid,
     fluid_solver: &mut FluidSolver,
     fluid: &mut FluidState,
     bodies: &mut [Body],
@@ -74,6 +73,8 @@ pub fn solve_implicit(
     settings: &CouplingSettings,
     scratch: &mut VectorField,
 ) -> CouplingReport {
+    // A copy of the few numbers of the grid: the solver itself is borrowed mutably below.
+    let grid = &fluid_solver.grid.clone();
     let weights: Vec<f64> = bodies.iter().flat_map(|body| body.points.volumes.iter().copied()).collect();
     let mut acceleration = Anderson::new(weights);
     let mut report = CouplingReport::default();

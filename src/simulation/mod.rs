@@ -152,7 +152,6 @@ impl Simulation {
         let settings = &self.config.forcing;
         if settings.coupling == Coupling::Implicit && !state.bodies.is_empty() {
             self.coupling = coupling::solve_implicit(
-                &self.grid,
                 &mut self.fluid_solver,
                 &mut state.fluid,
                 &mut state.bodies,
