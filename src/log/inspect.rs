@@ -78,16 +78,7 @@ fn describe(path: &Path) -> Result<(SegmentInfo, BTreeMap<String, BTreeSet<u64>>
         }
         Ok(())
     })?;
-    let mut report = SegmentReport {
-        path: path.to_path_buf(),
-        complete: scan.complete,
-        bytes: scan.bytes,
-        chunks: scan.chunks,
-        messages: scan.messages,
-        version: scan.version(),
-        channels: BTreeMap::new(),
-        warning: scan.warning.clone(),
-    };
+    let mut report = scan.report(path, BTreeMap::new());
     let mut steps: BTreeMap<String, BTreeSet<u64>> = BTreeMap::new();
     for (id, channel) in &scan.tables.channels {
         let (messages, channel_steps) = channel_steps.remove(id).unwrap_or_default();

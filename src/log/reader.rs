@@ -445,16 +445,7 @@ impl ChannelCounts {
                 (channel.topic.clone(), report)
             })
             .collect();
-        SegmentReport {
-            path: path.to_path_buf(),
-            complete: scan.complete,
-            bytes: scan.bytes,
-            chunks: scan.chunks,
-            messages: scan.messages,
-            version: scan.version(),
-            channels,
-            warning: scan.warning.clone(),
-        }
+        scan.report(path, channels)
     }
 }
 
@@ -542,6 +533,20 @@ pub(crate) struct Scan {
 }
 
 impl Scan {
+    /// The report of the segment at `path` that this scan read, with its `channels`.
+    pub(crate) fn report(&self, path: &Path, channels: BTreeMap<String, ChannelReport>) -> SegmentReport {
+        SegmentReport {
+            path: path.to_path_buf(),
+            complete: self.complete,
+            bytes: self.bytes,
+            chunks: self.chunks,
+            messages: self.messages,
+            version: self.version(),
+            channels,
+            warning: self.warning.clone(),
+        }
+    }
+
     /// squirm version from the `squirm` metadata record.
     pub(crate) fn version(&self) -> Option<String> {
         self.tables
