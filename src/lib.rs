@@ -1,11 +1,11 @@
 //! squirm: direct-forcing fictitious-domain simulation of squirmers (Lin & Gao, Phys. Rev. E 100,
 //! 013304, 2019), with checkpointed bitwise-reproducible runs and MCAP logs.
 //!
-//! Modules follow the paper: `grid` (the MAC grid and its halo), `spectral` (FFT/tridiagonal
-//! solvers and transposes), `fluid` (Eqs. 16-20), `particles` (squirmers, collocation points,
-//! delta function, direct forcing, Eqs. 1-3 and 21-29), `coupling` (the implicit particle-fluid
-//! coupling), `collisions` (Eq. 4), `obstacles`
-//! (body geometry), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
+//! Modules follow the paper: `geometry` (vectors, quaternions, body shapes, the periodic box: the
+//! ground floor), `grid` (the MAC grid and its halo), `spectral` (FFT/tridiagonal solvers and
+//! transposes), `fluid` (Eqs. 16-20), `particles` (squirmers, collocation points, delta function,
+//! direct forcing, Eqs. 1-3 and 21-29), `coupling` (the implicit particle-fluid coupling),
+//! `collisions` (Eq. 4), `reduce` (fixed-order reductions), `simulation` (state, workspace, the step
 //! and the run loop), `log` (MCAP), `checkpoint`, `export` (VTK files for ParaView), `replay`
 //! (the statistics of Sec. III), `diff` (where two runs part), `config` and `cli`; `random` is
 //! the seeded generator of the random placement.
@@ -21,9 +21,9 @@ pub mod coupling;
 pub mod diff;
 pub mod export;
 pub mod fluid;
+pub mod geometry;
 pub mod grid;
 pub mod log;
-pub mod obstacles;
 pub mod particles;
 pub mod random;
 pub mod reduce;

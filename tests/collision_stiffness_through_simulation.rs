@@ -21,7 +21,7 @@
 //!   spheres start inside the range and the step fails, the test fails.
 
 use squirm::config::Config;
-use squirm::particles::{norm, sub};
+use squirm::geometry::{norm, sub};
 use squirm::simulation::Simulation;
 
 const PAIR: &str = r#"

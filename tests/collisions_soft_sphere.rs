@@ -10,11 +10,12 @@
 
 use squirm::collisions::{CollisionModel, collision_loads, substep};
 use squirm::config::Config;
-use squirm::grid::PeriodicBox;
+use squirm::geometry::PeriodicBox;
+use squirm::geometry::{norm, sub};
+use squirm::particles::Body;
 use squirm::particles::placement::initial_bodies;
-use squirm::particles::{Body, norm, sub};
 
-fn model(config: &Config, shapes: Vec<squirm::obstacles::geometry::BodyShape>) -> CollisionModel {
+fn model(config: &Config, shapes: Vec<squirm::geometry::BodyShape>) -> CollisionModel {
     let radius = config.squirmers.radius;
     let mass = config.squirmers.density_ratio * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
     CollisionModel {

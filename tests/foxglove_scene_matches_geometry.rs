@@ -7,8 +7,7 @@
 
 use serde_json::Value;
 use squirm::config::Config;
-use squirm::obstacles::geometry::BodyShape;
-use squirm::particles::{rotate, rotate_inverse};
+use squirm::geometry::{rotate, rotate_inverse};
 use std::collections::BTreeMap;
 use std::process::Command;
 
@@ -79,7 +78,7 @@ fn the_wedge_drawn_in_the_scene_is_the_wedge_of_the_geometry() {
         .expect("run squirm");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let config = Config::from_toml_with_overrides(CASE, &[]).expect("the case is valid");
-    let shape = BodyShape::from_config(&config.obstacles[0]).expect("a wedge");
+    let shape = config.obstacles[0].body_shape().expect("a wedge");
 
     let bytes = std::fs::read(run.join("log/segment-0000.mcap")).expect("read the segment");
     let mut poses = BTreeMap::new();

@@ -2,7 +2,7 @@
 //! unit normals, the wedge's orientation (apex along body -x) and configuration errors.
 
 use squirm::config::{ObstacleConfig, ObstacleMotion, ObstacleShape};
-use squirm::obstacles::geometry::BodyShape;
+use squirm::geometry::BodyShape;
 
 mod replay_support;
 use replay_support::SplitMix64;
@@ -16,7 +16,7 @@ fn random_point(random: &mut SplitMix64, half: f64) -> [f64; 3] {
 }
 
 fn wedge(opening_degrees: f64) -> BodyShape {
-    BodyShape::from_config(&ObstacleConfig {
+    ObstacleConfig {
         shape: ObstacleShape::Wedge,
         center: [0.0; 3],
         motion: ObstacleMotion::Fixed,
@@ -28,7 +28,8 @@ fn wedge(opening_degrees: f64) -> BodyShape {
         arm_length: Some(6.0),
         thickness: Some(1.0),
         opening_angle: Some(opening_degrees),
-    })
+    }
+    .body_shape()
     .expect("valid wedge")
 }
 
@@ -175,12 +176,12 @@ fn bad_wedge_configurations_name_their_key() {
         thickness: Some(1.0),
         opening_angle: Some(180.0),
     };
-    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.opening_angle");
+    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.opening_angle");
     config.opening_angle = Some(20.0);
     config.arm_length = Some(2.0);
-    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.arm_length");
+    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.arm_length");
     config.arm_length = None;
-    assert_eq!(BodyShape::from_config(&config).unwrap_err().key, "obstacles.arm_length");
+    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.arm_length");
     config.arm_length = Some(f64::NAN);
-    assert!(BodyShape::from_config(&config).is_err());
+    assert!(config.body_shape().is_err());
 }

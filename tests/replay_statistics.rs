@@ -1,9 +1,9 @@
 //! Each replay statistic on constructed data with a known answer.
 
-use squirm::grid::PeriodicBox;
+use squirm::geometry::BodyShape;
+use squirm::geometry::PeriodicBox;
+use squirm::geometry::quaternion_about_z;
 use squirm::log::records::ObstaclesRecord;
-use squirm::obstacles::geometry::BodyShape;
-use squirm::particles::quaternion_about_z;
 use squirm::replay::g_r::{self, DistanceBins};
 use squirm::replay::{c_uu, msd, p_theta, q6};
 use std::f64::consts::PI;

@@ -17,9 +17,9 @@
 //! - mod.rs, `TimeWindow::select`: `to` exclusive (`< to`) or `from` exclusive (`<= from`):
 //!   `window_and_out_folder_select_frames`.
 
-use squirm::grid::PeriodicBox;
+use squirm::geometry::PeriodicBox;
+use squirm::geometry::quaternion_about_z;
 use squirm::log::records::ParticlesRecord;
-use squirm::particles::quaternion_about_z;
 use squirm::replay::g_r::DistanceBins;
 use squirm::replay::{
     self, ReplayInput, StatName, TimeWindow, i_p, mean_speeds, pdf_speed, pdf_u, separation, speed, trajectory,

@@ -29,7 +29,8 @@
 
 mod common;
 
-use squirm::particles::{add, delta, dot, scale};
+use squirm::geometry::{add, dot, scale};
+use squirm::particles::delta;
 
 const RADIUS_OF_PROBE: f64 = 2.0;
 

@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use crate::checkpoint;
 use crate::config::Config;
 use crate::export::{ExportBody, write};
-use crate::obstacles::geometry::BodyShape;
-use crate::particles::{BodyKind, rotate};
+use crate::geometry::BodyShape;
+use crate::geometry::rotate;
+use crate::particles::BodyKind;
 use crate::simulation::observe::cell_centred_fields;
 use crate::simulation::serialize::restore;
 
@@ -69,9 +70,7 @@ pub fn export(args: ExportArgs) -> Result<(), CliError> {
         .map(|(index, body)| {
             let (id, kind, shape) = match body.kind {
                 BodyKind::Squirmer => (index as u32, 0, None),
-                BodyKind::Obstacle { index } => {
-                    (index as u32, 1, BodyShape::from_config(&config.obstacles[index]).ok())
-                }
+                BodyKind::Obstacle { index } => (index as u32, 1, config.obstacles[index].body_shape().ok()),
             };
             let (orientation, radius) = match shape {
                 None => (body.orientation(), simulation.squirmer.radius),

@@ -13,7 +13,6 @@ use crate::config::{Config, ObstacleShape};
 use crate::log::ObstacleDrawing;
 use crate::log::{ChannelLayout, LiveView, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
-use crate::obstacles::geometry::BodyShape;
 use crate::simulation::serialize::{state_hash, state_parts};
 use crate::simulation::{Observer, Simulation, observe};
 
@@ -53,7 +52,7 @@ fn obstacle_drawings(config: &Config) -> Vec<ObstacleDrawing> {
     config
         .obstacles
         .iter()
-        .map(|obstacle| match (obstacle.shape, BodyShape::from_config(obstacle)) {
+        .map(|obstacle| match (obstacle.shape, obstacle.body_shape()) {
             (ObstacleShape::Sphere, _) => ObstacleDrawing::Sphere { radius: obstacle.radius.unwrap_or(1.0) },
             (ObstacleShape::Cylinder, _) => ObstacleDrawing::Cylinder {
                 radius: obstacle.radius.unwrap_or(1.0),

@@ -14,11 +14,10 @@
 
 use rayon::prelude::*;
 
-use crate::grid::PeriodicBox;
-use crate::obstacles::geometry::BodyShape;
-use crate::particles::{
-    Body, BodyKind, Mobility, Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub,
-};
+use crate::geometry::BodyShape;
+use crate::geometry::PeriodicBox;
+use crate::geometry::{Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub};
+use crate::particles::{Body, BodyKind, Mobility};
 
 /// Fixed parameters of the collision model.
 #[derive(Debug, Clone)]

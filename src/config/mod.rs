@@ -11,6 +11,8 @@
 mod validate;
 
 use serde::{Deserialize, Serialize};
+
+use crate::geometry::{BodyShape, PeriodicBox};
 use std::fmt;
 
 pub use validate::validate;
@@ -65,6 +67,13 @@ pub struct DomainConfig {
     pub cells: [usize; 3],
     /// Per axis: periodic | far-field | wall. x and y must be periodic (FFT directions).
     pub boundary: [Boundary; 3],
+}
+
+impl DomainConfig {
+    /// The periodic box of this domain.
+    pub fn periodic_box(&self) -> PeriodicBox {
+        PeriodicBox { length: self.length, periodic: self.boundary.map(|boundary| boundary == Boundary::Periodic) }
+    }
 }
 
 impl Default for DomainConfig {
@@ -314,6 +323,55 @@ pub struct ObstacleConfig {
     /// wedge: opening angle gamma in degrees.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub opening_angle: Option<f64>,
+}
+
+impl ObstacleConfig {
+    /// The body shape this table describes; the error names the key at fault.
+    pub fn body_shape(&self) -> Result<BodyShape, ConfigError> {
+        let shape = self.shape.name();
+        match self.shape {
+            ObstacleShape::Sphere => Ok(BodyShape::Sphere { radius: required(self.radius, "radius", shape)? }),
+            ObstacleShape::Cylinder => Ok(BodyShape::Cylinder {
+                radius: required(self.radius, "radius", shape)?,
+                height: required(self.height, "height", shape)?,
+            }),
+            ObstacleShape::Wedge => {
+                let arm_length = required(self.arm_length, "arm_length", shape)?;
+                let thickness = required(self.thickness, "thickness", shape)?;
+                let opening_degrees = required(self.opening_angle, "opening_angle", shape)?;
+                let height = required(self.height, "height", shape)?;
+                if opening_degrees >= 180.0 {
+                    return Err(ConfigError::new(
+                        "obstacles.opening_angle",
+                        format!("{opening_degrees} must be below 180 degrees"),
+                    ));
+                }
+                let opening_angle_radians = opening_degrees.to_radians();
+                let cusp_depth = thickness / libm::tan(0.5 * opening_angle_radians);
+                if arm_length <= cusp_depth {
+                    return Err(ConfigError::new(
+                        "obstacles.arm_length",
+                        format!(
+                            "{arm_length} must exceed thickness * cot(opening_angle / 2) = {cusp_depth}, \
+                             or the arms have no inner edge"
+                        ),
+                    ));
+                }
+                Ok(BodyShape::Wedge { arm_length, thickness, opening_angle_radians, height })
+            }
+        }
+    }
+}
+
+/// A size the shape needs: present, finite and positive.
+fn required(value: Option<f64>, key: &str, shape: &str) -> Result<f64, ConfigError> {
+    match value {
+        Some(value) if value.is_finite() && value > 0.0 => Ok(value),
+        Some(value) => {
+            Err(ConfigError::new(format!("obstacles.{key}"), format!("{value} must be a finite number > 0")))
+        }
+        None => Err(ConfigError::new(format!("obstacles.{key}"), format!("a {shape} needs `{key}`"))),
+    }
 }
 
 fn default_motion() -> ObstacleMotion {

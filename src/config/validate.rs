@@ -342,7 +342,8 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         }
         // The shape's own rules (a wedge's arms must be longer than their cusp is deep), with
         // the error keyed to this obstacle.
-        let shape = crate::obstacles::geometry::BodyShape::from_config(obstacle)
+        let shape = obstacle
+            .body_shape()
             .map_err(|error| ConfigError::new(error.key.replacen("obstacles", &key, 1), error.message))?;
         let width = 2.0 * shape.in_plane_extent();
         let narrowest = domain.length[0].min(domain.length[1]);

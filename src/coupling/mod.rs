@@ -37,9 +37,10 @@
 use rayon::prelude::*;
 
 use crate::fluid::{FluidSolver, FluidState};
+use crate::geometry::{Vector, scale, sub};
 use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters, PointSamples};
-use crate::particles::{Body, Vector, delta, scale, sub};
+use crate::particles::{Body, delta};
 
 /// Settings of the implicit coupling.
 #[derive(Debug, Clone, Copy, PartialEq)]

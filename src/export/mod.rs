@@ -21,8 +21,8 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::obstacles::geometry::BodyShape;
-use crate::particles::rotate;
+use crate::geometry::BodyShape;
+use crate::geometry::rotate;
 use crate::simulation::observe::CellCentredFields;
 
 /// One body of the bodies file.

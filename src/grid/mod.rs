@@ -13,10 +13,6 @@
 //! `nz + 1` planes of w (faces k = 0..=nz, the two boundary faces included) and `nz` of the rest.
 //! Cell (i, j, k) spans [i dx, (i+1) dx) x [j dx, (j+1) dx) x [k dx, (k+1) dx).
 
-mod periodic;
-
-pub use periodic::PeriodicBox;
-
 use rayon::prelude::*;
 
 use crate::config::Boundary;

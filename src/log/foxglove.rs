@@ -6,7 +6,7 @@
 //! reproducible as the records themselves.
 
 use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
-use crate::particles::{quaternion_product, rotate};
+use crate::geometry::{quaternion_product, rotate};
 use serde::Serialize;
 
 /// How to draw one obstacle, in its body frame (the frame of the `/obstacles` pose: position

@@ -10,7 +10,8 @@
 //! (the paper), keeping lattice points at least the retraction inside the body; each point gets
 //! an equal share of the body's volume.
 
-use super::{PointSet, Vector};
+use super::PointSet;
+use crate::geometry::Vector;
 
 /// Points filling a sphere of `radius`; spacing and retraction in absolute length.
 pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {

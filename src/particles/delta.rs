@@ -6,7 +6,7 @@
 
 use crate::grid::{Field, Grid, VELOCITY_LOCATIONS, VectorField, location_offset};
 
-use super::Vector;
+use crate::geometry::Vector;
 
 /// The eight (node index, weight) pairs of a point for one component.
 #[derive(Debug, Clone, Copy)]

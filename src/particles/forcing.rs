@@ -23,7 +23,8 @@ use rayon::prelude::*;
 use crate::grid::{Grid, VectorField};
 
 use super::squirmer::SquirmerModel;
-use super::{Body, BodyKind, Mobility, Vector, add, cross, delta, multiply, rotate, scale, sub};
+use super::{Body, BodyKind, Mobility, delta};
+use crate::geometry::{Vector, add, cross, multiply, rotate, scale, solve_linear, sub};
 
 /// Parameters of the particle sub-problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,7 +109,7 @@ pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<Poi
 fn without_rigid_part(body: &Body, arms: &[Vector], field: Vec<Vector>) -> Vec<Vector> {
     let (total, moment) = weighted_sums(body, arms, &field);
     let translation = scale(total, 1.0 / body.points.volume);
-    let rotation = super::solve_linear(body.inertia_lab(), moment);
+    let rotation = solve_linear(body.inertia_lab(), moment);
     field.iter().zip(arms).map(|(value, arm)| sub(*value, add(translation, cross(rotation, *arm)))).collect()
 }
 

@@ -15,92 +15,7 @@ pub mod squirmer;
 
 use std::sync::Arc;
 
-pub type Vector = [f64; 3];
-
-pub fn add(a: Vector, b: Vector) -> Vector {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub fn sub(a: Vector, b: Vector) -> Vector {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub fn scale(a: Vector, s: f64) -> Vector {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-pub fn dot(a: Vector, b: Vector) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub fn cross(a: Vector, b: Vector) -> Vector {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-pub fn norm(a: Vector) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// Unit quaternion (w, x, y, z), body to lab.
-pub type Quaternion = [f64; 4];
-
-/// Rotate a body-frame vector into the lab frame.
-pub fn rotate(q: Quaternion, v: Vector) -> Vector {
-    let [w, x, y, z] = q;
-    let u = [x, y, z];
-    let t = scale(cross(u, v), 2.0);
-    add(add(v, scale(t, w)), cross(u, t))
-}
-
-/// Lab-frame vector into the body frame.
-pub fn rotate_inverse(q: Quaternion, v: Vector) -> Vector {
-    rotate([q[0], -q[1], -q[2], -q[3]], v)
-}
-
-/// Hamilton product a b: the rotation b, then a.
-pub fn quaternion_product(a: Quaternion, b: Quaternion) -> Quaternion {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
-/// Quaternion turned by the lab-frame rotation vector `omega * dt` (exact exponential map,
-/// renormalized so that round-off never accumulates).
-pub fn integrate_rotation(q: Quaternion, omega: Vector, dt: f64) -> Quaternion {
-    let angle = norm(omega) * dt;
-    if angle == 0.0 {
-        return q;
-    }
-    let half = 0.5 * angle;
-    let axis = scale(omega, 1.0 / norm(omega));
-    let s = libm::sin(half);
-    let turn = [libm::cos(half), axis[0] * s, axis[1] * s, axis[2] * s];
-    let r = quaternion_product(turn, q);
-    let length = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
-    [r[0] / length, r[1] / length, r[2] / length, r[3] / length]
-}
-
-/// The quaternion of a rotation by `angle` radians about z.
-pub fn quaternion_about_z(angle: f64) -> Quaternion {
-    [libm::cos(0.5 * angle), 0.0, 0.0, libm::sin(0.5 * angle)]
-}
-
-/// The quaternion turning body z onto `direction` (shortest arc).
-pub fn quaternion_from_z(direction: Vector) -> Quaternion {
-    let e = scale(direction, 1.0 / norm(direction));
-    let z = [0.0, 0.0, 1.0];
-    let c = dot(z, e);
-    if c < -1.0 + 1e-15 {
-        return [0.0, 1.0, 0.0, 0.0];
-    }
-    let axis = cross(z, e);
-    let w = 1.0 + c;
-    let length = (w * w + dot(axis, axis)).sqrt();
-    [w / length, axis[0] / length, axis[1] / length, axis[2] / length]
-}
+use crate::geometry::{Matrix, Quaternion, Vector, add, dot, rotate, scale, solve_linear, sub};
 
 /// Kinematic state of a rigid body: everything Eqs. (25)-(29) advance.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,7 +56,7 @@ pub struct PointSet {
     /// Sum of the point volumes (= the body's volume).
     pub volume: f64,
     /// Geometric inertia tensor about the centroid, sum of dV (|r|^2 I - r r), body frame.
-    pub inertia: [[f64; 3]; 3],
+    pub inertia: Matrix,
 }
 
 impl PointSet {
@@ -217,7 +132,7 @@ impl Body {
     }
 
     /// Geometric inertia in the lab frame: R J R^T.
-    pub fn inertia_lab(&self) -> [[f64; 3]; 3] {
+    pub fn inertia_lab(&self) -> Matrix {
         let q = self.rigid.quaternion;
         let columns: [Vector; 3] = std::array::from_fn(|b| {
             let column = [self.points.inertia[0][b], self.points.inertia[1][b], self.points.inertia[2][b]];
@@ -227,18 +142,4 @@ impl Body {
         let rows: [Vector; 3] = std::array::from_fn(|a| rotate(q, [columns[0][a], columns[1][a], columns[2][a]]));
         std::array::from_fn(|a| std::array::from_fn(|b| rows[b][a]))
     }
-}
-
-/// Solution of a 3x3 linear system (LU with partial pivoting); zero when singular.
-pub fn solve_linear(matrix: [[f64; 3]; 3], rhs: Vector) -> Vector {
-    let m = nalgebra::Matrix3::from_fn(|a, b| matrix[a][b]);
-    match m.lu().solve(&nalgebra::Vector3::new(rhs[0], rhs[1], rhs[2])) {
-        Some(x) => [x[0], x[1], x[2]],
-        None => [0.0; 3],
-    }
-}
-
-/// Matrix times vector.
-pub fn multiply(matrix: [[f64; 3]; 3], v: Vector) -> Vector {
-    std::array::from_fn(|a| matrix[a][0] * v[0] + matrix[a][1] * v[1] + matrix[a][2] * v[2])
 }

@@ -5,14 +5,11 @@
 use std::sync::Arc;
 
 use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
-use crate::grid::PeriodicBox;
-use crate::obstacles::geometry::BodyShape;
+use crate::geometry::BodyShape;
 use crate::random::SplitMix64;
 
-use super::{
-    Body, BodyKind, Loads, Mobility, RigidState, Vector, collocation, norm, quaternion_about_z, quaternion_from_z,
-    rotate_inverse,
-};
+use super::{Body, BodyKind, Loads, Mobility, RigidState, collocation};
+use crate::geometry::{Vector, norm, quaternion_about_z, quaternion_from_z, rotate_inverse};
 
 /// Attempts per requested squirmer before a random placement gives up.
 const ATTEMPTS_PER_SQUIRMER: usize = 2000;
@@ -39,10 +36,10 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
     let mut obstacle_shapes = Vec::new();
     let mut bodies = Vec::new();
     let mut obstacle_bodies: Vec<(Vector, BodyShape)> = Vec::new();
-    let periodic_box = PeriodicBox::from_config(config);
+    let periodic_box = config.domain.periodic_box();
     for (index, obstacle) in config.obstacles.iter().enumerate() {
         let key = format!("obstacles[{index}]");
-        let shape = BodyShape::from_config(obstacle)?;
+        let shape = obstacle.body_shape()?;
         let points = match shape {
             BodyShape::Sphere { radius } => collocation::sphere(radius, spacing, retraction),
             _ => collocation::extruded(
@@ -174,7 +171,7 @@ fn check_clear(
     gap: f64,
 ) -> Result<(), String> {
     let radius = config.squirmers.radius;
-    let periodic_box = PeriodicBox::from_config(config);
+    let periodic_box = config.domain.periodic_box();
     for (index, (centre, shape)) in obstacles.iter().enumerate() {
         let quaternion = obstacle_quaternion(config.obstacles[index].angle);
         let local = rotate_inverse(quaternion, periodic_box.separation(*centre, position));

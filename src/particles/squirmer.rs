@@ -2,7 +2,7 @@
 //! the solenoidal interior active velocity u_a that the direct forcing imposes inside the
 //! particle (Eq. 3, after Li et al.).
 
-use super::{Vector, add, dot, norm, scale, sub};
+use crate::geometry::{Vector, add, dot, norm, scale, sub};
 
 /// Parameters shared by all squirmers of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]

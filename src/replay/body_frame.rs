@@ -2,9 +2,9 @@
 //! turns body vectors into lab vectors; its conjugate turns lab vectors into body vectors, as the
 //! direction statistics of Fig. 12 and the density maps of Fig. 13 need.
 
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
+use crate::geometry::rotate_inverse;
 use crate::log::records::{ObstacleRecord, ObstaclesRecord, ParticlesRecord};
-use crate::particles::rotate_inverse;
 
 /// Obstacle and particle frames logged at the same step, in time order (both channels share
 /// the `log_every` cadence; frames of one channel missing from the other are skipped).

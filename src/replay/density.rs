@@ -8,9 +8,9 @@ use super::StatOutput;
 use super::body_frame::{matched_frames, particles_in_body_frame};
 use super::plot::{Figure, MapPanel};
 use super::table::{Table, number};
-use crate::grid::PeriodicBox;
+use crate::geometry::BodyShape;
+use crate::geometry::PeriodicBox;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
-use crate::obstacles::geometry::BodyShape;
 
 /// The density map.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,9 +10,9 @@ use super::StatOutput;
 use super::g_r::DistanceBins;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
+use crate::geometry::dot;
 use crate::log::records::ParticlesRecord;
-use crate::particles::dot;
 
 /// I_p at ring centres.
 #[derive(Debug, Clone, PartialEq)]

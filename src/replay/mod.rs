@@ -33,9 +33,9 @@ pub mod table;
 pub mod trajectory;
 
 use crate::config::{Config, Confinement};
-use crate::grid::PeriodicBox;
+use crate::geometry::BodyShape;
+use crate::geometry::PeriodicBox;
 use crate::log::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
-use crate::obstacles::geometry::BodyShape;
 use plot::Figure;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -354,7 +354,7 @@ fn first_obstacle_shape(selection: &Selection) -> Result<BodyShape, ReplayError>
             ),
         });
     }
-    BodyShape::from_config(config).map_err(|error| ReplayError::BadData { what: format!("run.toml: {error}") })
+    config.body_shape().map_err(|error| ReplayError::BadData { what: format!("run.toml: {error}") })
 }
 
 /// Area fraction N pi a^2 / (L_x L_y) in a monolayer, else volume fraction.
@@ -476,7 +476,7 @@ fn select<'a>(input: &'a ReplayInput, window: TimeWindow) -> Selection<'a> {
     let plane = fields::monolayer_plane(&input.config, &input.fields);
     Selection {
         config: &input.config,
-        periodic: PeriodicBox::from_config(&input.config),
+        periodic: input.config.domain.periodic_box(),
         planar: input.config.squirmers.confine == Confinement::Monolayer,
         particles: window.select(&input.particles, |r| r.time),
         obstacles: window.select(&input.obstacles, |r| r.time),

@@ -13,7 +13,7 @@
 //! each level set of the distance sum to zero.
 //!
 //! theta = atan2(y, x) in the body frame, in [0, 2 pi), from body +x: for a wedge theta = 0
-//! points into its opening and theta = pi at its apex (see `obstacles::geometry`), so the
+//! points into its opening and theta = pi at its apex (see `geometry::BodyShape`), so the
 //! apex-first migration of Fig. 12(c) peaks between pi/2 and 3pi/2. Frames where a vector
 //! vanishes (no contact, so F_C = 0) are left out of that vector's distribution.
 
@@ -22,10 +22,10 @@ use super::body_frame::{matched_frames, particles_in_body_frame};
 use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
-use crate::grid::PeriodicBox;
+use crate::geometry::BodyShape;
+use crate::geometry::PeriodicBox;
+use crate::geometry::rotate_inverse;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
-use crate::obstacles::geometry::BodyShape;
-use crate::particles::rotate_inverse;
 use std::f64::consts::PI;
 
 /// Angle bins over [0, 2 pi): 10 degrees each.

@@ -5,8 +5,8 @@ use super::StatOutput;
 use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
+use crate::geometry::norm;
 use crate::log::records::ParticlesRecord;
-use crate::particles::norm;
 
 /// Histogram of |U_p|.
 pub fn compute(particles: &[ParticlesRecord]) -> Histogram {

@@ -10,7 +10,7 @@ use super::StatOutput;
 use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
 use crate::log::records::ParticlesRecord;
 
 /// Neighbours in the bond order.

@@ -5,9 +5,9 @@
 use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
+use crate::geometry::norm;
 use crate::log::records::ParticlesRecord;
-use crate::particles::norm;
 
 /// Distance and y forces of one pair per frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,8 +5,8 @@ use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::trajectory::SQUIRMER_LIMIT;
+use crate::geometry::norm;
 use crate::log::records::ParticlesRecord;
-use crate::particles::norm;
 
 /// Speeds per frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,7 +5,7 @@
 
 use super::mean_speeds::{mean_fluid_speed, mean_particle_speed};
 use super::{ReplayError, ReplayInput, StatName, TimeWindow, concentration};
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
 use crate::log::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use serde::Serialize;
 

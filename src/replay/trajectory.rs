@@ -4,7 +4,7 @@
 use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::{Table, number};
-use crate::grid::PeriodicBox;
+use crate::geometry::PeriodicBox;
 use crate::log::records::{ObstaclesRecord, ParticlesRecord};
 
 /// At most this many squirmers (the lowest ids) get a trajectory: a paper figure shows one pair,

@@ -22,7 +22,7 @@ use crate::collisions::{self, CollisionModel};
 use crate::config::{Boundary, Config, ConfigError, Coupling};
 use crate::coupling::{self, CouplingReport, CouplingSettings};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
-use crate::grid::{Grid, PeriodicBox, VectorField};
+use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
@@ -116,7 +116,7 @@ impl Simulation {
             force_at_contact: config.collision.stiffness * squirmer_mass,
             range: config.collision.range * grid.spacing,
             substeps: config.time.collision_substeps,
-            periodic_box: PeriodicBox::from_config(config),
+            periodic_box: config.domain.periodic_box(),
             walls_z,
             obstacle_shapes: initial.obstacle_shapes,
         };

@@ -1,11 +1,12 @@
 //! What the run loop reads off the simulation for the logs: the channel records of
 //! `log::records`, filled from the state through public accessors only.
 
+use crate::geometry::{norm, rotate_inverse};
 use crate::grid::{Field, Grid, Location};
 use crate::log::records::{
     DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
-use crate::particles::{Body, BodyKind, norm, rotate_inverse};
+use crate::particles::{Body, BodyKind};
 
 use super::Simulation;
 

@@ -4,8 +4,8 @@
 //! collocation point offsets and volumes, body kinds) is rebuilt from it, not stored.
 
 use crate::config::Config;
+use crate::geometry::Vector;
 use crate::grid::{Field, VectorField};
-use crate::particles::Vector;
 
 use super::{Simulation, State};
 

@@ -208,7 +208,7 @@ pub fn synthetic_input(
                 (centre[1] + 3.0 * orbit.sin()).rem_euclid(length[1]),
                 centre[2],
             ],
-            squirm::particles::quaternion_about_z(angle),
+            squirm::geometry::quaternion_about_z(angle),
             [-1.5 * orbit.sin(), 1.5 * orbit.cos(), 0.0],
         );
         wedge.force_hydro = [random.normal(), random.normal(), 0.0];

@@ -3,8 +3,6 @@
 //! definition serves placement, collisions, field sampling and replay (Fig. 11a plots the
 //! obstacle's unwrapped centre of mass).
 
-use crate::config::{Boundary, Config};
-
 /// Box lengths and which axes wrap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicBox {
@@ -15,14 +13,6 @@ pub struct PeriodicBox {
 }
 
 impl PeriodicBox {
-    /// The box of a configuration.
-    pub fn from_config(config: &Config) -> PeriodicBox {
-        PeriodicBox {
-            length: config.domain.length,
-            periodic: config.domain.boundary.map(|boundary| boundary == Boundary::Periodic),
-        }
-    }
-
     /// `to - from` with each periodic component taken to its nearest image (|component| <= L/2).
     pub fn separation(&self, from: [f64; 3], to: [f64; 3]) -> [f64; 3] {
         std::array::from_fn(|axis| {

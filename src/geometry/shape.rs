@@ -21,8 +21,7 @@
 //! sphere by formula, the cylinder and the wedge as an exact 2-D distance (circle, or polygon by
 //! closest edge) combined with the exact extrusion rule along z.
 
-use crate::config::{ConfigError, ObstacleConfig, ObstacleShape};
-use crate::particles::{norm, scale};
+use super::vector::{norm, scale};
 use std::f64::consts::PI;
 
 /// Shape and size of an obstacle in its own body frame.
@@ -47,53 +46,7 @@ pub struct SurfaceSample {
     pub area: f64,
 }
 
-fn required(value: Option<f64>, key: &str, shape: &str) -> Result<f64, ConfigError> {
-    match value {
-        Some(value) if value.is_finite() && value > 0.0 => Ok(value),
-        Some(value) => {
-            Err(ConfigError::new(format!("obstacles.{key}"), format!("{value} must be a finite number > 0")))
-        }
-        None => Err(ConfigError::new(format!("obstacles.{key}"), format!("a {shape} needs `{key}`"))),
-    }
-}
-
 impl BodyShape {
-    /// The shape described by one `[[obstacles]]` table; the error names the key at fault.
-    pub fn from_config(config: &ObstacleConfig) -> Result<BodyShape, ConfigError> {
-        let shape = config.shape.name();
-        match config.shape {
-            ObstacleShape::Sphere => Ok(BodyShape::Sphere { radius: required(config.radius, "radius", shape)? }),
-            ObstacleShape::Cylinder => Ok(BodyShape::Cylinder {
-                radius: required(config.radius, "radius", shape)?,
-                height: required(config.height, "height", shape)?,
-            }),
-            ObstacleShape::Wedge => {
-                let arm_length = required(config.arm_length, "arm_length", shape)?;
-                let thickness = required(config.thickness, "thickness", shape)?;
-                let opening_degrees = required(config.opening_angle, "opening_angle", shape)?;
-                let height = required(config.height, "height", shape)?;
-                if opening_degrees >= 180.0 {
-                    return Err(ConfigError::new(
-                        "obstacles.opening_angle",
-                        format!("{opening_degrees} must be below 180 degrees"),
-                    ));
-                }
-                let opening_angle_radians = opening_degrees.to_radians();
-                let cusp_depth = thickness / libm::tan(0.5 * opening_angle_radians);
-                if arm_length <= cusp_depth {
-                    return Err(ConfigError::new(
-                        "obstacles.arm_length",
-                        format!(
-                            "{arm_length} must exceed thickness * cot(opening_angle / 2) = {cusp_depth}, \
-                             or the arms have no inner edge"
-                        ),
-                    ));
-                }
-                Ok(BodyShape::Wedge { arm_length, thickness, opening_angle_radians, height })
-            }
-        }
-    }
-
     /// Height along body z (the diameter for a sphere).
     pub fn height(&self) -> f64 {
         match *self {
