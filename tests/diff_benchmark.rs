@@ -14,8 +14,9 @@ use std::process::Command;
 use std::time::Instant;
 
 use log_support::{Random, diagnostics, obstacles, particles};
+use squirm::geometry::BodyShape;
 use squirm::log::records::{FieldPlaneRecord, encode_f64s};
-use squirm::log::{ChannelLayout, ChannelSequences, ObstacleDrawing, SegmentWriter, segment_path};
+use squirm::log::{ChannelLayout, ChannelSequences, SegmentWriter, segment_path};
 
 const FRAMES: u64 = 10_000;
 const SQUIRMERS: u32 = 200;
@@ -28,7 +29,7 @@ fn plane(step: u64, random: &mut Random) -> FieldPlaneRecord {
         step,
         time: step as f64 * 0.002,
         name: "mid_z".into(),
-        normal: "z".into(),
+        normal: squirm::geometry::Axis::Z,
         coordinate: 16.0,
         size: [64, 64],
         origin: [0.25, 0.25, 16.0],
@@ -51,7 +52,7 @@ fn write_run(dir: &Path, perturbed: bool) {
         plane_names: vec!["mid_z".into()],
         foxglove: false,
         squirmer_radius: 1.0,
-        obstacle_shapes: vec![ObstacleDrawing::Sphere { radius: 1.5 }],
+        obstacle_shapes: vec![BodyShape::Sphere { radius: 1.5 }],
     };
     let mut writer =
         SegmentWriter::create(&segment_path(dir, 0), &log_support::metadata(), &layout, &ChannelSequences::new())

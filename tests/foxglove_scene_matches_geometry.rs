@@ -78,7 +78,7 @@ fn the_wedge_drawn_in_the_scene_is_the_wedge_of_the_geometry() {
         .expect("run squirm");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let config = Config::from_toml_with_overrides(CASE, &[]).expect("the case is valid");
-    let shape = config.obstacles[0].body_shape().expect("a wedge");
+    let shape = config.obstacles[0].shape.body_shape();
 
     let bytes = std::fs::read(run.join("log/segment-0000.mcap")).expect("read the segment");
     let mut poses = BTreeMap::new();

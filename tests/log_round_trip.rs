@@ -5,6 +5,7 @@
 mod log_support;
 
 use log_support::*;
+use squirm::geometry::Axis;
 use squirm::log::{
     ChannelSequences, LogError, SegmentWriter, describe_log, log_time_nanoseconds, read_run_log, segment_path,
     verify_segment,
@@ -112,16 +113,16 @@ fn non_finite_values_are_refused_naming_the_field() {
     assert!(matches!(error, LogError::NonFinite { .. }));
     let text = error.to_string();
     assert!(text.contains("particles[3].velocity[1]") && text.contains("segment-0000.mcap"), "{text}");
-    let mut plane = field(10, "mid_z", "z", [2, 2], &mut random);
+    let mut plane = field(10, "mid_z", Axis::Z, [2, 2], &mut random);
     plane.p = squirm::log::records::encode_f64s(&[0.0, f64::INFINITY, 0.0, 0.0]);
     let text = writer.write_field(&plane).expect_err("infinity refused").to_string();
     assert!(text.contains("p[1]"), "{text}");
     let mut diagnostics_record = diagnostics(10, &mut random);
     diagnostics_record.cfl = f64::NEG_INFINITY;
     assert!(writer.write_diagnostics(&diagnostics_record).unwrap_err().to_string().contains("cfl"));
-    let unknown_plane = field(10, "nowhere", "z", [2, 2], &mut random);
+    let unknown_plane = field(10, "nowhere", Axis::Z, [2, 2], &mut random);
     assert!(writer.write_field(&unknown_plane).unwrap_err().to_string().contains("nowhere"));
-    let mut short_plane = field(10, "mid_z", "z", [2, 2], &mut random);
+    let mut short_plane = field(10, "mid_z", Axis::Z, [2, 2], &mut random);
     short_plane.size = [3, 2];
     assert!(writer.write_field(&short_plane).is_err());
     writer.finish().expect("finish");

@@ -28,7 +28,7 @@ fn writer_throughput_for_200_squirmers() {
                 }
             }
             let plane = k.is_multiple_of(10).then(|| {
-                let mut record = field(step, "mid_z", "z", [1, 1], &mut random);
+                let mut record = field(step, "mid_z", squirm::geometry::Axis::Z, [1, 1], &mut random);
                 record.size = [256, 256];
                 let mut array = || {
                     let values: Vec<f64> = (0..256 * 256).map(|_| random.unit()).collect();

@@ -1,7 +1,7 @@
 //! Body-frame geometry of the obstacles: exact signed distances, analytic volumes and areas,
 //! unit normals, the wedge's orientation (apex along body -x) and configuration errors.
 
-use squirm::config::{ObstacleConfig, ObstacleMotion, ObstacleShape};
+use squirm::config::{Config, ConfigError, ObstacleShape, WedgeSize};
 use squirm::geometry::BodyShape;
 
 mod replay_support;
@@ -16,21 +16,7 @@ fn random_point(random: &mut SplitMix64, half: f64) -> [f64; 3] {
 }
 
 fn wedge(opening_degrees: f64) -> BodyShape {
-    ObstacleConfig {
-        shape: ObstacleShape::Wedge,
-        center: [0.0; 3],
-        motion: ObstacleMotion::Fixed,
-        angle: 0.0,
-        density_ratio: 1.0,
-        spin: [0.0; 3],
-        radius: None,
-        height: Some(2.0),
-        arm_length: Some(6.0),
-        thickness: Some(1.0),
-        opening_angle: Some(opening_degrees),
-    }
-    .body_shape()
-    .expect("valid wedge")
+    ObstacleShape::Wedge(WedgeSize { opening_angle: opening_degrees, ..WedgeSize::default() }).body_shape()
 }
 
 #[test]
@@ -161,27 +147,22 @@ fn surface_samples_cover_the_analytic_areas_with_unit_normals() {
     }
 }
 
+/// A box with one wedge whose table holds `keys` besides its shape and centre.
+fn wedge_case(keys: &str) -> Result<Config, ConfigError> {
+    let text = format!(
+        "[domain]\nlength = [32.0, 32.0, 8.0]\ncells = [64, 64, 16]\n\
+         [[obstacles]]\nshape = \"wedge\"\ncenter = [16.0, 16.0, 4.0]\n{keys}\n"
+    );
+    Config::from_toml_with_overrides(&text, &[])
+}
+
 #[test]
 fn bad_wedge_configurations_name_their_key() {
-    let mut config = ObstacleConfig {
-        shape: ObstacleShape::Wedge,
-        center: [0.0; 3],
-        motion: ObstacleMotion::Free,
-        angle: 0.0,
-        density_ratio: 1.0,
-        spin: [0.0; 3],
-        radius: None,
-        height: Some(2.0),
-        arm_length: Some(6.0),
-        thickness: Some(1.0),
-        opening_angle: Some(180.0),
-    };
-    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.opening_angle");
-    config.opening_angle = Some(20.0);
-    config.arm_length = Some(2.0);
-    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.arm_length");
-    config.arm_length = None;
-    assert_eq!(config.body_shape().unwrap_err().key, "obstacles.arm_length");
-    config.arm_length = Some(f64::NAN);
-    assert!(config.body_shape().is_err());
+    let config = wedge_case("").expect("the defaults make a valid wedge");
+    assert_eq!(config.obstacles[0].shape, ObstacleShape::Wedge(WedgeSize::default()));
+    assert_eq!(wedge_case("opening_angle = 180.0").unwrap_err().key, "obstacles[0].opening_angle");
+    assert_eq!(wedge_case("opening_angle = 20.0\narm_length = 2.0").unwrap_err().key, "obstacles[0].arm_length");
+    assert_eq!(wedge_case("arm_length = nan").unwrap_err().key, "obstacles[0].arm_length");
+    let unused = wedge_case("radius = 2.0").unwrap_err();
+    assert!(unused.key == "obstacles[0]" && unused.message.contains("unknown field `radius`"), "{unused}");
 }

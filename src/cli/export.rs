@@ -70,7 +70,7 @@ pub fn export(args: ExportArgs) -> Result<(), CliError> {
         .map(|(index, body)| {
             let (id, kind, shape) = match body.kind {
                 BodyKind::Squirmer => (index as u32, 0, None),
-                BodyKind::Obstacle { index } => (index as u32, 1, config.obstacles[index].body_shape().ok()),
+                BodyKind::Obstacle { index } => (index as u32, 1, Some(config.obstacles[index].shape.body_shape())),
             };
             let (orientation, radius) = match shape {
                 None => (body.orientation(), simulation.squirmer.radius),

@@ -127,7 +127,7 @@ fn estimated_points(config: &Config) -> f64 {
     let obstacles: f64 = config
         .obstacles
         .iter()
-        .filter_map(|obstacle| obstacle.body_shape().ok())
+        .map(|obstacle| obstacle.shape.body_shape())
         .map(|shape| shape.volume() / (dx * dx * (shape.height() / 3.0).min(dx)) + 1.0)
         .sum();
     config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles

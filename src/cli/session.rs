@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::checkpoint;
-use crate::config::{Config, ObstacleShape};
-use crate::log::ObstacleDrawing;
+use crate::config::Config;
 use crate::log::{ChannelLayout, LiveView, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
 use crate::simulation::serialize::{state_hash, state_parts};
@@ -48,24 +47,6 @@ pub fn config_hash(config_text: &str) -> String {
     blake3::hash(config_text.as_bytes()).to_hex().to_string()
 }
 
-fn obstacle_drawings(config: &Config) -> Vec<ObstacleDrawing> {
-    config
-        .obstacles
-        .iter()
-        .map(|obstacle| match (obstacle.shape, obstacle.body_shape()) {
-            (ObstacleShape::Sphere, _) => ObstacleDrawing::Sphere { radius: obstacle.radius.unwrap_or(1.0) },
-            (ObstacleShape::Cylinder, _) => ObstacleDrawing::Cylinder {
-                radius: obstacle.radius.unwrap_or(1.0),
-                height: obstacle.height.unwrap_or(1.0),
-            },
-            (ObstacleShape::Wedge, shape) => ObstacleDrawing::Prism {
-                outline: shape.map(|shape| shape.in_plane_outline(0)).unwrap_or_default(),
-                height: obstacle.height.unwrap_or(1.0),
-            },
-        })
-        .collect()
-}
-
 impl Session {
     /// Open the next log segment of `run_dir` (locked by `claim`) and a progress bar up to
     /// `end_step`.
@@ -92,7 +73,7 @@ impl Session {
             plane_names: config.output.planes.iter().map(|p| p.name.clone()).collect(),
             foxglove: config.output.foxglove,
             squirmer_radius: config.squirmers.radius,
-            obstacle_shapes: obstacle_drawings(config),
+            obstacle_shapes: config.obstacles.iter().map(|obstacle| obstacle.shape.body_shape()).collect(),
         };
         let mut writer = SegmentWriter::create(&segment_path(run_dir, segment), &metadata, &layout, sequences)
             .map_err(|e| CliError::Failure(e.to_string()))?;

@@ -12,7 +12,7 @@ mod validate;
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{BodyShape, PeriodicBox};
+use crate::geometry::{Axis, BodyShape, PeriodicBox};
 use std::fmt;
 
 pub use validate::validate;
@@ -265,20 +265,92 @@ pub enum Coupling {
     Implicit,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+/// An obstacle's shape and sizes as the file gives them: the `shape` key names the variant and
+/// the variant's own keys follow in the same `[[obstacles]]` table. Every size has a default,
+/// written out in `run.toml`; a key the shape does not use is refused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case")]
 pub enum ObstacleShape {
-    Sphere,
-    Cylinder,
-    Wedge,
+    Sphere(SphereSize),
+    Cylinder(CylinderSize),
+    Wedge(WedgeSize),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SphereSize {
+    pub radius: f64,
+}
+
+impl Default for SphereSize {
+    fn default() -> Self {
+        Self { radius: 1.0 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CylinderSize {
+    pub radius: f64,
+    pub height: f64,
+}
+
+impl Default for CylinderSize {
+    fn default() -> Self {
+        Self { radius: 3.0, height: 2.0 }
+    }
+}
+
+/// The wedge-like cylinder of Fig. 11a (`geometry::BodyShape::Wedge`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WedgeSize {
+    /// Arm length l.
+    pub arm_length: f64,
+    /// Arm thickness w.
+    pub thickness: f64,
+    /// Opening angle gamma, in degrees.
+    pub opening_angle: f64,
+    pub height: f64,
+}
+
+impl Default for WedgeSize {
+    fn default() -> Self {
+        Self { arm_length: 6.0, thickness: 1.0, opening_angle: 60.0, height: 2.0 }
+    }
 }
 
 impl ObstacleShape {
-    pub fn name(self) -> &'static str {
+    pub fn name(&self) -> &'static str {
         match self {
-            ObstacleShape::Sphere => "sphere",
-            ObstacleShape::Cylinder => "cylinder",
-            ObstacleShape::Wedge => "wedge",
+            ObstacleShape::Sphere(_) => "sphere",
+            ObstacleShape::Cylinder(_) => "cylinder",
+            ObstacleShape::Wedge(_) => "wedge",
+        }
+    }
+
+    /// Each size with its key, in the order of the table.
+    pub fn sizes(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            ObstacleShape::Sphere(SphereSize { radius }) => vec![("radius", radius)],
+            ObstacleShape::Cylinder(CylinderSize { radius, height }) => vec![("radius", radius), ("height", height)],
+            ObstacleShape::Wedge(WedgeSize { arm_length, thickness, opening_angle, height }) => vec![
+                ("arm_length", arm_length),
+                ("thickness", thickness),
+                ("opening_angle", opening_angle),
+                ("height", height),
+            ],
+        }
+    }
+
+    /// The body this describes (the sizes are checked by `validate`).
+    pub fn body_shape(&self) -> BodyShape {
+        match *self {
+            ObstacleShape::Sphere(SphereSize { radius }) => BodyShape::Sphere { radius },
+            ObstacleShape::Cylinder(CylinderSize { radius, height }) => BodyShape::Cylinder { radius, height },
+            ObstacleShape::Wedge(WedgeSize { arm_length, thickness, opening_angle, height }) => {
+                BodyShape::Wedge { arm_length, thickness, opening_angle_radians: opening_angle.to_radians(), height }
+            }
         }
     }
 }
@@ -290,11 +362,11 @@ pub enum ObstacleMotion {
     Fixed,
 }
 
-/// One rigid obstacle. Geometry keys that the shape does not use must be absent; those it uses
-/// get their defaults written out on resolution.
+/// One rigid obstacle. Unknown keys are refused by the shape's own table, which receives every
+/// key this one does not name (serde cannot deny unknown fields around a flattened field).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ObstacleConfig {
+    #[serde(flatten)]
     pub shape: ObstacleShape,
     pub center: [f64; 3],
     #[serde(default = "default_motion")]
@@ -308,70 +380,6 @@ pub struct ObstacleConfig {
     /// et al.); its logged T_H is then the torque that turns it.
     #[serde(default)]
     pub spin: [f64; 3],
-    /// sphere, cylinder.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    /// cylinder, wedge.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub height: Option<f64>,
-    /// wedge: arm length l.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub arm_length: Option<f64>,
-    /// wedge: arm thickness w.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub thickness: Option<f64>,
-    /// wedge: opening angle gamma in degrees.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub opening_angle: Option<f64>,
-}
-
-impl ObstacleConfig {
-    /// The body shape this table describes; the error names the key at fault.
-    pub fn body_shape(&self) -> Result<BodyShape, ConfigError> {
-        let shape = self.shape.name();
-        match self.shape {
-            ObstacleShape::Sphere => Ok(BodyShape::Sphere { radius: required(self.radius, "radius", shape)? }),
-            ObstacleShape::Cylinder => Ok(BodyShape::Cylinder {
-                radius: required(self.radius, "radius", shape)?,
-                height: required(self.height, "height", shape)?,
-            }),
-            ObstacleShape::Wedge => {
-                let arm_length = required(self.arm_length, "arm_length", shape)?;
-                let thickness = required(self.thickness, "thickness", shape)?;
-                let opening_degrees = required(self.opening_angle, "opening_angle", shape)?;
-                let height = required(self.height, "height", shape)?;
-                if opening_degrees >= 180.0 {
-                    return Err(ConfigError::new(
-                        "obstacles.opening_angle",
-                        format!("{opening_degrees} must be below 180 degrees"),
-                    ));
-                }
-                let opening_angle_radians = opening_degrees.to_radians();
-                let cusp_depth = thickness / libm::tan(0.5 * opening_angle_radians);
-                if arm_length <= cusp_depth {
-                    return Err(ConfigError::new(
-                        "obstacles.arm_length",
-                        format!(
-                            "{arm_length} must exceed thickness * cot(opening_angle / 2) = {cusp_depth}, \
-                             or the arms have no inner edge"
-                        ),
-                    ));
-                }
-                Ok(BodyShape::Wedge { arm_length, thickness, opening_angle_radians, height })
-            }
-        }
-    }
-}
-
-/// A size the shape needs: present, finite and positive.
-fn required(value: Option<f64>, key: &str, shape: &str) -> Result<f64, ConfigError> {
-    match value {
-        Some(value) if value.is_finite() && value > 0.0 => Ok(value),
-        Some(value) => {
-            Err(ConfigError::new(format!("obstacles.{key}"), format!("{value} must be a finite number > 0")))
-        }
-        None => Err(ConfigError::new(format!("obstacles.{key}"), format!("a {shape} needs `{key}`"))),
-    }
 }
 
 fn default_motion() -> ObstacleMotion {
@@ -387,8 +395,7 @@ fn default_density_ratio() -> f64 {
 pub struct PlaneConfig {
     /// Channel is `/fields/<name>`.
     pub name: String,
-    /// "x", "y" or "z".
-    pub normal: String,
+    pub normal: Axis,
     /// Coordinate along the normal, sampled there by linear interpolation between the two
     /// cell-centre layers around it.
     pub coordinate: f64,
@@ -462,27 +469,10 @@ impl Config {
 
     /// Fill in defaults that depend on other keys.
     fn resolve(&mut self) {
-        for obstacle in &mut self.obstacles {
-            match obstacle.shape {
-                ObstacleShape::Sphere => {
-                    obstacle.radius.get_or_insert(1.0);
-                }
-                ObstacleShape::Cylinder => {
-                    obstacle.radius.get_or_insert(3.0);
-                    obstacle.height.get_or_insert(2.0);
-                }
-                ObstacleShape::Wedge => {
-                    obstacle.arm_length.get_or_insert(6.0);
-                    obstacle.thickness.get_or_insert(1.0);
-                    obstacle.opening_angle.get_or_insert(60.0);
-                    obstacle.height.get_or_insert(2.0);
-                }
-            }
-        }
         if self.output.planes.is_empty() {
             self.output.planes.push(PlaneConfig {
                 name: "mid_z".into(),
-                normal: "z".into(),
+                normal: Axis::Z,
                 coordinate: 0.5 * self.domain.length[2],
             });
         }

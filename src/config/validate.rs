@@ -2,7 +2,7 @@
 //! the user sees one line saying what to change. Geometry that needs the bodies themselves
 //! (overlaps, obstacles thinner than a cell) is checked when the bodies are built.
 
-use super::{Boundary, Config, ConfigError, Confinement, ObstacleShape};
+use super::{Boundary, Config, ConfigError, Confinement, ObstacleShape, WedgeSize};
 
 /// Largest cell count per axis accepted (a typo guard: 4096^3 doubles would be 0.5 TB a field).
 pub const MAX_CELLS_PER_AXIS: usize = 4096;
@@ -298,30 +298,9 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 ));
             }
         }
-        let (used, unused): (&[&str], &[&str]) = match obstacle.shape {
-            ObstacleShape::Sphere => (&["radius"], &["height", "arm_length", "thickness", "opening_angle"]),
-            ObstacleShape::Cylinder => (&["radius", "height"], &["arm_length", "thickness", "opening_angle"]),
-            ObstacleShape::Wedge => (&["arm_length", "thickness", "opening_angle", "height"], &["radius"]),
-        };
-        let value_of = |name: &str| match name {
-            "radius" => obstacle.radius,
-            "height" => obstacle.height,
-            "arm_length" => obstacle.arm_length,
-            "thickness" => obstacle.thickness,
-            _ => obstacle.opening_angle,
-        };
-        for name in unused {
-            if value_of(name).is_some() {
-                return Err(ConfigError::new(
-                    format!("{key}.{name}"),
-                    format!("is not a key of a {} obstacle", obstacle.shape.name()),
-                ));
-            }
-        }
-        for name in used {
-            let value = value_of(name).unwrap_or(f64::NAN);
+        for (name, value) in obstacle.shape.sizes() {
             positive(&format!("{key}.{name}"), value)?;
-            if *name != "opening_angle" && value < dx {
+            if name != "opening_angle" && value < dx {
                 return Err(ConfigError::new(
                     format!("{key}.{name}"),
                     format!(
@@ -332,19 +311,26 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 ));
             }
         }
-        if let Some(angle) = obstacle.opening_angle
-            && !(angle > 0.0 && angle < 180.0)
-        {
-            return Err(ConfigError::new(
-                format!("{key}.opening_angle"),
-                format!("{angle} must be between 0 and 180 degrees"),
-            ));
+        if let ObstacleShape::Wedge(WedgeSize { arm_length, thickness, opening_angle, .. }) = obstacle.shape {
+            if opening_angle >= 180.0 {
+                return Err(ConfigError::new(
+                    format!("{key}.opening_angle"),
+                    format!("{} must be between 0 and 180 degrees", Shown(opening_angle)),
+                ));
+            }
+            let cusp_depth = thickness / libm::tan(0.5 * opening_angle.to_radians());
+            if arm_length <= cusp_depth {
+                return Err(ConfigError::new(
+                    format!("{key}.arm_length"),
+                    format!(
+                        "{} must exceed thickness * cot(opening_angle / 2) = {}, or the arms have no inner edge",
+                        Shown(arm_length),
+                        Shown(cusp_depth)
+                    ),
+                ));
+            }
         }
-        // The shape's own rules (a wedge's arms must be longer than their cusp is deep), with
-        // the error keyed to this obstacle.
-        let shape = obstacle
-            .body_shape()
-            .map_err(|error| ConfigError::new(error.key.replacen("obstacles", &key, 1), error.message))?;
+        let shape = obstacle.shape.body_shape();
         let width = 2.0 * shape.in_plane_extent();
         let narrowest = domain.length[0].min(domain.length[1]);
         if width >= narrowest || shape.height() > domain.length[2] {
@@ -381,17 +367,7 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     let mut plane_names = std::collections::HashSet::new();
     for (index, plane) in output.planes.iter().enumerate() {
         let key = format!("output.planes[{index}]");
-        let axis = match plane.normal.as_str() {
-            "x" => 0,
-            "y" => 1,
-            "z" => 2,
-            other => {
-                return Err(ConfigError::new(
-                    format!("{key}.normal"),
-                    format!("\"{other}\" must be \"x\", \"y\" or \"z\""),
-                ));
-            }
-        };
+        let axis = plane.normal.index();
         if !(0.0..=domain.length[axis]).contains(&plane.coordinate) {
             return Err(ConfigError::new(
                 format!("{key}.coordinate"),

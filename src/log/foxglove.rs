@@ -6,68 +6,31 @@
 //! reproducible as the records themselves.
 
 use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
-use crate::geometry::{quaternion_product, rotate};
+use crate::geometry::{Axis, BodyShape, quaternion_product, rotate};
 use serde::Serialize;
 
-/// How to draw one obstacle, in its body frame (the frame of the `/obstacles` pose: position
-/// and quaternion).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ObstacleDrawing {
-    /// A sphere centred on the body origin.
-    Sphere { radius: f64 },
-    /// A cylinder centred on the body origin, axis along body z.
-    Cylinder { radius: f64, height: f64 },
-    /// A right prism from body z = -height/2 to +height/2 over the cross section `outline`
-    /// (body x-y, counter-clockwise, first vertex not repeated), drawn as a closed triangle
-    /// mesh. The outline must be star-shaped from its first vertex, which the caps are fanned
-    /// from: true of any convex outline, and of the wedge's chevron from its apex (the apex lies
-    /// in both convex arms). Two boxes cannot draw the chevron: they overlap at the apex and
-    /// stick out beyond it.
-    Prism { outline: Vec<[f64; 2]>, height: f64 },
-}
-
-impl ObstacleDrawing {
-    /// Why the drawing cannot be drawn, if it cannot: every size must be finite and positive,
-    /// an outline needs three finite vertices.
-    pub(crate) fn problem(&self) -> Option<String> {
-        let sizes: Vec<(&str, f64)> = match self {
-            ObstacleDrawing::Sphere { radius } => vec![("radius", *radius)],
-            ObstacleDrawing::Cylinder { radius, height } => vec![("radius", *radius), ("height", *height)],
-            ObstacleDrawing::Prism { outline, height } => {
-                if outline.len() < 3 {
-                    return Some(format!("a prism outline needs at least 3 vertices, not {}", outline.len()));
-                }
-                if let Some(vertex) = outline.iter().find(|vertex| !vertex.iter().all(|value| value.is_finite())) {
-                    return Some(format!("outline vertex {vertex:?} is not finite"));
-                }
-                vec![("height", *height)]
-            }
-        };
-        sizes
-            .iter()
-            .find(|(_, value)| !(value.is_finite() && *value > 0.0))
-            .map(|(name, value)| format!("{name} = {value} must be a finite positive number"))
-    }
-
-    /// The drawing as primitives posed in the body frame.
-    fn parts(&self) -> Vec<Part> {
-        match self {
-            ObstacleDrawing::Sphere { radius } => {
-                vec![Part::Sphere { pose: Pose::identity(), diameter: 2.0 * radius }]
-            }
-            ObstacleDrawing::Cylinder { radius, height } => {
-                vec![Part::Cylinder { pose: Pose::identity(), size: [2.0 * radius, 2.0 * radius, *height] }]
-            }
-            ObstacleDrawing::Prism { outline, height } => {
-                let (points, indices) = prism_mesh(outline, *height);
-                vec![Part::Triangles { pose: Pose::identity(), points, indices }]
-            }
+/// How to draw an obstacle of `shape` in its body frame (the frame of the `/obstacles` pose:
+/// position and quaternion): a sphere, a cylinder along body z, or the wedge as a closed
+/// triangle mesh of its prism (two boxes cannot draw the chevron: they overlap at the apex and
+/// stick out beyond it).
+fn obstacle_parts(shape: &BodyShape) -> Vec<Part> {
+    match *shape {
+        BodyShape::Sphere { radius } => vec![Part::Sphere { pose: Pose::identity(), diameter: 2.0 * radius }],
+        BodyShape::Cylinder { radius, height } => {
+            vec![Part::Cylinder { pose: Pose::identity(), size: [2.0 * radius, 2.0 * radius, height] }]
+        }
+        BodyShape::Wedge { height, .. } => {
+            let (points, indices) = prism_mesh(&shape.in_plane_outline(0), height);
+            vec![Part::Triangles { pose: Pose::identity(), points, indices }]
         }
     }
 }
 
 /// The closed, outward-wound triangle mesh of a prism: points `0..n` are the outline at
-/// z = -height/2, `n..2n` at +height/2; two fanned caps and two triangles per side face.
+/// z = -height/2, `n..2n` at +height/2; two fanned caps and two triangles per side face. The
+/// outline (body x-y, counter-clockwise, first vertex not repeated) must be star-shaped from its
+/// first vertex, which the caps are fanned from: true of any convex outline, and of the wedge's
+/// chevron from its apex (the apex lies in both convex arms).
 fn prism_mesh(outline: &[[f64; 2]], height: f64) -> (Vec<[f64; 3]>, Vec<u32>) {
     let count = outline.len() as u32;
     let points = [-0.5 * height, 0.5 * height]
@@ -313,13 +276,13 @@ pub(crate) fn particles_scene(record: &ParticlesRecord, radius: f64, log_time: u
     serialize(&SceneUpdate { deletions: Vec::new(), entities: vec![entity] })
 }
 
-/// `/foxglove/scene` update replacing entity `obstacles`; `drawings[i]` draws
+/// `/foxglove/scene` update replacing entity `obstacles`; `shapes[i]` is the shape of
 /// `record.obstacles[i]` (the caller checks the counts agree).
-pub(crate) fn obstacles_scene(record: &ObstaclesRecord, drawings: &[ObstacleDrawing], log_time: u64) -> Vec<u8> {
+pub(crate) fn obstacles_scene(record: &ObstaclesRecord, shapes: &[BodyShape], log_time: u64) -> Vec<u8> {
     let mut entity = SceneEntity::new("obstacles", log_time);
-    for (obstacle, drawing) in record.obstacles.iter().zip(drawings) {
+    for (obstacle, shape) in record.obstacles.iter().zip(shapes) {
         let body = Pose { position: obstacle.position, orientation: obstacle.quaternion };
-        for part in drawing.parts() {
+        for part in obstacle_parts(shape) {
             match part {
                 Part::Sphere { pose, diameter } => entity.spheres.push(Sphere {
                     pose: body.compose(&pose).to_json(),
@@ -387,11 +350,12 @@ pub(crate) fn plane_grid(record: &FieldPlaneRecord, samples: &PlaneSamples, log_
     const FIELDS: [&str; 5] = ["u", "v", "w", "p", "solid"];
     let half = std::f64::consts::FRAC_1_SQRT_2;
     // Quaternions [w, x, y, z] taking grid (x, y) onto the plane's (first, second) axes.
-    let (orientation, first, second) = match record.normal.as_str() {
-        "x" => ([0.5, 0.5, 0.5, 0.5], 1, 2),
-        "y" => ([half, half, 0.0, 0.0], 0, 2),
-        _ => ([1.0, 0.0, 0.0, 0.0], 0, 1),
+    let orientation = match record.normal {
+        Axis::X => [0.5, 0.5, 0.5, 0.5],
+        Axis::Y => [half, half, 0.0, 0.0],
+        Axis::Z => [1.0, 0.0, 0.0, 0.0],
     };
+    let [first, second] = record.normal.in_plane();
     let mut corner = record.origin;
     corner[first] -= 0.5 * record.spacing;
     corner[second] -= 0.5 * record.spacing;

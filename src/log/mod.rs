@@ -28,7 +28,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 pub use completeness::{LogGap, last_logged_step, log_gaps};
-pub use foxglove::ObstacleDrawing;
 pub use inspect::{ChannelInfo, LogInfo, SegmentInfo, describe_log, describe_segment};
 pub use live::{LiveError, LiveView};
 pub use reader::{

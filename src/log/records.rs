@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::Axis;
+
 /// `/diagnostics`: global health of the flow at one logged step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,7 +92,7 @@ pub struct FieldPlaneRecord {
     /// The plane's name from `[[output.planes]]`.
     pub name: String,
     /// Normal axis of the plane: "x", "y" or "z".
-    pub normal: String,
+    pub normal: Axis,
     /// Coordinate of the plane along its normal, where it was sampled (the configured one, or
     /// the outermost cell centre next to a bounded z boundary).
     pub coordinate: f64,

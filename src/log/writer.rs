@@ -12,7 +12,7 @@
 //! the run loop calls it at every checkpoint, so a crash loses only messages after the newest
 //! checkpoint, which a resume writes again.
 
-use super::foxglove::{self, ObstacleDrawing, PlaneSamples};
+use super::foxglove::{self, PlaneSamples};
 use super::live::LiveView;
 use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s};
 use super::{
@@ -20,6 +20,7 @@ use super::{
     GRID_SCHEMA, GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC,
     SCENE_TOPIC, SCENE_UPDATE_SCHEMA, log_time_nanoseconds,
 };
+use crate::geometry::BodyShape;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
@@ -53,8 +54,8 @@ pub struct ChannelLayout {
     pub foxglove: bool,
     /// Squirmer radius, for the scene's spheres.
     pub squirmer_radius: f64,
-    /// One drawing per obstacle, in the order of the `/obstacles` records.
-    pub obstacle_shapes: Vec<ObstacleDrawing>,
+    /// The shape of every obstacle, in the order of the `/obstacles` records.
+    pub obstacle_shapes: Vec<BodyShape>,
 }
 
 /// One channel of the open segment.
@@ -298,10 +299,6 @@ impl SegmentWriter {
                 format!("plane {:?} is not in the channel layout", record.name),
             ));
         }
-        if !matches!(record.normal.as_str(), "x" | "y" | "z") {
-            let reason = format!("normal {:?} is not \"x\", \"y\" or \"z\"", record.normal);
-            return Err(self.bad_record(&topic, record.step, reason));
-        }
         let mut check = FiniteCheck::new(&self.path, &topic, record.step);
         check.value("time", record.time);
         check.value("coordinate", record.coordinate);
@@ -433,15 +430,8 @@ fn check_layout(path: &Path, layout: &ChannelLayout) -> Result<(), LogError> {
             return Err(bad(format!("plane name {name:?} appears twice")));
         }
     }
-    if layout.foxglove {
-        if !(layout.squirmer_radius.is_finite() && layout.squirmer_radius > 0.0) {
-            return Err(bad(format!("squirmer radius {} must be a finite positive number", layout.squirmer_radius)));
-        }
-        for (index, drawing) in layout.obstacle_shapes.iter().enumerate() {
-            if let Some(problem) = drawing.problem() {
-                return Err(bad(format!("obstacle {index}: {problem}")));
-            }
-        }
+    if layout.foxglove && !(layout.squirmer_radius.is_finite() && layout.squirmer_radius > 0.0) {
+        return Err(bad(format!("squirmer radius {} must be a finite positive number", layout.squirmer_radius)));
     }
     Ok(())
 }

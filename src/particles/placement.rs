@@ -4,12 +4,13 @@
 
 use std::sync::Arc;
 
-use crate::config::{Boundary, Config, ConfigError, Confinement, ObstacleMotion};
-use crate::geometry::BodyShape;
+use crate::config::{Boundary, Config, ConfigError, Confinement, DomainConfig, ObstacleMotion, SquirmersConfig};
+use crate::geometry::{
+    BodyShape, PeriodicBox, Quaternion, Vector, norm, quaternion_about_z, quaternion_from_z, rotate_inverse,
+};
 use crate::random::SplitMix64;
 
 use super::{Body, BodyKind, Loads, Mobility, RigidState, collocation};
-use crate::geometry::{Vector, norm, quaternion_about_z, quaternion_from_z, rotate_inverse};
 
 /// Attempts per requested squirmer before a random placement gives up.
 const ATTEMPTS_PER_SQUIRMER: usize = 2000;
@@ -20,8 +21,18 @@ pub struct InitialBodies {
     pub obstacle_shapes: Vec<BodyShape>,
 }
 
-fn obstacle_quaternion(angle_degrees: f64) -> [f64; 4] {
-    quaternion_about_z(angle_degrees.to_radians())
+/// An obstacle where a squirmer may not go.
+struct PlacedObstacle {
+    position: Vector,
+    quaternion: Quaternion,
+    shape: BodyShape,
+}
+
+/// What a new squirmer must keep clear of: the obstacles, in the periodic box.
+struct Surroundings<'a> {
+    periodic_box: PeriodicBox,
+    squirmer_radius: f64,
+    obstacles: &'a [PlacedObstacle],
 }
 
 /// Build squirmers and obstacles from a validated configuration.
@@ -35,11 +46,11 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
 
     let mut obstacle_shapes = Vec::new();
     let mut bodies = Vec::new();
-    let mut obstacle_bodies: Vec<(Vector, BodyShape)> = Vec::new();
+    let mut placed_obstacles: Vec<PlacedObstacle> = Vec::new();
     let periodic_box = config.domain.periodic_box();
     for (index, obstacle) in config.obstacles.iter().enumerate() {
         let key = format!("obstacles[{index}]");
-        let shape = obstacle.body_shape()?;
+        let shape = obstacle.shape.body_shape();
         let points = match shape {
             BodyShape::Sphere { radius } => collocation::sphere(radius, spacing, retraction),
             _ => collocation::extruded(
@@ -54,7 +65,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         if points.offsets.len() < 3 {
             return Err(ConfigError::new(key, "is too small for the grid: refine domain.cells"));
         }
-        let quaternion = obstacle_quaternion(obstacle.angle);
+        let quaternion = quaternion_about_z(obstacle.angle.to_radians());
         let mobility = match (obstacle.motion, confined) {
             (ObstacleMotion::Fixed, _) => Mobility::Fixed,
             (ObstacleMotion::Free, true) => Mobility::InPlane,
@@ -64,11 +75,11 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         if confined && mobility != Mobility::Fixed {
             position[2] = mid_plane;
         }
-        check_inside_walls(config, &key, position, 0.5 * shape.height())?;
-        for (other, (other_position, other_shape)) in obstacle_bodies.iter().enumerate() {
-            let gap = norm(periodic_box.separation(*other_position, position))
+        check_inside_walls(&config.domain, &key, position, 0.5 * shape.height())?;
+        for (other, placed) in placed_obstacles.iter().enumerate() {
+            let gap = norm(periodic_box.separation(placed.position, position))
                 - shape.in_plane_extent()
-                - other_shape.in_plane_extent();
+                - placed.shape.in_plane_extent();
             if gap < config.collision.range * dx {
                 return Err(ConfigError::new(
                     format!("{key}.center"),
@@ -76,7 +87,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
                 ));
             }
         }
-        obstacle_bodies.push((position, shape));
+        placed_obstacles.push(PlacedObstacle { position, quaternion, shape });
         let lambda = vec![[0.0; 3]; points.offsets.len()];
         bodies.push(Body {
             kind: BodyKind::Obstacle { index },
@@ -92,8 +103,10 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
     }
 
     let clearance = config.squirmers.random.as_ref().map_or(config.collision.range, |r| r.min_gap) * dx;
+    let surroundings = Surroundings { periodic_box, squirmer_radius: squirmers.radius, obstacles: &placed_obstacles };
     let placements = if let Some(random) = &squirmers.random {
-        random_placements(config, &obstacle_bodies, random.seed, clearance)?
+        let count = config.requested_squirmers();
+        random_placements(&config.domain, squirmers, count, &surroundings, random.seed, clearance)?
     } else {
         let mut placements = Vec::new();
         for (index, placement) in squirmers.list.iter().enumerate() {
@@ -102,32 +115,33 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
                 position[2] = mid_plane;
             }
             let key = format!("squirmers.list[{index}].position");
-            check_inside_walls(config, &key, position, squirmers.radius)?;
-            check_clear(config, &obstacle_bodies, &placements, position, 0.0)
+            check_inside_walls(&config.domain, &key, position, squirmers.radius)?;
+            surroundings
+                .check_clear(&placements, position, 0.0)
                 .map_err(|message| ConfigError::new(key.clone(), message))?;
             placements.push((position, placement.orientation));
         }
         placements
     };
     // Squirmers first: their ids are their indices.
-    let mut all = squirmer_bodies(config, placements);
+    let mut all = squirmer_bodies(squirmers, spacing, retraction, placements);
     all.append(&mut bodies);
     Ok(InitialBodies { bodies: all, obstacle_shapes })
 }
 
-/// The squirmers at their placements. The point set is built only when there is one: validation
-/// sizes squirmers.radius against the box only then.
-fn squirmer_bodies(config: &Config, placements: Vec<(Vector, Vector)>) -> Vec<Body> {
+/// The squirmers at their placements, with collocation points `spacing` apart and the outer
+/// shell `retraction` inside the surface. The point set is built only when there is one:
+/// validation sizes squirmers.radius against the box only then.
+fn squirmer_bodies(
+    squirmers: &SquirmersConfig,
+    spacing: f64,
+    retraction: f64,
+    placements: Vec<(Vector, Vector)>,
+) -> Vec<Body> {
     if placements.is_empty() {
         return Vec::new();
     }
-    let squirmers = &config.squirmers;
-    let dx = config.dx();
-    let points = Arc::new(collocation::sphere(
-        squirmers.radius,
-        config.forcing.point_spacing * dx,
-        config.forcing.retraction * dx,
-    ));
+    let points = Arc::new(collocation::sphere(squirmers.radius, spacing, retraction));
     let mobility = if squirmers.confine == Confinement::Monolayer { Mobility::InPlane } else { Mobility::Free };
     placements
         .into_iter()
@@ -149,9 +163,9 @@ fn squirmer_bodies(config: &Config, placements: Vec<(Vector, Vector)>) -> Vec<Bo
         .collect()
 }
 
-fn check_inside_walls(config: &Config, key: &str, position: Vector, half_height: f64) -> Result<(), ConfigError> {
-    if config.domain.boundary[2] == Boundary::Wall {
-        let lz = config.domain.length[2];
+fn check_inside_walls(domain: &DomainConfig, key: &str, position: Vector, half_height: f64) -> Result<(), ConfigError> {
+    if domain.boundary[2] == Boundary::Wall {
+        let lz = domain.length[2];
         if position[2] - half_height < 0.0 || position[2] + half_height > lz {
             return Err(ConfigError::new(
                 key,
@@ -162,45 +176,42 @@ fn check_inside_walls(config: &Config, key: &str, position: Vector, half_height:
     Ok(())
 }
 
-/// Whether a squirmer at `position` keeps `gap` clear of obstacles and already placed squirmers.
-fn check_clear(
-    config: &Config,
-    obstacles: &[(Vector, BodyShape)],
-    placed: &[(Vector, Vector)],
-    position: Vector,
-    gap: f64,
-) -> Result<(), String> {
-    let radius = config.squirmers.radius;
-    let periodic_box = config.domain.periodic_box();
-    for (index, (centre, shape)) in obstacles.iter().enumerate() {
-        let quaternion = obstacle_quaternion(config.obstacles[index].angle);
-        let local = rotate_inverse(quaternion, periodic_box.separation(*centre, position));
-        if shape.signed_distance(local) < radius + gap {
-            return Err(format!("overlaps obstacles[{index}]"));
+impl Surroundings<'_> {
+    /// Whether a squirmer at `position` keeps `gap` clear of the obstacles and of the squirmers
+    /// already `placed` (position, orientation).
+    fn check_clear(&self, placed: &[(Vector, Vector)], position: Vector, gap: f64) -> Result<(), String> {
+        let radius = self.squirmer_radius;
+        for (index, obstacle) in self.obstacles.iter().enumerate() {
+            let local = rotate_inverse(obstacle.quaternion, self.periodic_box.separation(obstacle.position, position));
+            if obstacle.shape.signed_distance(local) < radius + gap {
+                return Err(format!("overlaps obstacles[{index}]"));
+            }
         }
-    }
-    for (index, (other, _)) in placed.iter().enumerate() {
-        if norm(periodic_box.separation(*other, position)) < 2.0 * radius + gap {
-            return Err(format!("overlaps squirmer {index}"));
+        for (index, (other, _)) in placed.iter().enumerate() {
+            if norm(self.periodic_box.separation(*other, position)) < 2.0 * radius + gap {
+                return Err(format!("overlaps squirmer {index}"));
+            }
         }
+        Ok(())
     }
-    Ok(())
 }
 
+/// `count` squirmers at seeded random positions and orientations, each `gap` clear of the
+/// surroundings and of the others.
 fn random_placements(
-    config: &Config,
-    obstacles: &[(Vector, BodyShape)],
+    domain: &DomainConfig,
+    squirmers: &SquirmersConfig,
+    count: usize,
+    surroundings: &Surroundings,
     seed: u64,
     gap: f64,
 ) -> Result<Vec<(Vector, Vector)>, ConfigError> {
-    let squirmers = &config.squirmers;
-    let [lx, ly, lz] = config.domain.length;
+    let [lx, ly, lz] = domain.length;
     let radius = squirmers.radius;
     let confined = squirmers.confine == Confinement::Monolayer;
-    let count = config.requested_squirmers();
     let mut generator = SplitMix64(seed);
     let mut placed: Vec<(Vector, Vector)> = Vec::with_capacity(count);
-    let walls = config.domain.boundary[2] == Boundary::Wall;
+    let walls = domain.boundary[2] == Boundary::Wall;
     let attempts = ATTEMPTS_PER_SQUIRMER * count.max(1);
     for _ in 0..attempts {
         if placed.len() == count {
@@ -225,7 +236,7 @@ fn random_placements(
             [sin * libm::cos(angle), sin * libm::sin(angle), cos]
         };
         let position = [x, y, z];
-        if check_clear(config, obstacles, &placed, position, gap).is_ok() {
+        if surroundings.check_clear(&placed, position, gap).is_ok() {
             placed.push((position, orientation));
         }
     }

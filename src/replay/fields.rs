@@ -5,6 +5,7 @@
 
 use super::ReplayError;
 use crate::config::Config;
+use crate::geometry::Axis;
 use crate::log::records::{FieldPlaneRecord, decode_f64s};
 use std::collections::BTreeMap;
 
@@ -43,7 +44,7 @@ pub fn monolayer_plane<'a>(
         let Some(first) = records.first() else {
             continue;
         };
-        if first.normal != "z" {
+        if first.normal != Axis::Z {
             continue;
         }
         let distance = (first.coordinate - target).abs();
@@ -58,7 +59,7 @@ pub fn monolayer_plane<'a>(
 pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayError> {
     let bad =
         |what: &str| ReplayError::BadData { what: format!("/fields/{} at step {}: {what}", record.name, record.step) };
-    if record.normal != "z" {
+    if record.normal != Axis::Z {
         return Err(bad(&format!("normal \"{}\" where \"z\" is needed", record.normal)));
     }
     let size = [record.size[0] as usize, record.size[1] as usize];

@@ -354,7 +354,7 @@ fn first_obstacle_shape(selection: &Selection) -> Result<BodyShape, ReplayError>
             ),
         });
     }
-    config.body_shape().map_err(|error| ReplayError::BadData { what: format!("run.toml: {error}") })
+    Ok(config.shape.body_shape())
 }
 
 /// Area fraction N pi a^2 / (L_x L_y) in a monolayer, else volume fraction.

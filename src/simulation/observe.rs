@@ -215,17 +215,9 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
         .planes
         .iter()
         .map(|plane| {
-            let axis = match plane.normal.as_str() {
-                "x" => 0,
-                "y" => 1,
-                _ => 2,
-            };
+            let axis = plane.normal.index();
             let (below, above, weight, coordinate) = bracketing_layers(grid, axis, plane.coordinate);
-            let (first, second) = match axis {
-                0 => (1, 2),
-                1 => (0, 2),
-                _ => (0, 1),
-            };
+            let [first, second] = plane.normal.in_plane();
             let size = [grid.cells[first], grid.cells[second]];
             let count = size[0] * size[1];
             let mut values: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(count));
@@ -259,7 +251,7 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
                 step: simulation.state.step,
                 time: simulation.state.time,
                 name: plane.name.clone(),
-                normal: plane.normal.clone(),
+                normal: plane.normal,
                 coordinate,
                 size: [size[0] as u32, size[1] as u32],
                 origin,

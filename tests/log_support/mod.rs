@@ -2,10 +2,11 @@
 
 #![allow(dead_code)] // each test binary uses a different part of this support module
 
+use squirm::geometry::{Axis, BodyShape};
 use squirm::log::records::{
     DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
-use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, ObstacleDrawing, SegmentWriter};
+use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, SegmentWriter};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -72,12 +73,14 @@ pub fn metadata() -> LogMetadata {
     }
 }
 
-pub fn obstacle_drawings() -> Vec<ObstacleDrawing> {
+pub fn obstacle_shapes() -> Vec<BodyShape> {
     vec![
-        ObstacleDrawing::Sphere { radius: 1.5 },
-        ObstacleDrawing::Cylinder { radius: 3.0, height: 2.0 },
-        ObstacleDrawing::Prism {
-            outline: vec![[-2.0, 0.0], [3.0, -3.0], [2.5, -2.0], [0.0, 0.0], [2.5, 2.0], [3.0, 3.0]],
+        BodyShape::Sphere { radius: 1.5 },
+        BodyShape::Cylinder { radius: 3.0, height: 2.0 },
+        BodyShape::Wedge {
+            arm_length: 6.0,
+            thickness: 1.0,
+            opening_angle_radians: std::f64::consts::FRAC_PI_3,
             height: 2.0,
         },
     ]
@@ -88,7 +91,7 @@ pub fn layout(foxglove: bool) -> ChannelLayout {
         plane_names: vec!["mid_z".into(), "side_y".into()],
         foxglove,
         squirmer_radius: 1.0,
-        obstacle_shapes: obstacle_drawings(),
+        obstacle_shapes: obstacle_shapes(),
     }
 }
 
@@ -155,14 +158,14 @@ pub fn obstacles(step: u64, random: &mut Random) -> ObstaclesRecord {
     }
 }
 
-pub fn field(step: u64, name: &str, normal: &str, size: [u32; 2], random: &mut Random) -> FieldPlaneRecord {
+pub fn field(step: u64, name: &str, normal: Axis, size: [u32; 2], random: &mut Random) -> FieldPlaneRecord {
     let count = (size[0] * size[1]) as usize;
     let mut array = || encode_f64s(&(0..count).map(|_| random.tricky()).collect::<Vec<_>>());
     FieldPlaneRecord {
         step,
         time: time_of(step),
         name: name.into(),
-        normal: normal.into(),
+        normal,
         coordinate: 16.0625,
         size,
         origin: [0.0625, 0.0625, 16.0625],
@@ -209,7 +212,7 @@ pub fn write_segment(
         writer.write_obstacles(&record).expect("write obstacles");
         logged.obstacles.push(record);
         if index.is_multiple_of(2) {
-            for (name, normal) in [("mid_z", "z"), ("side_y", "y")] {
+            for (name, normal) in [("mid_z", Axis::Z), ("side_y", Axis::Y)] {
                 let record = field(step, name, normal, [6, 4], &mut random);
                 writer.write_field(&record).expect("write field");
                 logged.fields.entry(name.to_string()).or_default().push(record);

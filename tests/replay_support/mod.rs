@@ -2,7 +2,7 @@
 //! small deterministic random generator (splitmix64) so that every test input is reproducible.
 #![allow(dead_code)]
 
-use squirm::config::{Config, Confinement, ObstacleConfig, ObstacleMotion, ObstacleShape};
+use squirm::config::{Config, Confinement, CylinderSize, ObstacleConfig, ObstacleMotion, ObstacleShape, WedgeSize};
 use squirm::log::records::{
     FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
 };
@@ -75,7 +75,7 @@ pub fn plane(
         step,
         time,
         name: "mid_z".into(),
-        normal: "z".into(),
+        normal: squirm::geometry::Axis::Z,
         coordinate,
         size: [size[0] as u32, size[1] as u32],
         origin: [0.5 * spacing, 0.5 * spacing, coordinate],
@@ -100,34 +100,24 @@ pub fn monolayer_config(length: [f64; 3]) -> Config {
 /// A wedge obstacle entry (defaults of the configuration: l = 6, w = 1, 60 degrees, h = 2).
 pub fn wedge_config(center: [f64; 3]) -> ObstacleConfig {
     ObstacleConfig {
-        shape: ObstacleShape::Wedge,
+        shape: ObstacleShape::Wedge(WedgeSize::default()),
         center,
         motion: ObstacleMotion::Free,
         angle: 0.0,
         density_ratio: 1.0,
         spin: [0.0; 3],
-        radius: None,
-        height: Some(2.0),
-        arm_length: Some(6.0),
-        thickness: Some(1.0),
-        opening_angle: Some(60.0),
     }
 }
 
 /// A cylinder obstacle entry.
 pub fn cylinder_config(center: [f64; 3], radius: f64, height: f64) -> ObstacleConfig {
     ObstacleConfig {
-        shape: ObstacleShape::Cylinder,
+        shape: ObstacleShape::Cylinder(CylinderSize { radius, height }),
         center,
         motion: ObstacleMotion::Free,
         angle: 0.0,
         density_ratio: 1.0,
         spin: [0.0; 3],
-        radius: Some(radius),
-        height: Some(height),
-        arm_length: None,
-        thickness: None,
-        opening_angle: None,
     }
 }
 
