@@ -96,7 +96,8 @@ fn squirmers() {
 /// Checkpoint write and read throughput for 128^3 cells with 200 squirmers in a monolayer.
 fn checkpoints() {
     use squirm::checkpoint;
-    use squirm::simulation::serialize::{state_hash, state_parts};
+    use squirm::checkpoint::state_hash;
+    use squirm::simulation::serialize::state_parts;
     let text = "[domain]\nlength = [51.2, 51.2, 51.2]\ncells = [128, 128, 128]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\ninitial = \"taylor-green\"\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n";
     let mut simulation = Simulation::new(&config(text)).unwrap();
     simulation.step().unwrap();
@@ -107,10 +108,10 @@ fn checkpoints() {
     let borrowed: Vec<(&str, &[u8])> = parts.iter().map(|(n, b)| (*n, b.as_slice())).collect();
     let raw: usize = borrowed.iter().map(|(_, b)| b.len()).sum();
     let clock = Instant::now();
-    let hash = state_hash(borrowed.iter().copied()).to_hex().to_string();
+    state_hash(borrowed.iter().copied());
     let hashed = clock.elapsed();
     let clock = Instant::now();
-    let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, "bench", &hash, &borrowed);
+    let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, "bench", &borrowed);
     let encoded = clock.elapsed();
     let clock = Instant::now();
     let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes).unwrap();
@@ -128,7 +129,7 @@ fn checkpoints() {
     println!("| file bytes | {} ({:.1} per cell) |", bytes.len(), bytes.len() as f64 / cells);
     println!("| serialize | {:.0} MB/s |", rate(serialized));
     println!("| blake3 state hash | {:.0} MB/s |", rate(hashed));
-    println!("| encode (digests + zstd level 3) | {:.0} MB/s |", rate(encoded));
+    println!("| encode (part digests, state hash, zstd level 3) | {:.0} MB/s |", rate(encoded));
     println!("| atomic write (fsync, rename) | {:.0} MB/s |", rate(written));
     println!("| read and verify | {:.0} MB/s |", rate(read));
 }
@@ -137,7 +138,7 @@ fn checkpoints() {
 /// for the 200-squirmer monolayer, on 2 threads.
 fn logging() {
     use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, SegmentWriter};
-    use squirm::simulation::observe;
+    use squirm::simulation::outputs::OutputSchedule;
     let config = monolayer_config();
     let directory = std::env::temp_dir().join(format!("squirm-bench-log-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
@@ -159,23 +160,21 @@ fn logging() {
             &ChannelSequences::new(),
         )
         .unwrap();
+        let schedule = OutputSchedule::new(&config);
         let repeats = 20;
         let clock = Instant::now();
         for _ in 0..repeats {
-            writer.write_diagnostics(&observe::diagnostics(&simulation)).unwrap();
-            writer.write_particles(&observe::particles(&simulation)).unwrap();
+            schedule.write_records(&simulation, &mut writer).unwrap();
         }
         let records = clock.elapsed().as_secs_f64() / repeats as f64;
         let clock = Instant::now();
         for _ in 0..3 {
-            for plane in observe::field_planes(&simulation) {
-                writer.write_field(&plane).unwrap();
-            }
+            schedule.write_fields(&simulation, &mut writer).unwrap();
         }
         let fields = clock.elapsed().as_secs_f64() / 3.0;
         writer.finish().unwrap();
         let bytes = std::fs::metadata(directory.join("segment-0000.mcap")).map(|m| m.len()).unwrap_or(0);
-        let per_step = records / config.output.log_every as f64 + fields / config.output.field_every as f64;
+        let per_step = records / schedule.log_every as f64 + fields / schedule.field_every as f64;
         println!("| quantity | value |");
         println!("|---|---|");
         println!("| step (2 threads) | {:.1} ms |", step * 1e3);

@@ -9,7 +9,7 @@ use common::load_case;
 use squirm::checkpoint::{self, FORMAT_VERSION};
 use squirm::random::SplitMix64;
 use squirm::simulation::Simulation;
-use squirm::simulation::serialize::{state_hash, state_parts};
+use squirm::simulation::serialize::state_parts;
 
 fn real_checkpoint() -> Vec<u8> {
     let config = load_case("runs/regression/monolayer_wedge.toml", &[]);
@@ -19,8 +19,7 @@ fn real_checkpoint() -> Vec<u8> {
     }
     let parts = state_parts(&simulation.state);
     let borrowed: Vec<(&str, &[u8])> = parts.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-    let hash = state_hash(borrowed.iter().copied()).to_hex().to_string();
-    checkpoint::encode(3, simulation.state.time, "config", &hash, &borrowed)
+    checkpoint::encode(3, simulation.state.time, "config", &borrowed)
 }
 
 #[test]

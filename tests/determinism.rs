@@ -7,6 +7,7 @@
 mod common;
 
 use common::{assert_same_state, load_case, run_and_hash, with_threads};
+use squirm::log::PayloadHash;
 use squirm::simulation::Simulation;
 use squirm::simulation::serialize::{restore, state_parts};
 
@@ -34,7 +35,7 @@ fn one_and_two_threads_give_identical_states() {
         let run = |threads| {
             with_threads(threads, || {
                 let mut simulation = Simulation::new(&config).unwrap();
-                let mut payloads = blake3::Hasher::new();
+                let mut payloads = PayloadHash::new();
                 run_and_hash(&mut simulation, 8, &mut payloads);
                 (simulation, payloads.finalize())
             })
@@ -51,7 +52,7 @@ fn restored_run_continues_bitwise() {
     for (case, overrides) in variants() {
         let config = load_case(case, &overrides);
         let mut straight = Simulation::new(&config).unwrap();
-        let mut ignored = blake3::Hasher::new();
+        let mut ignored = PayloadHash::new();
         run_and_hash(&mut straight, 10, &mut ignored);
 
         let mut first_half = Simulation::new(&config).unwrap();

@@ -124,8 +124,7 @@ fn write_run(dir: &Path, perturbed: bool) {
         ("bodies", &bodies),
         ("log_sequences", &sequences),
     ];
-    let hash = squirm::simulation::serialize::state_hash(parts.iter().copied()).to_hex().to_string();
-    let bytes = squirm::checkpoint::encode(FRAMES, FRAMES as f64 * 0.002, "benchmark", &hash, &parts);
+    let bytes = squirm::checkpoint::encode(FRAMES, FRAMES as f64 * 0.002, "benchmark", &parts);
     squirm::checkpoint::write_atomic(&dir.join("checkpoints"), FRAMES, &bytes).unwrap();
 }
 

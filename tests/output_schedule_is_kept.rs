@@ -9,7 +9,7 @@
 //! Checked against hand mutations (each reverted):
 //! - `checkpoint::prune(&directory, keep_checkpoints + 1)` in src/cli/session.rs: checkpoints
 //!   20, 25, 30 left, fails;
-//! - the field cadence read from `log_every` in `Session::write_scheduled`: planes at
+//! - the field cadence read from `log_every` in `OutputSchedule::write_due`: planes at
 //!   5, 10, .., 30, fails;
 //! - the plane's u written from the v samples in src/simulation/observe.rs: differs from
 //!   Taylor-Green by 0.98, fails.

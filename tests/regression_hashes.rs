@@ -1,6 +1,8 @@
 //! Bitwise regression: each case of `runs/regression/` run to its configured end must give the
-//! golden state hash and the golden hash of its decoded log payloads in
-//! `runs/regression/golden.json`. A deliberate numerical change re-blesses them with
+//! golden state hash (`checkpoint::state_hash`) and the golden hash of its log payloads
+//! (`log::PayloadHash`) in `runs/regression/golden.json`; and the binary, run on each case,
+//! must write a log whose payload hash, read back, and a last checkpoint whose state hash, as
+//! `squirm hash` prints it, are those golden numbers. A deliberate numerical change re-blesses them with
 //! `SQUIRM_BLESS=1 cargo test --release --test regression_hashes` (say why in the commit).
 //! The hashes depend on the source, the pinned FFT kernels (rustfft's scalar planner), the target
 //! (x86-64) and the crate versions in Cargo.lock.
@@ -9,7 +11,9 @@ mod common;
 
 use std::collections::BTreeMap;
 
+use common::cli::{scratch, squirm, stderr};
 use common::{load_case, repo_path, run_and_hash};
+use squirm::log::{PayloadHash, read_run_log};
 use squirm::simulation::Simulation;
 
 /// (golden name, case file in runs/regression, overrides): the three cases, and the dense
@@ -21,6 +25,11 @@ const CASES: [(&str, &str, &[&str]); 4] = [
     ("monolayer_wedge_implicit", "monolayer_wedge", &["forcing.coupling=\"implicit\"", "forcing.max_iterations=3"]),
 ];
 
+fn golden() -> BTreeMap<String, BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(repo_path("runs/regression/golden.json")).expect("runs/regression/golden.json");
+    serde_json::from_str(&text).unwrap()
+}
+
 #[test]
 fn regression_cases_match_golden_hashes() {
     let golden_path = repo_path("runs/regression/golden.json");
@@ -28,7 +37,7 @@ fn regression_cases_match_golden_hashes() {
     for (case, file, overrides) in CASES {
         let config = load_case(&format!("runs/regression/{file}.toml"), overrides);
         let mut simulation = Simulation::new(&config).unwrap();
-        let mut payloads = blake3::Hasher::new();
+        let mut payloads = PayloadHash::new();
         let state = run_and_hash(&mut simulation, config.time.steps, &mut payloads);
         measured.insert(
             case.to_string(),
@@ -43,12 +52,38 @@ fn regression_cases_match_golden_hashes() {
         std::fs::write(&golden_path, serde_json::to_string_pretty(&measured).unwrap() + "\n").unwrap();
         return;
     }
-    let golden: BTreeMap<String, BTreeMap<String, String>> =
-        serde_json::from_str(&std::fs::read_to_string(&golden_path).expect("runs/regression/golden.json")).unwrap();
+    let golden = golden();
     for (case, values) in &measured {
         let expected = golden.get(case).unwrap_or_else(|| panic!("no golden entry for {case}: re-bless"));
         for (key, value) in values {
             assert_eq!(expected.get(key), Some(value), "{case}: {key} changed (re-bless only for a deliberate change)");
         }
+    }
+}
+
+#[test]
+fn the_binary_writes_the_golden_log_and_state() {
+    let golden = golden();
+    for (case, file, overrides) in CASES {
+        let out = scratch("regression", case);
+        let case_file = repo_path(&format!("runs/regression/{file}.toml"));
+        let mut args = vec!["run", case_file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
+        for assignment in overrides {
+            args.extend(["--set", assignment]);
+        }
+        let run = squirm(&args);
+        assert!(run.status.success(), "{case}: {}", stderr(&run));
+        let expected = &golden[case];
+        let log = read_run_log(&out).expect("the log reads back");
+        assert_eq!(
+            PayloadHash::of_log(&log).to_hex().to_string(),
+            expected["payload_hash"],
+            "{case}: the log the binary wrote is not the golden log"
+        );
+        let hash = squirm(&["hash", out.to_str().unwrap()]);
+        let printed = String::from_utf8_lossy(&hash.stdout).into_owned();
+        let state = printed.split_whitespace().next().unwrap_or_default();
+        assert_eq!(state, expected["state_hash"], "{case}: `squirm hash` printed {printed}");
+        std::fs::remove_dir_all(&out).unwrap();
     }
 }

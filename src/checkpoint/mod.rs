@@ -10,10 +10,17 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::simulation::State;
+use crate::simulation::serialize::state_parts;
+
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"SQRMCKPT";
-/// Format version; files of another version are refused.
-pub const FORMAT_VERSION: u32 = 1;
+/// Format version; files of another version are refused. Version 2: the state hash leaves out
+/// the log's sequence counters (version 1 hashed them too).
+pub const FORMAT_VERSION: u32 = 2;
+/// Name of the part holding the log's per-channel sequence counters: bookkeeping of the log
+/// that a resume continues, not state of the model, so outside the state hash.
+pub const LOG_SEQUENCES_PART: &str = "log_sequences";
 /// Largest header accepted (a forged length guard).
 const MAX_HEADER_BYTES: u32 = 1 << 20;
 /// Compression level: fast, since checkpoints are frequent.
@@ -36,7 +43,7 @@ pub struct Header {
     pub time: f64,
     /// blake3 of the resolved configuration text (`run.toml`).
     pub config_hash: String,
-    /// blake3 state hash (`simulation::serialize::state_hash` of the parts).
+    /// The state hash of the parts ([`state_hash`]).
     pub state_hash: String,
     pub parts: Vec<PartEntry>,
     /// Bytes of the compressed body that follows the header.
@@ -80,8 +87,30 @@ pub fn path_of(run_dir: &Path, step: u64) -> PathBuf {
     run_dir.join("checkpoints").join(file_name(step))
 }
 
-/// Serialize to bytes (header + compressed body).
-pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: &[(&str, &[u8])]) -> Vec<u8> {
+/// The state hash, the one number that says two runs are in the same state: what `squirm hash`
+/// prints, what a checkpoint header carries and what `runs/regression/golden.json` keeps. It
+/// is blake3 over the canonical parts of the model state (`simulation::serialize::state_parts`:
+/// clock, velocity, pressure, previous convection, bodies) in order, each fed as its name, its
+/// length (u64 LE) and its bytes; a [`LOG_SEQUENCES_PART`] among `parts` is left out, so the
+/// hash does not depend on what was logged, and that part is covered by its own digest.
+pub fn state_hash<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> blake3::Hash {
+    let mut hasher = blake3::Hasher::new();
+    for (name, bytes) in parts.into_iter().filter(|(name, _)| *name != LOG_SEQUENCES_PART) {
+        hasher.update(name.as_bytes());
+        hasher.update(&(bytes.len() as u64).to_le_bytes());
+        hasher.update(bytes);
+    }
+    hasher.finalize()
+}
+
+/// The state hash of a state, as hex.
+pub fn state_hash_of(state: &State) -> String {
+    let parts = state_parts(state);
+    state_hash(parts.iter().map(|(name, bytes)| (*name, bytes.as_slice()))).to_hex().to_string()
+}
+
+/// Serialize to bytes (header + compressed body); the header's state hash is computed here.
+pub fn encode(step: u64, time: f64, config_hash: &str, parts: &[(&str, &[u8])]) -> Vec<u8> {
     let mut raw = Vec::with_capacity(parts.iter().map(|(_, b)| b.len()).sum());
     let entries = parts
         .iter()
@@ -99,7 +128,7 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
         step,
         time,
         config_hash: config_hash.to_string(),
-        state_hash: state_hash.to_string(),
+        state_hash: state_hash(parts.iter().copied()).to_hex().to_string(),
         parts: entries,
         compressed_length: body.len() as u64,
         compressed_blake3: blake3::hash(&body).to_hex().to_string(),
@@ -222,7 +251,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
         }
         parts.push((entry.name.clone(), part));
     }
-    let hash = crate::simulation::serialize::state_hash(parts.iter().map(|(n, b)| (n.as_str(), b.as_slice())));
+    let hash = state_hash(parts.iter().map(|(n, b)| (n.as_str(), b.as_slice())));
     if hash.to_hex().as_str() != header.state_hash {
         return Err(corrupt(path, "state hash does not match the header"));
     }

@@ -13,8 +13,9 @@ use crate::simulation::observe::cell_centred_fields;
 use crate::simulation::serialize::restore;
 
 use super::args::ExportArgs;
-use super::session::{LOG_SEQUENCES_PART, config_hash};
+use super::session::config_hash;
 use super::{CliError, newest_valid_checkpoint};
+use crate::checkpoint::LOG_SEQUENCES_PART;
 
 pub fn export(args: ExportArgs) -> Result<(), CliError> {
     let out = match &args.out {

@@ -21,9 +21,10 @@ use crate::log::{ChannelSequences, segment_paths};
 use crate::simulation::serialize::restore;
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
+use crate::checkpoint::LOG_SEQUENCES_PART;
 use args::{Cli, Command, ResumeArgs, RunArgs};
 use run_folder::{Claim, holds_run};
-use session::{LOG_SEQUENCES_PART, SegmentStart, Session, config_hash};
+use session::{SegmentStart, Session, config_hash};
 
 /// A failure, mapped to an exit code in one place.
 #[derive(Debug)]

@@ -1,6 +1,7 @@
 //! A run session: the run folder, the open log segment, the output schedule and the progress
 //! bar. It is the [`Observer`] of the run loop: after every step it fires what the schedule
-//! asks (log records, field samples, checkpoints) and nothing reaches the numerics.
+//! (`simulation::outputs`) asks (log records and field samples into the segment writer,
+//! checkpoints) and nothing reaches the numerics.
 
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -12,14 +13,12 @@ use crate::checkpoint;
 use crate::config::Config;
 use crate::log::{ChannelLayout, LiveView, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
-use crate::simulation::serialize::{state_hash, state_parts};
-use crate::simulation::{Observer, Simulation, observe};
+use crate::simulation::outputs::OutputSchedule;
+use crate::simulation::serialize::state_parts;
+use crate::simulation::{Observer, Simulation};
 
 use super::CliError;
 use super::run_folder::Claim;
-
-/// Name of the checkpoint part holding the log's per-channel sequence counters.
-pub const LOG_SEQUENCES_PART: &str = "log_sequences";
 
 /// Where a session starts: its segment number, the log's sequence counters, and its steps.
 pub struct SegmentStart {
@@ -36,6 +35,7 @@ pub struct Session {
     pub run_dir: PathBuf,
     config_hash: String,
     writer: Option<SegmentWriter>,
+    schedule: OutputSchedule,
     progress: ProgressBar,
     last_checkpoint_step: Option<u64>,
     /// The folder's lock, held for the whole session, and the run a `--force` replaced.
@@ -99,6 +99,7 @@ impl Session {
             run_dir: run_dir.to_path_buf(),
             config_hash: config_hash(config_text),
             writer: Some(writer),
+            schedule: OutputSchedule::new(config),
             progress,
             last_checkpoint_step: None,
             claim,
@@ -122,9 +123,8 @@ impl Session {
         let sequences = writer.sequences().to_bytes();
         let state = state_parts(&simulation.state);
         let mut parts: Vec<(&str, &[u8])> = state.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-        parts.push((LOG_SEQUENCES_PART, &sequences));
-        let hash = state_hash(parts.iter().copied()).to_hex().to_string();
-        let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, &self.config_hash, &hash, &parts);
+        parts.push((checkpoint::LOG_SEQUENCES_PART, &sequences));
+        let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, &self.config_hash, &parts);
         let directory = self.run_dir.join("checkpoints");
         let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes)
             .map_err(|e| CliError::Failure(e.to_string()))?;
@@ -146,33 +146,15 @@ impl Session {
         }
         Ok(())
     }
-
-    fn write_scheduled(&mut self, simulation: &Simulation) -> Result<(), crate::log::LogError> {
-        let output = &simulation.config.output;
-        let step = simulation.state.step;
-        if step.is_multiple_of(output.log_every) {
-            let writer = self.writer();
-            writer.write_diagnostics(&observe::diagnostics(simulation))?;
-            writer.write_particles(&observe::particles(simulation))?;
-            if !simulation.config.obstacles.is_empty() {
-                writer.write_obstacles(&observe::obstacles(simulation))?;
-            }
-        }
-        if step.is_multiple_of(output.field_every) {
-            for plane in observe::field_planes(simulation) {
-                self.writer().write_field(&plane)?;
-            }
-        }
-        Ok(())
-    }
 }
 
 impl Observer for Session {
     type Error = CliError;
 
     fn after_step(&mut self, simulation: &Simulation) -> Result<(), CliError> {
-        self.write_scheduled(simulation).map_err(|e| CliError::Failure(e.to_string()))?;
-        if simulation.state.step.is_multiple_of(simulation.config.output.checkpoint_every) {
+        let schedule = self.schedule;
+        schedule.write_due(simulation, self.writer()).map_err(|e| CliError::Failure(e.to_string()))?;
+        if self.schedule.checkpoint_due(simulation.state.step) {
             self.checkpoint(simulation)?;
         }
         self.progress.inc(1);

@@ -1,5 +1,6 @@
-//! MCAP run logs: the channel records, the segment writer, the tolerant reader used by replay
-//! and `info`, `verify` and the repair of a torn segment on `resume`.
+//! MCAP run logs: the channel records, the record sink (the segment writer, or the payload hash
+//! of the regression goldens), the tolerant reader used by replay and `info`, `verify` and the
+//! repair of a torn segment on `resume`.
 //!
 //! A run folder holds one segment per `run` or `resume`, `DIR/log/segment-NNNN.mcap`. Each is a
 //! valid, indexed MCAP file (zstd chunks, chunk and message indexes, summary, statistics) with
@@ -21,6 +22,7 @@ mod inspect;
 mod live;
 mod reader;
 pub mod records;
+mod sink;
 mod writer;
 
 use serde::{Deserialize, Serialize};
@@ -33,6 +35,7 @@ pub use live::{LiveError, LiveView};
 pub use reader::{
     ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, read_segments, repair_segment, verify_segment,
 };
+pub use sink::{PayloadHash, RecordSink};
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
 
 /// Topic of the `/diagnostics` channel.

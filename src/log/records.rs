@@ -113,6 +113,12 @@ pub struct FieldPlaneRecord {
     pub solid: String,
 }
 
+/// The exact payload of a record on its channel: `serde_json::to_vec(record)`.
+pub fn payload<T: Serialize>(record: &T) -> Vec<u8> {
+    // Records are plain numbers, strings and vectors: serialization cannot fail.
+    serde_json::to_vec(record).expect("a record serializes")
+}
+
 /// Field arrays travel as base64 of little-endian f64 (as Foxglove's own grid schema does).
 pub fn encode_f64s(values: &[f64]) -> String {
     use base64::Engine;

@@ -14,7 +14,8 @@
 
 use super::foxglove::{self, PlaneSamples};
 use super::live::LiveView;
-use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s};
+use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s, payload};
+use super::sink::RecordSink;
 use super::{
     ChannelSchema, ChannelSequences, DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX,
     GRID_SCHEMA, GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC,
@@ -214,8 +215,8 @@ impl SegmentWriter {
         check.value("cfl", record.cfl);
         check.vector("mean_velocity", &record.mean_velocity);
         check.finish()?;
-        let payload = to_json(record);
-        self.emit(DIAGNOSTICS_TOPIC, record.step, record.time, &payload)
+        let bytes = payload(record);
+        self.emit(DIAGNOSTICS_TOPIC, record.step, record.time, &bytes)
     }
 
     /// Log one `/particles` record and, with Foxglove on, the scene's `squirmers` entity.
@@ -237,8 +238,8 @@ impl SegmentWriter {
             }
         }
         check.finish()?;
-        let payload = to_json(record);
-        self.emit(PARTICLES_TOPIC, record.step, record.time, &payload)?;
+        let bytes = payload(record);
+        self.emit(PARTICLES_TOPIC, record.step, record.time, &bytes)?;
         if self.layout.foxglove {
             let log_time = self.log_time(PARTICLES_TOPIC, record.step, record.time)?;
             let scene = foxglove::particles_scene(record, self.layout.squirmer_radius, log_time);
@@ -277,8 +278,8 @@ impl SegmentWriter {
                 ),
             ));
         }
-        let payload = to_json(record);
-        self.emit(OBSTACLES_TOPIC, record.step, record.time, &payload)?;
+        let bytes = payload(record);
+        self.emit(OBSTACLES_TOPIC, record.step, record.time, &bytes)?;
         if self.layout.foxglove {
             let log_time = self.log_time(OBSTACLES_TOPIC, record.step, record.time)?;
             let scene = foxglove::obstacles_scene(record, &self.layout.obstacle_shapes, log_time);
@@ -306,8 +307,8 @@ impl SegmentWriter {
         check.value("spacing", record.spacing);
         check.finish()?;
         let samples = self.plane_samples(&topic, record)?;
-        let payload = to_json(record);
-        self.emit(&topic, record.step, record.time, &payload)?;
+        let bytes = payload(record);
+        self.emit(&topic, record.step, record.time, &bytes)?;
         if self.layout.foxglove {
             let log_time = self.log_time(&topic, record.step, record.time)?;
             let grid = foxglove::plane_grid(record, &samples, log_time);
@@ -436,12 +437,6 @@ fn check_layout(path: &Path, layout: &ChannelLayout) -> Result<(), LogError> {
     Ok(())
 }
 
-/// The exact payload of a record.
-fn to_json<T: serde::Serialize>(record: &T) -> Vec<u8> {
-    // Records are plain numbers, strings and vectors: serialization cannot fail.
-    serde_json::to_vec(record).expect("a record serializes")
-}
-
 /// Collects the first non-finite value of a record, with the path of its field.
 struct FiniteCheck<'a> {
     path: &'a Path,
@@ -488,5 +483,26 @@ impl<'a> FiniteCheck<'a> {
                 value,
             }),
         }
+    }
+}
+
+/// The writer is where the output schedule's records go in a run.
+impl RecordSink for SegmentWriter {
+    type Error = LogError;
+
+    fn write_diagnostics(&mut self, record: &DiagnosticsRecord) -> Result<(), LogError> {
+        SegmentWriter::write_diagnostics(self, record)
+    }
+
+    fn write_particles(&mut self, record: &ParticlesRecord) -> Result<(), LogError> {
+        SegmentWriter::write_particles(self, record)
+    }
+
+    fn write_obstacles(&mut self, record: &ObstaclesRecord) -> Result<(), LogError> {
+        SegmentWriter::write_obstacles(self, record)
+    }
+
+    fn write_field(&mut self, record: &FieldPlaneRecord) -> Result<(), LogError> {
+        SegmentWriter::write_field(self, record)
     }
 }

@@ -11,9 +11,10 @@
 //! 5. direct forcing, Eqs. (27)-(28): lambda^{n+1}, u^{n+1}; loads F_H, T_H (Eqs. 10-11).
 //!
 //! The simulation never does I/O: outputs are fired by the run loop (`run_loop`) through the
-//! [`Observer`] trait.
+//! [`Observer`] trait, at the steps the output schedule (`outputs`) names.
 
 pub mod observe;
+pub mod outputs;
 pub mod serialize;
 
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1,5 +1,5 @@
 //! Canonical byte form of the [`State`]: named parts in a fixed order, every number as its raw
-//! little-endian bits. The state hash (blake3) and checkpoints are built on it; per-part digests
+//! little-endian bits. The state hash (`checkpoint::state_hash`) and checkpoints are built on it; per-part digests
 //! name what differs when two states do not match. What the configuration determines (grid,
 //! collocation point offsets and volumes, body kinds) is rebuilt from it, not stored.
 
@@ -189,16 +189,4 @@ pub fn restore(config: &Config, parts: &[(String, Vec<u8>)]) -> Result<Simulatio
     }
     bodies.finish()?;
     Ok(simulation)
-}
-
-/// blake3 over the parts in order, each as its name, its length (u64 LE) and its bytes: the
-/// state hash.
-pub fn state_hash<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> blake3::Hash {
-    let mut hasher = blake3::Hasher::new();
-    for (name, bytes) in parts {
-        hasher.update(name.as_bytes());
-        hasher.update(&(bytes.len() as u64).to_le_bytes());
-        hasher.update(bytes);
-    }
-    hasher.finalize()
 }

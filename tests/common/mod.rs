@@ -8,9 +8,12 @@ pub mod cli;
 use std::path::{Path, PathBuf};
 
 use squirm::config::Config;
+use squirm::log::PayloadHash;
 use squirm::simulation::Simulation;
-use squirm::simulation::observe;
-use squirm::simulation::serialize::{state_hash, state_parts};
+use squirm::simulation::outputs::OutputSchedule;
+use squirm::simulation::serialize::state_parts;
+
+use squirm::checkpoint::state_hash_of;
 
 pub fn repo_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
@@ -27,30 +30,15 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool").install(f)
 }
 
-/// Hash of everything the logs would carry at a step: the JSON payloads of the records.
-pub fn payload_digest(simulation: &Simulation, hasher: &mut blake3::Hasher) {
-    hasher.update(&serde_json::to_vec(&observe::diagnostics(simulation)).unwrap());
-    hasher.update(&serde_json::to_vec(&observe::particles(simulation)).unwrap());
-    hasher.update(&serde_json::to_vec(&observe::obstacles(simulation)).unwrap());
-    for plane in observe::field_planes(simulation) {
-        hasher.update(&serde_json::to_vec(&plane).unwrap());
-    }
-}
-
-/// Step to `steps`, hashing the payloads at the logging cadence. Returns (state hash, payload hash).
-pub fn run_and_hash(simulation: &mut Simulation, steps: u64, payloads: &mut blake3::Hasher) -> String {
+/// Step to `steps`, handing `payloads` what the output schedule writes after each step (what
+/// the binary's log would hold). Returns the state hash.
+pub fn run_and_hash(simulation: &mut Simulation, steps: u64, payloads: &mut PayloadHash) -> String {
+    let schedule = OutputSchedule::new(&simulation.config);
     while simulation.state.step < steps {
         simulation.step().expect("no blow-up");
-        if simulation.state.step.is_multiple_of(simulation.config.output.log_every) {
-            payload_digest(simulation, payloads);
-        }
+        let Ok(()) = schedule.write_due(simulation, payloads);
     }
-    state_hash_of(simulation)
-}
-
-pub fn state_hash_of(simulation: &Simulation) -> String {
-    let parts = state_parts(&simulation.state);
-    state_hash(parts.iter().map(|(n, b)| (*n, b.as_slice()))).to_hex().to_string()
+    state_hash_of(&simulation.state)
 }
 
 /// Panics naming the first state part that differs.
