@@ -238,6 +238,7 @@ pub fn info(path: &Path, json: bool) -> Result<(), CliError> {
             "re": config.fluid.re,
             "dt": config.time.dt,
             "steps": config.time.steps,
+            "squirmers": squirmers,
             "obstacles": config.obstacles.len(),
             "log": log,
             "checkpoints": checkpoints,
