@@ -2,7 +2,9 @@
 //! and step ranges, as text or (through `Serialize`) JSON. Reads only each message's `step`,
 //! not the whole record.
 
-use super::reader::{BatchError, ChannelReport, Mode, SegmentReport, Tables, expected_schema, scan_segment};
+use super::decode::expected_schema;
+use super::reader::{ChannelReport, SegmentReport};
+use super::scan::{BatchError, Mode, Tables, scan_segment};
 use super::{FOXGLOVE_TOPICS_PREFIX, LogError, log_dir, segment_paths};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};

@@ -1,6 +1,9 @@
-//! MCAP run logs: the channel records, the record sink (the segment writer, or the payload hash
-//! of the regression goldens), the tolerant reader used by replay and `info`, `verify` and the
-//! repair of a torn segment on `resume`.
+//! MCAP run logs, a file per job: the channel records (`records`), the record sink and the
+//! payload hash of the regression goldens (`sink`), the segment writer (`writer`) and its
+//! Foxglove channels (`foxglove`, `live`); reading back: record framing (`framing`), scanning
+//! and verification (`scan`), message decoding (`decode`), the run reader that replay uses
+//! (`reader`), the repair of a torn segment on `resume` (`repair`), `info` (`inspect`) and the
+//! completeness of a run's channels (`completeness`).
 //!
 //! A run folder holds one segment per `run` or `resume`, `DIR/log/segment-NNNN.mcap`. Each is a
 //! valid, indexed MCAP file (zstd chunks, chunk and message indexes, summary, statistics) with
@@ -17,11 +20,15 @@
 //! NaN or infinity as `null`, so the writer refuses any non-finite value, naming the field.
 
 mod completeness;
+mod decode;
 mod foxglove;
+mod framing;
 mod inspect;
 mod live;
 mod reader;
 pub mod records;
+mod repair;
+mod scan;
 mod sink;
 mod writer;
 
@@ -32,9 +39,9 @@ use std::path::{Path, PathBuf};
 pub use completeness::{LogGap, last_logged_step, log_gaps};
 pub use inspect::{ChannelInfo, LogInfo, SegmentInfo, describe_log, describe_segment};
 pub use live::{LiveError, LiveView};
-pub use reader::{
-    ChannelReport, RepairReport, RunLog, SegmentReport, read_run_log, read_segments, repair_segment, verify_segment,
-};
+pub use reader::{ChannelReport, RunLog, SegmentReport, read_run_log, read_segments};
+pub use repair::{RepairReport, repair_segment};
+pub use scan::verify_segment;
 pub use sink::{PayloadHash, RecordSink};
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
 
