@@ -3,6 +3,7 @@
 //! 16^3 periodic box with one squirmer (a few hundredths of a second per run).
 
 mod common;
+mod log_support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -349,23 +350,6 @@ fn verify_and_replay_report_the_steps_a_cut_segment_lost() {
     assert!(gaps.iter().any(|g| g["topic"] == "/diagnostics" && g["last_step"] == 20), "{gaps:?}");
 }
 
-/// (offset, total length) of every chunk record of an MCAP file, walked by the record framing.
-fn chunk_records(bytes: &[u8]) -> Vec<(usize, usize)> {
-    let mut chunks = Vec::new();
-    let mut offset = 8;
-    while offset + 9 <= bytes.len() {
-        let length = u64::from_le_bytes(bytes[offset + 1..offset + 9].try_into().unwrap()) as usize;
-        if bytes[offset] == 0x06 {
-            chunks.push((offset, 9 + length));
-        }
-        if bytes[offset] == 0x0f {
-            break; // data end: the summary follows
-        }
-        offset += 9 + length;
-    }
-    chunks
-}
-
 #[test]
 fn repair_keeps_every_chunk_after_a_damaged_one() {
     let (dir, config) = setup("repair");
@@ -374,7 +358,7 @@ fn repair_keeps_every_chunk_after_a_damaged_one() {
     succeeded(run(&config, &out, &["--set", "output.checkpoint_every=2"]));
     let segment = out.join("log/segment-0000.mcap");
     let mut bytes = std::fs::read(&segment).unwrap();
-    let chunks = chunk_records(&bytes);
+    let chunks = log_support::chunk_records(&bytes);
     assert!(chunks.len() >= 8, "{} chunks", chunks.len());
     // Damage the third chunk and tear the file as a kill would: no summary, no footer.
     let (offset, length) = chunks[2];
@@ -385,7 +369,10 @@ fn repair_keeps_every_chunk_after_a_damaged_one() {
 
     let output = succeeded(squirm(&["resume", out.to_str().unwrap(), "--steps", "2", "--quiet"]));
     let text = stderr(&output);
-    assert!(text.contains("skipped 1 damaged chunks") && text.contains(&format!("bytes {offset}..")), "{text}");
+    assert!(
+        text.contains("1 damaged chunks with valid data after them") && text.contains(&format!("bytes {offset}..")),
+        "{text}"
+    );
     let torn = out.join("log/segment-0000.mcap.torn");
     assert!(text.contains(torn.to_str().unwrap()), "{text}");
     assert_eq!(std::fs::read(&torn).unwrap(), bytes, "the original is kept as it was");

@@ -1,7 +1,9 @@
 //! A torn segment as a user meets it on the command line: `squirm info` describes what can be
 //! recovered from it (chunks, steps, time span) and says it is torn, where it used to refuse the
-//! file; and a segment that lost only its closing magic is said to, not to lack its summary and
-//! footer.
+//! file; a segment that lost only its closing magic is said to, not to lack its summary and
+//! footer; and a file that ends inside a record (a writer that stopped early) is told apart
+//! from one with a damaged chunk followed by valid data (damage), where both used to be said
+//! to have stopped early.
 
 mod log_support;
 
@@ -75,4 +77,53 @@ fn a_segment_missing_only_its_closing_magic_says_so() {
     std::fs::write(&path, &bytes[..bytes.len() - 20]).expect("write cut copy");
     let stderr = String::from_utf8_lossy(&squirm(&["verify", text(&path)]).stderr).into_owned();
     assert!(stderr.contains("no summary and footer"), "{stderr}");
+}
+
+/// A segment of one chunk per step, without its summary and footer, cut inside its last chunk.
+fn torn_tail(name: &str) -> (std::path::PathBuf, Vec<(usize, usize)>, Vec<u8>) {
+    let source = fresh_dir(&format!("{name}_source"));
+    write_segment(&segment_path(&source, 0), (0..8).map(|k| 10 * k), 2, false, true, &ChannelSequences::new(), 5);
+    let mut bytes = std::fs::read(segment_path(&source, 0)).expect("read");
+    let chunks = chunk_records(&bytes);
+    assert!(chunks.len() >= 6, "{} chunks", chunks.len());
+    let (last, last_length) = chunks[chunks.len() - 1];
+    bytes.truncate(last + last_length / 2);
+    (fresh_dir(name).join("segment.mcap"), chunks, bytes)
+}
+
+fn verify_and_info(path: &Path) -> (String, String) {
+    let verify = squirm(&["verify", text(path)]);
+    assert_eq!(verify.status.code(), Some(1));
+    let info = squirm(&["info", text(path)]);
+    assert!(info.status.success(), "{}", String::from_utf8_lossy(&info.stderr));
+    (String::from_utf8_lossy(&verify.stderr).into_owned(), String::from_utf8_lossy(&info.stdout).into_owned())
+}
+
+#[test]
+fn a_writer_that_stopped_early_is_said_to_have() {
+    let (path, _, bytes) = torn_tail("stopped_early");
+    std::fs::write(&path, &bytes).expect("write");
+    let (verify, info) = verify_and_info(&path);
+    assert!(verify.contains("torn: the writing process stopped early (no summary and footer)"), "{verify}");
+    assert!(!verify.contains("corrupt"), "{verify}");
+    assert!(info.lines().any(|line| line.starts_with("torn: the writing process stopped early;")), "{info}");
+    assert!(!info.contains("corrupt"), "{info}");
+}
+
+#[test]
+fn a_damaged_chunk_followed_by_valid_data_is_said_to_be_damage() {
+    let (path, chunks, mut bytes) = torn_tail("damaged_middle");
+    let (offset, length) = chunks[2];
+    bytes[offset + length / 2] ^= 0xff;
+    std::fs::write(&path, &bytes).expect("write");
+    let (verify, info) = verify_and_info(&path);
+    let damage =
+        "1 damaged chunks with valid data after them, which is damage to the file, not a writer that stopped early";
+    assert!(verify.contains(&format!("corrupt: {damage}: bytes {offset}..")), "{verify}");
+    assert!(!verify.contains("torn: the writing process stopped early"), "{verify}");
+    assert!(
+        info.lines().any(|line| line.starts_with("corrupt: 1 damaged chunks have valid data after them")),
+        "{info}"
+    );
+    assert!(info.contains(&format!("corrupt segment: {damage}")), "{info}");
 }

@@ -166,9 +166,16 @@ fn segment_info(path: &Path, json: bool) -> Result<(), CliError> {
         println!("  {topic:<24} {:<22} {} messages{steps}", channel.schema, channel.messages);
     }
     if !report.complete {
+        let cause = match report.corrupted_chunks {
+            0 => "torn: the writing process stopped early".to_string(),
+            count => format!(
+                "corrupt: {count} damaged chunks have valid data after them, which is damage to the file, not a \
+                 writer that stopped early"
+            ),
+        };
         println!(
-            "torn: the writing process stopped early; the above is what its {} complete chunks hold, and what \
-             `squirm resume` on the run folder keeps when it repairs the segment",
+            "{cause}; the above is what its {} complete chunks hold, and what `squirm resume` on the run folder \
+             keeps when it repairs the segment",
             report.chunks
         );
         if let Some(warning) = &report.warning {

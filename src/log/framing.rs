@@ -73,7 +73,7 @@ pub(super) fn missing_tail(path: &Path) -> Result<String, LogError> {
             ));
         }
     }
-    Ok("no summary and footer: the writing process stopped early".to_string())
+    Ok("no summary and footer".to_string())
 }
 
 /// Reads records sequentially, keeping the data and summary section CRCs.

@@ -42,6 +42,9 @@ pub struct SegmentReport {
     pub channels: BTreeMap<String, ChannelReport>,
     /// For a torn segment: what was dropped and why.
     pub warning: Option<String>,
+    /// Damaged chunks of a torn segment with valid data after them: damage to the file, not a
+    /// writer that stopped early.
+    pub corrupted_chunks: u64,
 }
 
 /// One channel of one segment.

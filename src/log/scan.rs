@@ -4,9 +4,11 @@
 //! chunk indexes checked against what the file holds.
 //!
 //! A segment that ends with a footer and the closing magic is complete, and any fault in it
-//! is an error: the file is corrupt. A segment without them was left by a process that was
-//! killed: it is read up to its last complete chunk (a chunk is taken whole or not at all),
-//! skipping any chunk in between that fails its checks, and a warning says what was dropped.
+//! is an error: the file is corrupt. A segment without them is torn: it is read up to its last
+//! complete chunk (a chunk is taken whole or not at all), skipping any chunk in between that
+//! fails its checks, and a warning says what was dropped. A writer that stopped early leaves a
+//! file that ends inside a record (the torn tail); a damaged chunk with valid data after it is
+//! something else, damage to the file, and the warning and `verify` say so.
 
 use super::LogError;
 use super::decode::{ChannelCounts, Decoded, decode_message};
@@ -106,6 +108,9 @@ pub(crate) struct Scan {
     pub(crate) warning: Option<String>,
     /// Damaged chunks of a torn segment that were skipped, one description each.
     pub(crate) damaged: Vec<String>,
+    /// How many of the first `damaged` have valid data after them: damage to the file, which a
+    /// writer that stopped early does not leave.
+    pub(crate) corrupted: usize,
 }
 
 impl Scan {
@@ -120,6 +125,7 @@ impl Scan {
             version: self.version(),
             channels,
             warning: self.warning.clone(),
+            corrupted_chunks: self.corrupted as u64,
         }
     }
 
@@ -164,6 +170,7 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
         messages: 0,
         warning: None,
         damaged: Vec::new(),
+        corrupted: 0,
     };
     let magic_present = (length as usize).min(MAGIC.len());
     let mut magic = vec![0u8; magic_present];
@@ -174,7 +181,17 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
     }
     if mode == Mode::Verify && !complete_tail {
         let missing = missing_tail(path)?;
-        return Err(LogError::corrupt(path, format!("{missing} (`squirm resume` repairs the segment)")));
+        let read = scan_segment(path, Mode::Read, &mut |_, _| Ok(()))?;
+        let what = if read.corrupted == 0 {
+            format!("torn: the writing process stopped early ({missing}); `squirm resume` repairs the segment")
+        } else {
+            format!(
+                "corrupt: {}; it also has {missing}; `squirm resume` keeps every chunk that verifies and the \
+                 original beside it as .torn",
+                corruption(&read)
+            )
+        };
+        return Err(LogError::corrupt(path, what));
     }
     // In a torn segment, a chunk that fails its checks is skipped and reading goes on: the
     // records after it are framed by their own lengths and carry their own CRCs, so every chunk
@@ -192,18 +209,29 @@ pub(crate) fn scan_segment(path: &Path, mode: Mode, on_batch: &mut BatchSink<'_>
         }
         Err(BatchError::Invalid(reason)) => {
             let missing = missing_tail(path)?;
-            let damaged = match scan.damaged.len() {
-                0 => String::new(),
-                count => format!("; skipped {count} damaged chunks: {}", scan.damaged.join("; ")),
-            };
-            scan.warning = Some(format!(
-                "{}: torn segment ({missing}): kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}{damaged}",
-                path.display(),
+            let kept = format!(
+                "kept {} complete chunks with {} messages, dropped bytes {}..{}: {reason}",
                 scan.chunks,
                 scan.messages,
                 source.offset.min(length),
                 length
-            ));
+            );
+            let at_the_end = &scan.damaged[scan.corrupted..];
+            let damaged_at_the_end = match at_the_end.len() {
+                0 => String::new(),
+                count => format!("; skipped {count} damaged chunks at the end: {}", at_the_end.join("; ")),
+            };
+            let path = path.display();
+            scan.warning = Some(if scan.corrupted == 0 {
+                format!(
+                    "{path}: torn segment (the writing process stopped early: {missing}): {kept}{damaged_at_the_end}"
+                )
+            } else {
+                format!(
+                    "{path}: corrupt segment: {}; it also has {missing}: {kept}{damaged_at_the_end}",
+                    corruption(&scan)
+                )
+            });
             Ok(scan)
         }
     }
@@ -255,6 +283,7 @@ fn scan_records(
                 on_batch(&scan.tables, std::slice::from_ref(&message))?;
                 *message_counts.entry(message.channel_id).or_default() += 1;
                 scan.messages += 1;
+                scan.corrupted = scan.damaged.len();
             }
             op::CHUNK => {
                 let messages = match read_chunk(&mut scan.tables, offset, &body) {
@@ -275,6 +304,7 @@ fn scan_records(
                 chunk_offsets.insert(offset);
                 scan.chunks += 1;
                 scan.messages += messages.len() as u64;
+                scan.corrupted = scan.damaged.len();
             }
             op::METADATA => {
                 if let Record::Metadata(metadata) = parse(opcode, offset, &body).map_err(invalid)? {
@@ -439,6 +469,16 @@ fn add_definition(tables: &mut Tables, record: Record<'_>, in_summary: bool) -> 
         }
         _ => Ok(()),
     }
+}
+
+/// The damaged chunks of `scan` that valid data follows, described.
+fn corruption(scan: &Scan) -> String {
+    format!(
+        "{} damaged chunks with valid data after them, which is damage to the file, not a writer that stopped \
+         early: {}",
+        scan.corrupted,
+        scan.damaged[..scan.corrupted].join("; ")
+    )
 }
 
 /// What a skipped chunk covered: its bytes and, when its header still parses, the simulated

@@ -233,3 +233,20 @@ pub fn write_segment(
 pub fn bits<T: std::fmt::Debug + ?Sized>(value: &T) -> String {
     format!("{value:?}")
 }
+
+/// (offset, total length) of every chunk record of an MCAP file, walked by the record framing.
+pub fn chunk_records(bytes: &[u8]) -> Vec<(usize, usize)> {
+    let mut chunks = Vec::new();
+    let mut offset = 8;
+    while offset + 9 <= bytes.len() {
+        let length = u64::from_le_bytes(bytes[offset + 1..offset + 9].try_into().unwrap()) as usize;
+        if bytes[offset] == 0x06 {
+            chunks.push((offset, 9 + length));
+        }
+        if bytes[offset] == 0x0f {
+            break; // data end: the summary follows
+        }
+        offset += 9 + length;
+    }
+    chunks
+}
