@@ -8,12 +8,13 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use squirm::collisions::{CollisionModel, collision_loads, substep};
+use squirm::collisions::{CollisionModel, collision_loads};
 use squirm::config::Config;
 use squirm::geometry::PeriodicBox;
 use squirm::geometry::{norm, sub};
 use squirm::particles::Body;
 use squirm::particles::placement::initial_bodies;
+use squirm::rigid_motion::collision_substeps;
 
 fn model(config: &Config, shapes: Vec<squirm::geometry::BodyShape>) -> CollisionModel {
     let radius = config.squirmers.radius;
@@ -64,7 +65,7 @@ fn head_on_spheres_do_not_overlap_and_forces_balance() {
         let total: Vec<f64> = (0..3).map(|a| loads[0].0[a] + loads[1].0[a]).collect();
         assert!(total.iter().all(|f| f.abs() <= 1e-9 * model.force_at_contact), "forces do not balance: {total:?}");
         touched |= contacts > 0;
-        substep(&model, &mut bodies, config.time.dt);
+        collision_substeps(&model, &mut bodies, config.time.dt);
         let gap = norm(sub(bodies[0].rigid.position, bodies[1].rigid.position)) - 2.0;
         closest = closest.min(gap);
     }

@@ -1,11 +1,9 @@
-//! Soft-sphere collisions (paper Eq. 4) integrated over sub-steps of each fluid step
-//! (Sec. II C): f = kappa_0 M (1 - d/d_c) n for every pair closer than d_c, d the surface gap,
-//! between squirmers (nearest periodic image), a squirmer and a wall, and a squirmer and an
-//! obstacle (gap from the obstacle's signed distance). kappa_0 is `collision.stiffness` per unit
-//! squirmer mass M; d_c is `collision.range` cells.
-//!
-//! The sub-steps also carry Eq. (29): each moves every body by (dt/S) U and turns it by
-//! (dt/S) omega, after the collision impulse of that sub-step.
+//! Soft-sphere collision forces (paper Eq. 4): f = kappa_0 M (1 - d/d_c) n for every pair
+//! closer than d_c, d the surface gap, between squirmers (nearest periodic image), a squirmer
+//! and a wall, and a squirmer and an obstacle (gap from the obstacle's signed distance).
+//! kappa_0 is `collision.stiffness` per unit squirmer mass M; d_c is `collision.range` cells.
+//! This module computes the forces only; `crate::rigid_motion` applies them over the collision
+//! sub-steps of a fluid step (Sec. II C), with the move of Eq. (29).
 //!
 //! Neighbours come from a cell list (cost O(N)). The force on each squirmer is summed over its
 //! neighbours in a fixed order (cells in a fixed order, squirmers by index inside a cell), each
@@ -16,8 +14,8 @@ use rayon::prelude::*;
 
 use crate::geometry::BodyShape;
 use crate::geometry::PeriodicBox;
-use crate::geometry::{Vector, add, cross, integrate_rotation, norm, rotate, rotate_inverse, scale, sub};
-use crate::particles::{Body, BodyKind, Mobility};
+use crate::geometry::{Vector, add, cross, norm, rotate, rotate_inverse, scale, sub};
+use crate::particles::{Body, BodyKind};
 
 /// Fixed parameters of the collision model.
 #[derive(Debug, Clone)]
@@ -178,44 +176,4 @@ pub fn collision_loads(model: &CollisionModel, bodies: &[Body]) -> (Vec<(Vector,
         }
     }
     (loads, contacts)
-}
-
-/// The collision sub-steps of one fluid step of length `dt`: impulses from Eq. (4), then the
-/// move of Eq. (29), S times. F_C and T_C of each body are the sub-step averages. Returns the
-/// contacts of the last sub-step.
-pub fn substep(model: &CollisionModel, bodies: &mut [Body], dt: f64) -> u64 {
-    let substeps = model.substeps.max(1);
-    let h = dt / f64::from(substeps);
-    for body in bodies.iter_mut() {
-        body.loads.force_collision = [0.0; 3];
-        body.loads.torque_collision = [0.0; 3];
-    }
-    let mut contacts = 0;
-    for _ in 0..substeps {
-        let (loads, count) = collision_loads(model, bodies);
-        contacts = count;
-        for (body, (force, torque)) in bodies.iter_mut().zip(loads) {
-            let weight = 1.0 / f64::from(substeps);
-            body.loads.force_collision = add(body.loads.force_collision, scale(force, weight));
-            body.loads.torque_collision = add(body.loads.torque_collision, scale(torque, weight));
-            if body.mobility == Mobility::Fixed {
-                body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, body.spin, h);
-                continue;
-            }
-            let mass = body.mass();
-            let mut velocity = add(body.rigid.velocity, scale(force, h / mass));
-            let mut angular = body.rigid.angular_velocity;
-            if torque != [0.0; 3] {
-                angular = add(angular, body.angular_response(scale(torque, h)));
-            }
-            if body.mobility == Mobility::InPlane {
-                velocity[2] = 0.0;
-            }
-            body.rigid.velocity = velocity;
-            body.rigid.angular_velocity = angular;
-            body.rigid.position = model.periodic_box.wrap(add(body.rigid.position, scale(velocity, h)));
-            body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, angular, h);
-        }
-    }
-    contacts
 }

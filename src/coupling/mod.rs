@@ -41,6 +41,7 @@ use crate::geometry::{Vector, scale, sub};
 use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters, PointSamples};
 use crate::particles::{Body, delta};
+use crate::rigid_motion;
 
 /// Settings of the implicit coupling.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +135,7 @@ fn point_increments(
         .par_iter()
         .zip(samples)
         .map(|(body, sample)| {
-            let rigid = forcing::rigid_velocities(grid, velocity, body, sample, parameters);
+            let rigid = rigid_motion::rigid_velocities(grid, velocity, body, sample, parameters);
             forcing::constraint_increments(grid, velocity, sample, rigid, parameters.dt)
         })
         .collect()

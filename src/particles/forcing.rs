@@ -5,8 +5,8 @@
 //!   field of the fluid step (Eq. 16/18).
 //! - [`sample_points`]: the points' lab positions, lever arms r and active velocities u_a at the
 //!   start of the particle sub-problem.
-//! - [`rigid_motion`]: U^{n+1} and omega^{n+1} of every body from Eqs. (25)-(26), all right-hand
-//!   sides known (the predicted velocity interpolated at the points).
+//! - (`crate::rigid_motion`: U^{n+1} and omega^{n+1} of every body from Eqs. (25)-(26), all
+//!   right-hand sides known: the predicted velocity interpolated at the points.)
 //! - [`correct_velocity`]: lambda^{n+1} at every point (Eq. 27), u^{n+1} = u* + dt (lambda^{n+1} -
 //!   lambda^n) spread to the grid (Eq. 28), and the hydrodynamic loads F_H, T_H (Eqs. 10-11).
 //!
@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use crate::grid::{Grid, VectorField};
 
 use super::squirmer::SquirmerModel;
-use super::{Body, BodyKind, Mobility, delta};
+use super::{Body, BodyKind, delta};
 use crate::geometry::{Vector, add, cross, multiply, rotate, scale, solve_linear, sub};
 
 /// Parameters of the particle sub-problem.
@@ -114,7 +114,7 @@ fn without_rigid_part(body: &Body, arms: &[Vector], field: Vec<Vector>) -> Vec<V
 }
 
 /// Sum of v dV and of r x v dV over the points, in point order.
-fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> (Vector, Vector) {
+pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> (Vector, Vector) {
     let mut total = [0.0; 3];
     let mut moment = [0.0; 3];
     for ((value, arm), volume) in values.iter().zip(arms).zip(&body.points.volumes) {
@@ -123,58 +123,6 @@ fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> (Vector, Ve
         moment = add(moment, cross(*arm, weighted));
     }
     (total, moment)
-}
-
-/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity` and
-/// the body's current lambda (lambda^n in the paper), with U^n, omega^n from `sample`.
-pub fn rigid_velocities(
-    grid: &Grid,
-    velocity: &VectorField,
-    body: &Body,
-    sample: &PointSamples,
-    parameters: &ForcingParameters,
-) -> (Vector, Vector) {
-    if body.mobility == Mobility::Fixed {
-        return ([0.0; 3], body.spin);
-    }
-    let dt = parameters.dt;
-    // ((u - u_a)/dt - lambda) dV at each point; its sum and moment.
-    let densities: Vec<Vector> = (0..sample.arms.len())
-        .map(|l| {
-            let relative = sub(delta::interpolate(grid, velocity, sample.positions[l]), sample.active[l]);
-            sub(scale(relative, 1.0 / dt), body.lambda[l])
-        })
-        .collect();
-    let (momentum, angular) = weighted_sums(body, &sample.arms, &densities);
-    let rho = body.density_ratio;
-    let volume = body.points.volume;
-    // Eq. (25).
-    let carried = scale(add(scale(sample.velocity_before, 1.0 / dt), parameters.gravity), (rho - 1.0) * volume);
-    let mut new_velocity = scale(add(carried, momentum), dt / (rho * volume));
-    // Eq. (26), lab frame.
-    let omega = sample.angular_velocity_before;
-    let spin = multiply(body.inertia_lab(), omega);
-    let carried = scale(sub(scale(spin, 1.0 / dt), cross(omega, spin)), rho - 1.0);
-    // rho J omega^{n+1} = dt (carried + angular): the response to that impulse.
-    let new_angular_velocity = body.angular_response(scale(add(carried, angular), dt));
-    if body.mobility == Mobility::InPlane {
-        new_velocity[2] = 0.0;
-    }
-    (new_velocity, new_angular_velocity)
-}
-
-/// Eqs. (25)-(26): new U and omega of every body from the predicted velocity in `velocity`,
-/// written into the bodies.
-pub fn rigid_motion(
-    grid: &Grid,
-    velocity: &VectorField,
-    bodies: &mut [Body],
-    samples: &[PointSamples],
-    parameters: &ForcingParameters,
-) {
-    bodies.par_iter_mut().zip(samples).for_each(|(body, sample)| {
-        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities(grid, velocity, body, sample, parameters);
-    });
 }
 
 /// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u

@@ -6,8 +6,9 @@
 //! 2. fluid sub-problem, Eqs. (18)-(20): u*, p^{n+1}; with `forcing.coupling = "implicit"`,
 //!    then u*, p^{n+1} and lambda iterated to the coupled solution of the step
 //!    (`crate::coupling`);
-//! 3. rigid motion, Eqs. (25)-(26): U^{n+1}, omega^{n+1};
-//! 4. collision sub-steps, Eq. (4), carrying Eq. (29): F_C, X^{n+1}, orientation;
+//! 3. rigid motion, Eqs. (25)-(26): U^{n+1}, omega^{n+1} (`crate::rigid_motion`);
+//! 4. collision sub-steps: the forces of Eq. (4) (`crate::collisions`) and the move of Eq. (29)
+//!    (`crate::rigid_motion`): F_C, X^{n+1}, orientation;
 //! 5. direct forcing, Eqs. (27)-(28): lambda^{n+1}, u^{n+1}; loads F_H, T_H (Eqs. 10-11).
 //!
 //! The simulation never does I/O: outputs are fired by the run loop (`run_loop`) through the
@@ -19,7 +20,7 @@ pub mod serialize;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::collisions::{self, CollisionModel};
+use crate::collisions::CollisionModel;
 use crate::config::{Boundary, Config, ConfigError, Coupling};
 use crate::coupling::{self, CouplingReport, CouplingSettings};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
@@ -29,6 +30,7 @@ use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
 use crate::particles::{Body, BodyKind};
 use crate::reduce::max_by;
+use crate::rigid_motion;
 
 /// The complete solver state: fields, history terms, bodies with their Lagrangian forcing,
 /// step and time.
@@ -162,9 +164,15 @@ impl Simulation {
                 &mut self.forcing_field,
             );
         }
-        forcing::rigid_motion(&self.grid, &state.fluid.velocity, &mut state.bodies, &samples, &self.forcing_parameters);
+        rigid_motion::update_velocities(
+            &self.grid,
+            &state.fluid.velocity,
+            &mut state.bodies,
+            &samples,
+            &self.forcing_parameters,
+        );
         let rigid = clock.elapsed();
-        state.contacts = collisions::substep(&self.collision_model, &mut state.bodies, dt);
+        state.contacts = rigid_motion::collision_substeps(&self.collision_model, &mut state.bodies, dt);
         let collided = clock.elapsed();
         forcing::correct_velocity(
             &self.grid,

@@ -1,0 +1,109 @@
+//! Rigid-body time integration of one fluid step (paper Sec. II C), in the order of the step:
+//!
+//! 1. [`update_velocities`]: U^{n+1}, omega^{n+1} of every body from Eqs. (25)-(26), the
+//!    predicted velocity interpolated at its collocation points;
+//! 2. [`collision_substeps`]: S sub-steps, each adding the impulse of the collision forces of
+//!    Eq. (4) (`crate::collisions`) to the velocities and then moving every body with Eq. (29),
+//!    X += (dt/S) U and the orientation turned by (dt/S) omega.
+//!
+//! A fixed body keeps its place and turns at its prescribed spin; an in-plane body keeps U_z = 0.
+
+use rayon::prelude::*;
+
+use crate::collisions::{self, CollisionModel};
+use crate::geometry::{Vector, add, cross, integrate_rotation, multiply, scale, sub};
+use crate::grid::{Grid, VectorField};
+use crate::particles::forcing::{ForcingParameters, PointSamples, weighted_sums};
+use crate::particles::{Body, Mobility, delta};
+
+/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity` and
+/// the body's current lambda (lambda^n in the paper), with U^n, omega^n from `sample`.
+pub fn rigid_velocities(
+    grid: &Grid,
+    velocity: &VectorField,
+    body: &Body,
+    sample: &PointSamples,
+    parameters: &ForcingParameters,
+) -> (Vector, Vector) {
+    if body.mobility == Mobility::Fixed {
+        return ([0.0; 3], body.spin);
+    }
+    let dt = parameters.dt;
+    // ((u - u_a)/dt - lambda) dV at each point; its sum and moment.
+    let densities: Vec<Vector> = (0..sample.arms.len())
+        .map(|l| {
+            let relative = sub(delta::interpolate(grid, velocity, sample.positions[l]), sample.active[l]);
+            sub(scale(relative, 1.0 / dt), body.lambda[l])
+        })
+        .collect();
+    let (momentum, angular) = weighted_sums(body, &sample.arms, &densities);
+    let rho = body.density_ratio;
+    let volume = body.points.volume;
+    // Eq. (25).
+    let carried = scale(add(scale(sample.velocity_before, 1.0 / dt), parameters.gravity), (rho - 1.0) * volume);
+    let mut new_velocity = scale(add(carried, momentum), dt / (rho * volume));
+    // Eq. (26), lab frame.
+    let omega = sample.angular_velocity_before;
+    let spin = multiply(body.inertia_lab(), omega);
+    let carried = scale(sub(scale(spin, 1.0 / dt), cross(omega, spin)), rho - 1.0);
+    // rho J omega^{n+1} = dt (carried + angular): the response to that impulse.
+    let new_angular_velocity = body.angular_response(scale(add(carried, angular), dt));
+    if body.mobility == Mobility::InPlane {
+        new_velocity[2] = 0.0;
+    }
+    (new_velocity, new_angular_velocity)
+}
+
+/// Eqs. (25)-(26): new U and omega of every body from the predicted velocity in `velocity`,
+/// written into the bodies.
+pub fn update_velocities(
+    grid: &Grid,
+    velocity: &VectorField,
+    bodies: &mut [Body],
+    samples: &[PointSamples],
+    parameters: &ForcingParameters,
+) {
+    bodies.par_iter_mut().zip(samples).for_each(|(body, sample)| {
+        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities(grid, velocity, body, sample, parameters);
+    });
+}
+
+/// The collision sub-steps of one fluid step of length `dt`: impulses from Eq. (4), then the
+/// move of Eq. (29), S times. F_C and T_C of each body are the sub-step averages. Returns the
+/// contacts of the last sub-step.
+pub fn collision_substeps(model: &CollisionModel, bodies: &mut [Body], dt: f64) -> u64 {
+    let substeps = model.substeps.max(1);
+    let h = dt / f64::from(substeps);
+    for body in bodies.iter_mut() {
+        body.loads.force_collision = [0.0; 3];
+        body.loads.torque_collision = [0.0; 3];
+    }
+    let mut contacts = 0;
+    for _ in 0..substeps {
+        let (loads, count) = collisions::collision_loads(model, bodies);
+        contacts = count;
+        for (body, (force, torque)) in bodies.iter_mut().zip(loads) {
+            let weight = 1.0 / f64::from(substeps);
+            body.loads.force_collision = add(body.loads.force_collision, scale(force, weight));
+            body.loads.torque_collision = add(body.loads.torque_collision, scale(torque, weight));
+            if body.mobility == Mobility::Fixed {
+                body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, body.spin, h);
+                continue;
+            }
+            let mass = body.mass();
+            let mut velocity = add(body.rigid.velocity, scale(force, h / mass));
+            let mut angular = body.rigid.angular_velocity;
+            if torque != [0.0; 3] {
+                angular = add(angular, body.angular_response(scale(torque, h)));
+            }
+            if body.mobility == Mobility::InPlane {
+                velocity[2] = 0.0;
+            }
+            body.rigid.velocity = velocity;
+            body.rigid.angular_velocity = angular;
+            body.rigid.position = model.periodic_box.wrap(add(body.rigid.position, scale(velocity, h)));
+            body.rigid.quaternion = integrate_rotation(body.rigid.quaternion, angular, h);
+        }
+    }
+    contacts
+}
