@@ -1,4 +1,4 @@
-//! The commands of `../shared/CONTRACT.md`: argument handling, configuration loading, run
+//! The commands of the README's "Commands" section: argument handling, configuration loading, run
 //! folders, and the mapping of every failure to one `error:` line and an exit code (0 success,
 //! 1 a failed run or check, 2 bad usage or configuration, 130 interrupted by a signal after a
 //! clean checkpoint).

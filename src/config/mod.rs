@@ -1,4 +1,4 @@
-//! The run configuration: the TOML keys of `../shared/CONTRACT.md` plus squirm's own, their
+//! The run configuration: the TOML keys of the README's "Configuration" table, their
 //! defaults, `--set` overrides by dotted path, and validation with one-line errors naming the
 //! key. Everything is dimensionless as in the paper (lengths in squirmer radii, velocities in
 //! units of the swimming speed).
