@@ -5,8 +5,10 @@
 //! contract names it, with the equation or figure it reproduces in its documentation:
 //! `trajectory`, `speed`, `separation`, `c_uu` (Eq. 30), `g_r` (Eq. 31), `i_p` (Eq. 32), `q6`,
 //! `pdf_u` (Fig. 5), `pdf_speed` (Fig. 9), `mean_speeds` (Fig. 10), `msd` (Fig. 11b), `p_theta`
-//! (Fig. 12), `density` (Fig. 13). [`replay`] runs the chosen ones over a time window; [`compare`]
-//! overlays several runs in one plot per statistic.
+//! (Fig. 12), `density` (Fig. 13). Each is described once, by its row of `statistics::STATISTICS`:
+//! its name, what the run must hold for it, the channels it reads and how its outputs are made.
+//! [`replay`] runs the chosen ones over a time window; [`compare`] overlays several runs in one
+//! plot per statistic.
 //!
 //! Everything is computed in a fixed order on one thread, numbers are written in shortest
 //! round-trip form and plots drawn with an embedded font, so a replay run twice writes identical
@@ -28,6 +30,7 @@ pub mod plot;
 pub mod q6;
 pub mod separation;
 pub mod speed;
+mod statistics;
 pub mod summary;
 pub mod table;
 pub mod trajectory;
@@ -37,6 +40,7 @@ use crate::geometry::BodyShape;
 use crate::geometry::PeriodicBox;
 use crate::log::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use plot::Figure;
+use statistics::{Content, no_frames, statistic};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -113,21 +117,7 @@ impl StatName {
 
     /// The contract's name, also the file stem of its outputs.
     pub fn name(self) -> &'static str {
-        match self {
-            StatName::Trajectory => "trajectory",
-            StatName::Speed => "speed",
-            StatName::Separation => "separation",
-            StatName::FluidVelocityCorrelation => "c_uu",
-            StatName::PairDistribution => "g_r",
-            StatName::ParticleVelocityCorrelation => "i_p",
-            StatName::BondOrder => "q6",
-            StatName::FluidVelocityPdf => "pdf_u",
-            StatName::ParticleSpeedPdf => "pdf_speed",
-            StatName::MeanSpeeds => "mean_speeds",
-            StatName::MeanSquareDisplacement => "msd",
-            StatName::DirectionDistribution => "p_theta",
-            StatName::Density => "density",
-        }
+        statistic(self).name
     }
 
     /// A comma-separated list (`--stats g_r,msd`); the error names the first unknown name.
@@ -257,28 +247,13 @@ fn obstacle_count(input: &ReplayInput) -> usize {
 
 /// Why `stat` cannot be computed from `input`, or `None` when it can.
 fn missing(stat: StatName, input: &ReplayInput) -> Option<String> {
-    let squirmers = squirmer_count(input);
-    let obstacles = obstacle_count(input);
-    let plane = fields::monolayer_plane(&input.config, &input.fields).filter(|(_, records)| !records.is_empty());
-    let need = |ok: bool, reason: &str| if ok { None } else { Some(reason.to_string()) };
-    match stat {
-        StatName::Trajectory => need(squirmers + obstacles > 0, "the log has no squirmer or obstacle frames"),
-        StatName::Speed | StatName::ParticleSpeedPdf | StatName::MeanSpeeds => {
-            need(squirmers > 0, "the log has no squirmer frames")
-        }
-        StatName::Separation | StatName::PairDistribution | StatName::ParticleVelocityCorrelation => {
-            need(squirmers >= 2, "it needs at least two squirmers")
-        }
-        StatName::BondOrder => need(squirmers > q6::NEIGHBOURS, "it needs at least seven squirmers"),
-        StatName::FluidVelocityCorrelation | StatName::FluidVelocityPdf => {
-            need(plane.is_some(), "the log has no field plane normal to z")
-        }
-        StatName::MeanSquareDisplacement => {
-            need(obstacles > 0 && input.obstacles.len() >= 2, "it needs an obstacle logged in at least two frames")
-        }
-        StatName::DirectionDistribution => need(obstacles > 0, "the run has no obstacle"),
-        StatName::Density => need(obstacles > 0 && squirmers > 0, "it needs an obstacle and squirmers"),
-    }
+    let content = Content {
+        squirmers: squirmer_count(input),
+        obstacles: obstacle_count(input),
+        obstacle_frames: input.obstacles.len(),
+        plane: fields::monolayer_plane(&input.config, &input.fields).is_some_and(|(_, records)| !records.is_empty()),
+    };
+    (statistic(stat).requirement)(&content).map(String::from)
 }
 
 /// Every statistic the run's content allows, in the contract's order.
@@ -369,7 +344,6 @@ fn concentration(config: &Config, squirmers: usize, planar: bool) -> f64 {
 }
 
 fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayError> {
-    let empty = |what: &str| ReplayError::Unavailable { stat, reason: format!("no {what} frames in the time window") };
     let config = selection.config;
     let radius = config.squirmers.radius;
     if !(radius.is_finite() && radius > 0.0) {
@@ -382,94 +356,17 @@ fn evaluate(stat: StatName, selection: &Selection) -> Result<StatOutput, ReplayE
             what: format!("run.toml: domain.length = {:?} must be finite and > 0", config.domain.length),
         });
     }
-    let periodic = &selection.periodic;
-    let needs_particles = !matches!(
-        stat,
-        StatName::Trajectory
-            | StatName::FluidVelocityCorrelation
-            | StatName::FluidVelocityPdf
-            | StatName::MeanSquareDisplacement
-            | StatName::DirectionDistribution
-    );
-    if needs_particles && selection.particles.is_empty() {
-        return Err(empty("/particles"));
+    let row = statistic(stat);
+    if row.reads.particles && selection.particles.is_empty() {
+        return Err(no_frames(stat, "/particles"));
     }
-    let needs_obstacles =
-        matches!(stat, StatName::MeanSquareDisplacement | StatName::DirectionDistribution | StatName::Density);
-    if needs_obstacles && selection.obstacles.is_empty() {
-        return Err(empty("/obstacles"));
+    if row.reads.obstacles && selection.obstacles.is_empty() {
+        return Err(no_frames(stat, "/obstacles"));
     }
-    let needs_plane = matches!(stat, StatName::FluidVelocityCorrelation | StatName::FluidVelocityPdf);
-    if needs_plane && selection.plane.is_empty() {
-        return Err(empty("/fields"));
+    if row.reads.plane && selection.plane.is_empty() {
+        return Err(no_frames(stat, "/fields"));
     }
-    let distance_bins = |width: f64| {
-        let [lx, ly, lz] = config.domain.length;
-        let shortest = if selection.planar { lx.min(ly) } else { lx.min(ly).min(lz) };
-        g_r::DistanceBins { width, max_distance: 0.5 * shortest, planar: selection.planar }
-    };
-    Ok(match stat {
-        StatName::Trajectory => {
-            if selection.particles.is_empty() && selection.obstacles.is_empty() {
-                return Err(empty("/particles or /obstacles"));
-            }
-            trajectory::output(&trajectory::compute(selection.particles, selection.obstacles, periodic))
-        }
-        StatName::Speed => speed::output(&speed::compute(selection.particles)),
-        StatName::Separation => {
-            let pair = separation::compute(selection.particles, periodic)
-                .ok_or_else(|| ReplayError::Unavailable { stat, reason: "it needs at least two squirmers".into() })?;
-            separation::output(&pair)
-        }
-        StatName::FluidVelocityCorrelation => c_uu::output(&c_uu::compute(selection.plane)?),
-        StatName::PairDistribution => {
-            g_r::output(&g_r::compute(selection.particles, periodic, &distance_bins(radius / 20.0)))
-        }
-        StatName::ParticleVelocityCorrelation => {
-            i_p::output(&i_p::compute(selection.particles, periodic, &distance_bins(radius / 10.0)))
-        }
-        StatName::BondOrder => q6::output(&q6::compute(selection.particles, periodic)),
-        StatName::FluidVelocityPdf => pdf_u::output(&pdf_u::compute(selection.plane)?),
-        StatName::ParticleSpeedPdf => pdf_speed::output(&pdf_speed::compute(selection.particles)),
-        StatName::MeanSpeeds => {
-            let squirmers = selection.particles.first().map_or(0, |frame| frame.particles.len());
-            let fraction = concentration(config, squirmers, selection.planar);
-            mean_speeds::output(&mean_speeds::compute(
-                selection.particles,
-                selection.plane,
-                fraction,
-                selection.planar,
-            )?)
-        }
-        StatName::MeanSquareDisplacement => msd::output(&msd::compute(selection.obstacles, periodic, selection.planar)),
-        StatName::DirectionDistribution => {
-            let shape = first_obstacle_shape(selection)?;
-            let contact_gap = radius;
-            p_theta::output(&p_theta::compute(
-                selection.obstacles,
-                selection.particles,
-                0,
-                &shape,
-                periodic,
-                radius,
-                contact_gap,
-            ))
-        }
-        StatName::Density => {
-            let shape = first_obstacle_shape(selection)?;
-            let [lx, ly, _] = config.domain.length;
-            let half_width = (shape.in_plane_extent() + 6.0 * radius).min(0.5 * lx.min(ly));
-            density::output(&density::compute(
-                selection.obstacles,
-                selection.particles,
-                0,
-                &shape,
-                periodic,
-                0.5 * radius,
-                half_width,
-            ))
-        }
-    })
+    (row.compute)(selection)
 }
 
 fn select<'a>(input: &'a ReplayInput, window: TimeWindow) -> Selection<'a> {
