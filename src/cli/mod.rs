@@ -1,4 +1,4 @@
-//! The commands of `../shared/CONTRACT.md`: argument handling, configuration loading, run
+//! The commands of the README's "Commands" section: argument handling, configuration loading, run
 //! folders, and the mapping of every failure to one `error:` line and an exit code (0 success,
 //! 1 a failed run or check, 2 bad usage or configuration, 130 interrupted by a signal after a
 //! clean checkpoint).
@@ -21,9 +21,10 @@ use crate::log::{ChannelSequences, segment_paths};
 use crate::simulation::serialize::restore;
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
+use crate::checkpoint::LOG_SEQUENCES_PART;
 use args::{Cli, Command, ResumeArgs, RunArgs};
 use run_folder::{Claim, holds_run};
-use session::{LOG_SEQUENCES_PART, SegmentStart, Session, config_hash};
+use session::{SegmentStart, Session, config_hash};
 
 /// A failure, mapped to an exit code in one place.
 #[derive(Debug)]
@@ -127,7 +128,7 @@ fn estimated_points(config: &Config) -> f64 {
     let obstacles: f64 = config
         .obstacles
         .iter()
-        .filter_map(|obstacle| crate::obstacles::geometry::BodyShape::from_config(obstacle).ok())
+        .map(|obstacle| obstacle.shape.body_shape())
         .map(|shape| shape.volume() / (dx * dx * (shape.height() / 3.0).min(dx)) + 1.0)
         .sum();
     config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles

@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::Axis;
+
 /// `/diagnostics`: global health of the flow at one logged step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -90,7 +92,7 @@ pub struct FieldPlaneRecord {
     /// The plane's name from `[[output.planes]]`.
     pub name: String,
     /// Normal axis of the plane: "x", "y" or "z".
-    pub normal: String,
+    pub normal: Axis,
     /// Coordinate of the plane along its normal, where it was sampled (the configured one, or
     /// the outermost cell centre next to a bounded z boundary).
     pub coordinate: f64,
@@ -109,6 +111,12 @@ pub struct FieldPlaneRecord {
     pub p: String,
     /// Solid mask (1 inside a squirmer or obstacle at the sample point, else 0), base64 f64 LE.
     pub solid: String,
+}
+
+/// The exact payload of a record on its channel: `serde_json::to_vec(record)`.
+pub fn payload<T: Serialize>(record: &T) -> Vec<u8> {
+    // Records are plain numbers, strings and vectors: serialization cannot fail.
+    serde_json::to_vec(record).expect("a record serializes")
 }
 
 /// Field arrays travel as base64 of little-endian f64 (as Foxglove's own grid schema does).
