@@ -1,7 +1,9 @@
 //! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|logging|checkpoint|all]`.
 //!
-//! - fluid: ns per grid cell per step for a fluid-only periodic box (Taylor-Green start) at
-//!   64^3, 128^3 and 256^3 on 1 and 2 threads, and bytes of memory per cell.
+//! - fluid: ns per grid cell per step for a fluid-only box (Taylor-Green start; z periodic, or
+//!   `SQUIRM_BENCH_Z=wall` / `far-field`) at 64^3, 128^3 and 256^3 on 1 and 2 threads, beside a
+//!   forward plus inverse real 3-D FFT of the same grid timed in the same sitting, and the bytes
+//!   per cell the arrays count (the resident peak is measured with `/usr/bin/time -f %M`).
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
 //!   cost per collocation point per step.
@@ -34,24 +36,45 @@ fn time_steps(simulation: &mut Simulation, steps: usize) -> (Duration, StageTime
     (clock.elapsed(), total)
 }
 
+/// Reference for the fluid figures: one forward plus inverse real 3-D FFT of the grid (the
+/// periodic Poisson solve of `spectral::SpectralSolver`: transforms, a diagonal division, no
+/// more), timed in the same sitting, so a loaded machine shows in both.
+fn fft_pair_ns_per_cell(n: usize, repeats: usize) -> f64 {
+    use squirm::grid::{Field, Grid, Location};
+    use squirm::spectral::{SpectralSolver, Unknown};
+    let grid = Grid::new([n; 3], [1.0; 3], squirm::config::Boundary::Periodic);
+    let mut field = Field::zeros(grid.shape(Location::Centre));
+    field.data.iter_mut().enumerate().for_each(|(index, value)| *value = (index % 7) as f64);
+    let mut solver = SpectralSolver::new(&grid, Unknown::PressureIncrement);
+    solver.solve(&mut field, 1.0, -1e-3);
+    let clock = Instant::now();
+    for _ in 0..repeats {
+        solver.solve(&mut field, 1.0, -1e-3);
+    }
+    clock.elapsed().as_secs_f64() * 1e9 / (grid.cell_count() * repeats) as f64
+}
+
 fn fluid() {
-    println!("| cells | threads | ns/cell/step | bytes/cell |");
-    println!("|---|---|---|---|");
+    let boundary = std::env::var("SQUIRM_BENCH_Z").unwrap_or_else(|_| "periodic".into());
+    println!("z boundary: {boundary}");
+    println!("| cells | threads | ns/cell/step | FFT pair ns/cell | step / FFT pair | bytes/cell (counted) |");
+    println!("|---|---|---|---|---|---|");
     for n in [64usize, 128, 256] {
         let text = format!(
-            "[domain]\nlength = [6.283185307179586, 6.283185307179586, 6.283185307179586]\ncells = [{n}, {n}, {n}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 100.0\ninitial = \"taylor-green\"\n[time]\ndt = 0.001\n"
+            "[domain]\nlength = [6.283185307179586, 6.283185307179586, 6.283185307179586]\ncells = [{n}, {n}, {n}]\nboundary = [\"periodic\", \"periodic\", \"{boundary}\"]\n[fluid]\nre = 100.0\ninitial = \"taylor-green\"\n[time]\ndt = 0.001\n"
         );
         let config = config(&text);
         let steps = if n >= 256 { 3 } else { 10 };
         for threads in [1, 2] {
-            let (elapsed, cells, memory) = pool(threads).install(|| {
+            let (elapsed, cells, memory, pair) = pool(threads).install(|| {
                 let mut simulation = Simulation::new(&config).unwrap();
                 time_steps(&mut simulation, 2);
                 let (elapsed, _) = time_steps(&mut simulation, steps);
-                (elapsed, simulation.grid.cell_count(), simulation.memory_bytes())
+                let pair = fft_pair_ns_per_cell(n, steps);
+                (elapsed, simulation.grid.cell_count(), simulation.memory_bytes(), pair)
             });
             let ns = elapsed.as_secs_f64() * 1e9 / (cells * steps) as f64;
-            println!("| {n}^3 | {threads} | {ns:.1} | {} |", memory / cells);
+            println!("| {n}^3 | {threads} | {ns:.1} | {pair:.1} | {:.1} | {} |", ns / pair, memory / cells);
         }
     }
 }

@@ -7,9 +7,15 @@
 //!    f + lambda^n], H = (u . grad) u in divergence form (Eq. 18, right side). On the very first
 //!    step there is no H^{n-1}; we take H^{-1} = H^0 (a forward-Euler convection step), the
 //!    usual start of AB2, whose O(dt) error enters once.
-//! 2. `helmholtz`: (1 - dt/(2 Re) lap) u# = rhs, per component (Eq. 18).
-//! 3. `pressure_poisson`: lap(phi) = div(u#)/dt (Eq. 19).
-//! 4. `project`: u* = u# - dt grad(phi), p^{n+1} = p^n + phi (Eq. 20).
+//!    Convection, the explicit viscous term and the pressure gradient are one pass per component.
+//! 2. Helmholtz: (1 - dt/(2 Re) lap) u# = rhs, per component (Eq. 18).
+//! 3. Poisson: lap(phi) = div(u#)/dt (Eq. 19).
+//! 4. Projection: u* = u# - dt grad(phi), p^{n+1} = p^n + phi (Eq. 20).
+//!
+//! Stages 2-4 are one trip through Fourier space (`spectral::Projection`): every operator there
+//! is diagonal along x and y (and a periodic z), a tridiagonal solve along a bounded z, so the
+//! three solves, the divergence and the gradient happen per z-line between one forward
+//! transform per component and one inverse transform per component plus one for phi.
 //!
 //! The body-force field (`forcing`, the spread lambda^n of the particle step) and the uniform
 //! `fluid.body_force` enter the right-hand side of stage 1.
@@ -23,7 +29,7 @@ mod operators;
 
 use crate::config::{Config, InitialFlow};
 use crate::grid::{Field, Grid, Location, Padded, VELOCITY_LOCATIONS, VectorField, fill_padded};
-use crate::spectral::{SpectralSolver, Unknown};
+use crate::spectral::{Projection, Store};
 use rayon::prelude::*;
 
 /// Everything of the fluid that the next step needs: the state a restart saves.
@@ -80,11 +86,9 @@ impl FluidParameters {
 pub struct FluidSolver {
     pub grid: Grid,
     pub parameters: FluidParameters,
-    velocity_solvers: [SpectralSolver; 3],
-    pressure_solver: SpectralSolver,
+    /// Stages 2-4 in Fourier space, with the spectra of u, v, w and phi.
+    projection: Projection,
     padded: [Padded; 3],
-    convection: VectorField,
-    pressure_increment: Field,
 }
 
 impl FluidSolver {
@@ -92,36 +96,23 @@ impl FluidSolver {
         Self {
             grid: grid.clone(),
             parameters,
-            velocity_solvers: VELOCITY_LOCATIONS.map(|location| SpectralSolver::new(grid, Unknown::Velocity(location))),
-            pressure_solver: SpectralSolver::new(grid, Unknown::PressureIncrement),
+            projection: Projection::new(grid),
             padded: VELOCITY_LOCATIONS.map(|location| Padded::for_shape(grid.shape(location))),
-            convection: VectorField::zeros(grid),
-            pressure_increment: Field::zeros(grid.shape(Location::Centre)),
         }
     }
 
     /// Bytes of workspace held per cell (plans excluded).
     pub fn workspace_bytes(&self) -> usize {
-        let fields: usize = self.padded.iter().map(|p| p.data.len()).sum::<usize>()
-            + self.convection.components.iter().map(|c| c.data.len()).sum::<usize>()
-            + self.pressure_increment.data.len();
-        fields * 8
-            + self.velocity_solvers.iter().map(SpectralSolver::workspace_bytes).sum::<usize>()
-            + self.pressure_solver.workspace_bytes()
+        self.padded.iter().map(|p| p.data.len()).sum::<usize>() * 8 + self.projection.workspace_bytes()
     }
 
     /// Advance u^n, p^n to u*, p^{n+1} (Eqs. 18-20). `forcing` is the Eulerian body force of the
     /// particles (the spread lambda^n), added to the uniform body force.
     pub fn advance(&mut self, state: &mut FluidState, forcing: &VectorField) {
         self.momentum_right_hand_side(state, forcing);
-        // H^n becomes the next step's H^{n-1}; the old buffer is reused for the next H.
-        match &mut state.previous_convection {
-            Some(previous) => std::mem::swap(previous, &mut self.convection),
-            None => state.previous_convection = Some(self.convection.clone()),
-        }
-        self.helmholtz(state);
-        self.pressure_poisson(&state.velocity);
-        self.project(state);
+        self.projection.solve(&state.velocity.components, self.helmholtz_coefficient(), self.parameters.dt);
+        self.projection.write_velocity(&mut state.velocity.components, Store::Overwrite);
+        self.projection.add_pressure_increment(&mut state.pressure);
     }
 
     /// Add to u*, p^{n+1} (the result of [`Self::advance`]) what `forcing_change` added to the
@@ -134,43 +125,44 @@ impl FluidSolver {
             component.data.par_iter_mut().for_each(|value| *value *= dt);
         }
         self.hold_wall_faces(&mut forcing_change.components[2]);
-        let coefficient = -0.5 * dt / self.parameters.reynolds;
-        for (solver, component) in self.velocity_solvers.iter_mut().zip(forcing_change.components.iter_mut()) {
-            solver.solve(component, 1.0, coefficient);
-        }
-        self.pressure_poisson(forcing_change);
-        operators::subtract_gradient(&self.grid, &self.pressure_increment, dt, &mut forcing_change.components);
-        for (velocity, change) in state.velocity.components.iter_mut().zip(&forcing_change.components) {
-            velocity.data.par_iter_mut().zip(&change.data).for_each(|(u, du)| *u += du);
-        }
-        state.pressure.data.par_iter_mut().zip(&self.pressure_increment.data).for_each(|(p, phi)| *p += phi);
+        self.projection.solve(&forcing_change.components, self.helmholtz_coefficient(), dt);
+        self.projection.write_velocity(&mut state.velocity.components, Store::Add);
+        self.projection.add_pressure_increment(&mut state.pressure);
     }
 
-    /// Stage 1: the right-hand side of Eq. (18), written into `state.velocity`; H^n is left in
-    /// `self.convection`.
+    /// The Crank-Nicolson operator of Eq. (18) is 1 + coefficient L.
+    fn helmholtz_coefficient(&self) -> f64 {
+        -0.5 * self.parameters.dt / self.parameters.reynolds
+    }
+
+    /// Stage 1: the right-hand side of Eq. (18), written into `state.velocity`; H^n replaces
+    /// H^{n-1} in `state.previous_convection`.
     fn momentum_right_hand_side(&mut self, state: &mut FluidState, forcing: &VectorField) {
         let grid = &self.grid;
         let FluidParameters { reynolds, dt, body_force } = self.parameters;
         for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
             fill_padded(grid, &state.velocity.components[component], *location, &mut self.padded[component]);
         }
-        for component in 0..3 {
-            operators::convection(grid, &self.padded, component, &mut self.convection.components[component]);
-        }
-        let previous = state.previous_convection.as_ref().unwrap_or(&self.convection);
+        let first_step = state.previous_convection.is_none();
+        let convection = state.previous_convection.get_or_insert_with(|| VectorField::zeros(grid));
         for component in 0..3 {
             let terms = operators::ExplicitTerms {
-                padded: &self.padded[component],
-                convection_now: &self.convection.components[component].data,
-                convection_before: &previous.components[component].data,
-                forcing: &forcing.components[component].data,
+                padded: &self.padded,
+                pressure: &state.pressure,
+                forcing: &forcing.components[component],
                 uniform_force: body_force[component],
                 half_viscosity: 0.5 / reynolds,
                 dt,
+                first_step,
             };
-            operators::add_explicit_terms(grid, &terms, &mut state.velocity.components[component]);
+            operators::momentum_right_hand_side(
+                grid,
+                &terms,
+                component,
+                &mut convection.components[component],
+                &mut state.velocity.components[component],
+            );
         }
-        operators::subtract_gradient(grid, &state.pressure, dt, &mut state.velocity.components);
         self.hold_wall_faces(&mut state.velocity.components[2]);
     }
 
@@ -182,32 +174,5 @@ impl FluidSolver {
             w.data[..plane].fill(0.0);
             w.data[last * plane..].fill(0.0);
         }
-    }
-
-    /// Stage 2: Crank-Nicolson Helmholtz solves (Eq. 18), u# in `state.velocity`.
-    fn helmholtz(&mut self, state: &mut FluidState) {
-        let coefficient = -0.5 * self.parameters.dt / self.parameters.reynolds;
-        for (solver, component) in self.velocity_solvers.iter_mut().zip(state.velocity.components.iter_mut()) {
-            solver.solve(component, 1.0, coefficient);
-        }
-    }
-
-    /// Stage 3: lap(phi) = div(u#)/dt (Eq. 19).
-    fn pressure_poisson(&mut self, velocity: &VectorField) {
-        operators::divergence(&self.grid, &velocity.components, &mut self.pressure_increment);
-        let inverse_dt = 1.0 / self.parameters.dt;
-        self.pressure_increment.data.iter_mut().for_each(|value| *value *= inverse_dt);
-        self.pressure_solver.solve(&mut self.pressure_increment, 0.0, 1.0);
-    }
-
-    /// Stage 4: u* = u# - dt grad(phi), p^{n+1} = p^n + phi (Eq. 20).
-    fn project(&mut self, state: &mut FluidState) {
-        operators::subtract_gradient(
-            &self.grid,
-            &self.pressure_increment,
-            self.parameters.dt,
-            &mut state.velocity.components,
-        );
-        state.pressure.data.iter_mut().zip(&self.pressure_increment.data).for_each(|(p, phi)| *p += phi);
     }
 }

@@ -4,27 +4,34 @@
 //! tridiagonal system along a `wall` / `far-field` z. The solution is exact for the discrete
 //! operator (round-off only).
 //!
-//! This module also owns the data movement: the x/y transforms work plane by plane, and the z
-//! stage works on z-lines made contiguous by a transpose. These transposes are the points a
-//! pencil decomposition over ranks would turn into all-to-all exchanges.
+//! [`Projection`] takes stages 2-4 of the fluid step (Eqs. 18-20) through Fourier space in one
+//! trip: the staggered differences of the divergence and the gradient are diagonal along x and
+//! y (and a periodic z) too, multipliers e^{2 pi i k/n} - 1 shifted by half a cell, so one
+//! forward transform per velocity component, the three Crank-Nicolson solves, the Poisson solve
+//! and the projection per z-line, and one inverse transform per component plus one for phi do
+//! what four separate solves and two passes over the grid did before. [`SpectralSolver`] is the
+//! same machinery for one unknown alone.
+//!
+//! `transforms` owns the data movement (x/y transforms plane by plane, the z stage on gathered
+//! blocks of z-lines).
 //!
 //! Determinism: every FFT comes from one explicitly chosen rustfft planner (`plan`, the scalar
 //! kernels), so the same kernels run on every machine whatever its SIMD features; each line is
 //! transformed by one thread, so the thread count never changes a bit.
 
-use rayon::prelude::*;
+mod projection;
+mod transforms;
+
+pub use projection::Projection;
+pub use transforms::Store;
+
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftDirection};
 use std::sync::Arc;
 
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
-
-/// Forward and inverse plans of one length.
-type FftPair = (Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>);
-
-/// z-lines per parallel task of the z stage (also the batch of one z-FFT call).
-const LINES_PER_TASK: usize = 32;
+use transforms::{Spectrum, Transforms};
 
 /// The one FFT planner of squirm: rustfft's scalar kernels, on every machine. Never the
 /// auto-detecting `FftPlanner`, whose AVX and SSE kernels give different bits and are chosen by
@@ -41,6 +48,19 @@ fn plan(length: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
 pub fn periodic_eigenvalue(wavenumber: usize, count: usize, spacing: f64) -> f64 {
     let s = libm::sin(std::f64::consts::PI * wavenumber as f64 / count as f64);
     -4.0 * s * s / (spacing * spacing)
+}
+
+/// Fourier multiplier of the forward difference (f[i+1] - f[i])/dx for mode `wavenumber` of a
+/// periodic axis of `count` points: (e^{i theta} - 1)/dx with theta = 2 pi k/n, written as
+/// (-2 sin^2(theta/2) + i sin theta)/dx so that small angles lose no digits. The backward
+/// difference (f[i] - f[i-1])/dx, the gradient onto faces, has minus its conjugate; their
+/// product is `periodic_eigenvalue`.
+fn difference_multiplier(wavenumber: usize, count: usize, spacing: f64) -> Complex64 {
+    let half_angle = std::f64::consts::PI * wavenumber as f64 / count as f64;
+    let s = libm::sin(half_angle);
+    // The Nyquist mode's multiplier is real (-2/dx): no round-off imaginary part.
+    let imaginary = if 2 * wavenumber == count { 0.0 } else { libm::sin(2.0 * half_angle) };
+    Complex64::new(-2.0 * s * s, imaginary) / spacing
 }
 
 /// The z part of the operator for one kind of unknown: which rows there are and how the
@@ -120,256 +140,108 @@ fn z_operator(grid: &Grid, unknown: Unknown) -> ZOperator {
     ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean }
 }
 
+impl ZOperator {
+    /// Solve `(shift + coefficient * L) x = scale * b` on one z-line of the wavenumber pair with
+    /// in-plane eigenvalue `in_plane`, in place (b in, x out). A spectral line holds z-modes.
+    /// `mean_mode` is the (0, 0) pair, where a singular Poisson problem fixes its free constant.
+    fn solve_line(&self, values: &mut [Complex64], line: LineParameters, modified_upper: &mut [f64]) {
+        let LineParameters { in_plane, mean_mode, shift, coefficient, scale } = line;
+        match self {
+            ZOperator::Spectral { eigenvalues } => {
+                for (value, eigenvalue) in values.iter_mut().zip(eigenvalues) {
+                    let diagonal = shift + coefficient * (in_plane + eigenvalue);
+                    *value = if diagonal == 0.0 { Complex64::default() } else { *value * (scale / diagonal) };
+                }
+            }
+            ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
+                let pin_first = *singular_mean && mean_mode && shift == 0.0;
+                solve_tridiagonal(
+                    values,
+                    |r| {
+                        if fixed[r] || (pin_first && r == 0) {
+                            (0.0, 1.0, 0.0)
+                        } else {
+                            (
+                                coefficient * lower[r],
+                                shift + coefficient * (in_plane + diagonal[r]),
+                                coefficient * upper[r],
+                            )
+                        }
+                    },
+                    scale,
+                    pin_first,
+                    &mut modified_upper[..values.len()],
+                );
+            }
+        }
+    }
+}
+
+/// What one z-line solve needs besides its values.
+#[derive(Debug, Clone, Copy)]
+struct LineParameters {
+    in_plane: f64,
+    mean_mode: bool,
+    shift: f64,
+    coefficient: f64,
+    scale: f64,
+}
+
 /// Solves `(shift + coefficient * L) x = rhs` for one unknown, L the discrete Laplacian with
 /// that unknown's boundary closure. Helmholtz (Eq. 18): shift = 1, coefficient = -dt/(2 Re).
 /// Poisson (Eq. 19): shift = 0, coefficient = 1 (the mean is fixed to zero where singular).
+/// The fluid step uses [`Projection`]; this is the same machinery for one unknown (the solver
+/// tests, and the benchmark's reference forward-plus-inverse 3-D transform).
 pub struct SpectralSolver {
-    nx: usize,
-    ny: usize,
-    planes: usize,
-    half_x: usize,
-    fft_x_forward: Arc<dyn Fft<f64>>,
-    fft_x_inverse: Arc<dyn Fft<f64>>,
-    fft_y_forward: Arc<dyn Fft<f64>>,
-    fft_y_inverse: Arc<dyn Fft<f64>>,
-    fft_z: Option<FftPair>,
-    eigen_x: Vec<f64>,
-    eigen_y: Vec<f64>,
+    transforms: Transforms,
     operator: ZOperator,
-    /// Spectrum in plane order: `ky + ny * (q + half_x * plane)`.
-    spectrum: Vec<Complex64>,
-    /// Spectrum in z-line order: `plane + planes * (ky + ny * q)`.
-    lines: Vec<Complex64>,
+    spectrum: Spectrum,
 }
 
 impl SpectralSolver {
     pub fn new(grid: &Grid, unknown: Unknown) -> Self {
-        let [nx, ny, nz] = grid.cells;
         let location = match unknown {
             Unknown::Velocity(location) => location,
             Unknown::PressureIncrement => Location::Centre,
         };
-        let planes = grid.shape(location)[2];
-        let half_x = nx / 2 + 1;
-        let operator = z_operator(grid, unknown);
-        let fft_z = matches!(operator, ZOperator::Spectral { .. })
-            .then(|| (plan(nz, FftDirection::Forward), plan(nz, FftDirection::Inverse)));
-        Self {
-            nx,
-            ny,
-            planes,
-            half_x,
-            fft_x_forward: plan(nx, FftDirection::Forward),
-            fft_x_inverse: plan(nx, FftDirection::Inverse),
-            fft_y_forward: plan(ny, FftDirection::Forward),
-            fft_y_inverse: plan(ny, FftDirection::Inverse),
-            fft_z,
-            eigen_x: (0..half_x).map(|q| periodic_eigenvalue(q, nx, grid.spacing)).collect(),
-            eigen_y: (0..ny).map(|q| periodic_eigenvalue(q, ny, grid.spacing)).collect(),
-            operator,
-            spectrum: vec![Complex64::default(); half_x * ny * planes],
-            lines: vec![Complex64::default(); half_x * ny * planes],
-        }
-    }
-
-    /// Bytes held by the solver's buffers.
-    pub fn workspace_bytes(&self) -> usize {
-        (self.spectrum.len() + self.lines.len()) * std::mem::size_of::<Complex64>()
+        let transforms = Transforms::new(grid);
+        let spectrum = transforms.spectrum(grid.shape(location)[2]);
+        Self { operator: z_operator(grid, unknown), transforms, spectrum }
     }
 
     /// Overwrite `field` (the right-hand side) with the solution.
     pub fn solve(&mut self, field: &mut Field, shift: f64, coefficient: f64) {
-        debug_assert_eq!(field.shape, [self.nx, self.ny, self.planes]);
-        self.forward_xy(field);
-        self.transpose_to_lines();
-        self.solve_lines(shift, coefficient);
-        self.transpose_to_planes();
-        self.inverse_xy(field);
-    }
-
-    /// Real FFT along x (two real rows per complex FFT), then complex FFT along y, plane by
-    /// plane; each plane of the spectrum is stored y-line by y-line (`ky + ny * q`). All FFTs of a
-    /// plane go to rustfft in one batched call.
-    fn forward_xy(&mut self, field: &Field) {
-        let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
-        let (fft_x, fft_y) = (&self.fft_x_forward, &self.fft_y_forward);
-        let plane_len = nx * ny;
-        let scratch_len = scratch_len(&[fft_x, fft_y]);
-        self.spectrum.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
-            with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
-                let source = &field.data[plane * plane_len..][..plane_len];
-                for pair in 0..ny / 2 {
-                    let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
-                    for (value, (a, b)) in rows[pair * nx..][..nx].iter_mut().zip(row_a.iter().zip(row_b)) {
-                        *value = Complex64::new(*a, *b);
-                    }
+        let transforms = &self.transforms;
+        let planes = self.spectrum.planes;
+        let scale = transforms.normalization(planes);
+        let operator = &self.operator;
+        transforms.forward_xy(field, &mut self.spectrum);
+        transforms.for_each_line_block([&mut self.spectrum], |first, [lines], fft_scratch| {
+            with_real_buffer(planes, |modified_upper| {
+                if let Some((forward, _)) = &transforms.fft_z {
+                    forward.process_with_scratch(lines, fft_scratch);
                 }
-                fft_x.process_with_scratch(rows, scratch);
-                for pair in 0..ny / 2 {
-                    let packed = &rows[pair * nx..][..nx];
-                    for q in 0..half_x {
-                        let z = packed[q];
-                        let mirror = packed[(nx - q) % nx].conj();
-                        out[2 * pair + ny * q] = (z + mirror) * 0.5;
-                        out[2 * pair + 1 + ny * q] = (z - mirror) * Complex64::new(0.0, -0.5);
-                    }
+                for (offset, values) in lines.chunks_mut(planes).enumerate() {
+                    let (q, ky) = transforms.wavenumbers(first + offset);
+                    let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
+                    let line = LineParameters { in_plane, mean_mode: q == 0 && ky == 0, shift, coefficient, scale };
+                    operator.solve_line(values, line, modified_upper);
                 }
-                fft_y.process_with_scratch(out, scratch);
+                if let Some((_, inverse)) = &transforms.fft_z {
+                    inverse.process_with_scratch(lines, fft_scratch);
+                }
             })
         });
+        transforms.inverse_xy(&mut self.spectrum, field, Store::Overwrite);
     }
-
-    /// Inverse of `forward_xy`, with the 1/(nx ny) normalization folded into the z stage.
-    fn inverse_xy(&mut self, field: &mut Field) {
-        let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
-        let (fft_x, fft_y) = (&self.fft_x_inverse, &self.fft_y_inverse);
-        let plane_len = nx * ny;
-        let scratch_len = scratch_len(&[fft_x, fft_y]);
-        field.data.par_chunks_mut(plane_len).zip(self.spectrum.par_chunks_mut(half_x * ny)).for_each(
-            |(target, spectrum)| {
-                with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
-                    fft_y.process_with_scratch(spectrum, scratch);
-                    for pair in 0..ny / 2 {
-                        let packed = &mut rows[pair * nx..][..nx];
-                        let a = |q: usize| spectrum[2 * pair + ny * q];
-                        let b = |q: usize| spectrum[2 * pair + 1 + ny * q];
-                        for (q, value) in packed.iter_mut().enumerate() {
-                            let (aq, bq) = if q < half_x {
-                                (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
-                            } else {
-                                (a(nx - q).conj(), b(nx - q).conj())
-                            };
-                            *value = aq + Complex64::new(-bq.im, bq.re);
-                        }
-                    }
-                    fft_x.process_with_scratch(rows, scratch);
-                    for pair in 0..ny / 2 {
-                        let packed = &rows[pair * nx..][..nx];
-                        let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
-                        for (i, value) in packed.iter().enumerate() {
-                            row_a[i] = value.re;
-                            rest[i] = value.im;
-                        }
-                    }
-                })
-            },
-        );
-    }
-
-    fn transpose_to_lines(&mut self) {
-        let (planes, stride) = (self.planes, self.half_x * self.ny);
-        let spectrum = &self.spectrum;
-        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each(|(task, out)| {
-            for (offset, line_values) in out.chunks_mut(planes).enumerate() {
-                let line = task * LINES_PER_TASK + offset;
-                for (plane, value) in line_values.iter_mut().enumerate() {
-                    *value = spectrum[line + stride * plane];
-                }
-            }
-        });
-    }
-
-    fn transpose_to_planes(&mut self) {
-        let (planes, stride) = (self.planes, self.half_x * self.ny);
-        let lines = &self.lines;
-        self.spectrum.par_chunks_mut(stride).enumerate().for_each(|(plane, out)| {
-            for (line, value) in out.iter_mut().enumerate() {
-                *value = lines[plane + planes * line];
-            }
-        });
-    }
-
-    /// The z stage: per wavenumber pair, an FFT-diagonal or tridiagonal solve.
-    fn solve_lines(&mut self, shift: f64, coefficient: f64) {
-        let (planes, ny) = (self.planes, self.ny);
-        let normalization = 1.0 / (self.nx * self.ny) as f64;
-        let (eigen_x, eigen_y, operator, fft_z) = (&self.eigen_x, &self.eigen_y, &self.operator, &self.fft_z);
-        let fft_scratch = fft_z.as_ref().map_or(0, |(forward, inverse)| scratch_len(&[forward, inverse]));
-        self.lines.par_chunks_mut(planes * LINES_PER_TASK).enumerate().for_each(|(task, values)| {
-            with_buffers(fft_scratch, 0, |fft_buffer, _| {
-                with_real_buffer(planes, |modified_upper| {
-                    if let (ZOperator::Spectral { .. }, Some((forward, _))) = (operator, fft_z) {
-                        forward.process_with_scratch(values, fft_buffer);
-                    }
-                    for (offset, line_values) in values.chunks_mut(planes).enumerate() {
-                        let line = task * LINES_PER_TASK + offset;
-                        let (ky, q) = (line % ny, line / ny);
-                        let in_plane = eigen_x[q] + eigen_y[ky];
-                        let mean_mode = q == 0 && ky == 0;
-                        match operator {
-                            ZOperator::Spectral { eigenvalues } => {
-                                let total = normalization / planes as f64;
-                                for (kz, value) in line_values.iter_mut().enumerate() {
-                                    let diagonal = shift + coefficient * (in_plane + eigenvalues[kz]);
-                                    *value = if diagonal == 0.0 {
-                                        Complex64::default()
-                                    } else {
-                                        *value * (total / diagonal)
-                                    };
-                                }
-                            }
-                            ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
-                                let pin_first = *singular_mean && mean_mode && shift == 0.0;
-                                solve_tridiagonal(
-                                    line_values,
-                                    |r| {
-                                        if fixed[r] || (pin_first && r == 0) {
-                                            (0.0, 1.0, 0.0)
-                                        } else {
-                                            (
-                                                coefficient * lower[r],
-                                                shift + coefficient * (in_plane + diagonal[r]),
-                                                coefficient * upper[r],
-                                            )
-                                        }
-                                    },
-                                    normalization,
-                                    pin_first,
-                                    modified_upper,
-                                );
-                            }
-                        }
-                    }
-                    if let (ZOperator::Spectral { .. }, Some((_, inverse))) = (operator, fft_z) {
-                        inverse.process_with_scratch(values, fft_buffer);
-                    }
-                })
-            })
-        });
-    }
-}
-
-/// The k = 0 and k = n/2 coefficients of a real sequence's spectrum are real; dropping the
-/// round-off imaginary part there is what a complex-to-real transform does.
-fn hermitian_real_edge(value: Complex64, q: usize, n: usize) -> Complex64 {
-    if q == 0 || 2 * q == n { Complex64::new(value.re, 0.0) } else { value }
-}
-
-fn scratch_len(ffts: &[&Arc<dyn Fft<f64>>]) -> usize {
-    ffts.iter().map(|fft| fft.get_inplace_scratch_len()).max().unwrap_or(0)
 }
 
 thread_local! {
-    /// Per-thread scratch of the transforms, kept between calls: allocating it per parallel
-    /// task made every step page-fault fresh memory.
-    static COMPLEX_SCRATCH: std::cell::RefCell<Vec<Complex64>> = const { std::cell::RefCell::new(Vec::new()) };
     static REAL_SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Two complex scratch slices of the given lengths from this thread's buffer. Scratch never
-/// carries values between uses (each user overwrites before it reads).
-fn with_buffers<R>(first: usize, second: usize, f: impl FnOnce(&mut [Complex64], &mut [Complex64]) -> R) -> R {
-    COMPLEX_SCRATCH.with(|cell| {
-        let mut buffer = cell.borrow_mut();
-        if buffer.len() < first + second {
-            buffer.resize(first + second, Complex64::default());
-        }
-        let (a, b) = buffer[..first + second].split_at_mut(first);
-        f(a, b)
-    })
-}
-
-/// A real scratch slice of `length` from this thread's buffer.
+/// A real scratch slice of `length` from this thread's buffer (the Thomas algorithm's modified
+/// upper diagonal).
 fn with_real_buffer<R>(length: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
     REAL_SCRATCH.with(|cell| {
         let mut buffer = cell.borrow_mut();

@@ -1,0 +1,145 @@
+//! Stages 2-4 of the fluid step (Eqs. 18-20) in one trip through Fourier space. Per z-line of
+//! the wavenumber pair (q, ky): the three Crank-Nicolson solves (1 - dt/(2 Re) L) u# = rhs
+//! (Eq. 18), the divergence D . u# with D the multipliers of the forward differences along x
+//! and y (and a periodic z; the plain difference along a bounded z), the Poisson solve
+//! L phi = D . u# / dt (Eq. 19) and u* = u# - dt G phi with G = -conj(D) (Eq. 20). The discrete
+//! divergence of the discrete gradient is the 7-point Laplacian L, which the line solves invert
+//! exactly, so u* is divergence free to round-off as before.
+//!
+//! Cost per step: three forward and four inverse transforms (the fourth for phi), one pass of
+//! the z stage; before, four separate solves (four forward, four inverse, two transposes each)
+//! and a divergence and a gradient pass over the grid.
+
+use rustfft::num_complex::Complex64;
+
+use super::transforms::{Spectrum, Store, Transforms};
+use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
+use crate::config::Boundary;
+use crate::grid::{Field, Grid, Location, VELOCITY_LOCATIONS};
+
+/// Plans, line operators and the spectra of u, v, w and phi (never saved).
+pub struct Projection {
+    transforms: Transforms,
+    velocity_operators: [ZOperator; 3],
+    pressure_operator: ZOperator,
+    velocity_spectra: [Spectrum; 3],
+    pressure_spectrum: Spectrum,
+    boundary_z: Boundary,
+    spacing: f64,
+}
+
+impl Projection {
+    pub fn new(grid: &Grid) -> Self {
+        let transforms = Transforms::new(grid);
+        let velocity_spectra = VELOCITY_LOCATIONS.map(|location| transforms.spectrum(grid.shape(location)[2]));
+        let pressure_spectrum = transforms.spectrum(grid.shape(Location::Centre)[2]);
+        Self {
+            velocity_operators: VELOCITY_LOCATIONS.map(|location| z_operator(grid, Unknown::Velocity(location))),
+            pressure_operator: z_operator(grid, Unknown::PressureIncrement),
+            velocity_spectra,
+            pressure_spectrum,
+            transforms,
+            boundary_z: grid.boundary_z,
+            spacing: grid.spacing,
+        }
+    }
+
+    /// Bytes held by the four spectra.
+    pub fn workspace_bytes(&self) -> usize {
+        let values: usize = self.velocity_spectra.iter().chain([&self.pressure_spectrum]).map(|s| s.data.len()).sum();
+        values * std::mem::size_of::<Complex64>()
+    }
+
+    /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations
+    /// (1 + coefficient L) u# = rhs, coefficient = -dt/(2 Re): u* and phi are left in spectral
+    /// form for [`Self::write_velocity`] and [`Self::add_pressure_increment`].
+    pub fn solve(&mut self, right_hand_side: &[Field; 3], coefficient: f64, dt: f64) {
+        let transforms = &self.transforms;
+        for (field, spectrum) in right_hand_side.iter().zip(&mut self.velocity_spectra) {
+            transforms.forward_xy(field, spectrum);
+        }
+        let nz = self.pressure_spectrum.planes;
+        let [u, v, w] = &mut self.velocity_spectra;
+        let w_planes = w.planes;
+        let helmholtz_scale = transforms.normalization(nz);
+        let (velocity_operators, pressure_operator) = (&self.velocity_operators, &self.pressure_operator);
+        let (inverse_dt, gradient_factor) = (1.0 / dt, dt / self.spacing);
+        let (inverse_spacing, far_field) = (1.0 / self.spacing, self.boundary_z == Boundary::FarField);
+        let spectra = [u, v, w, &mut self.pressure_spectrum];
+        transforms.for_each_line_block(spectra, |first, [u, v, w, phi], fft_scratch| {
+            with_real_buffer(w_planes, |modified_upper| {
+                if let Some((forward, _)) = &transforms.fft_z {
+                    for lines in [&mut *u, &mut *v, &mut *w] {
+                        forward.process_with_scratch(lines, fft_scratch);
+                    }
+                }
+                for (offset, phi) in phi.chunks_mut(nz).enumerate() {
+                    let (q, ky) = transforms.wavenumbers(first + offset);
+                    let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
+                    let mean_mode = q == 0 && ky == 0;
+                    let (u, v) = (&mut u[offset * nz..][..nz], &mut v[offset * nz..][..nz]);
+                    let w = &mut w[offset * w_planes..][..w_planes];
+                    // Eq. (18).
+                    let helmholtz =
+                        LineParameters { in_plane, mean_mode, shift: 1.0, coefficient, scale: helmholtz_scale };
+                    for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
+                        operator.solve_line(values, helmholtz, modified_upper);
+                    }
+                    // Eq. (19): lap(phi) = div(u#)/dt.
+                    let (along_x, along_y) = (transforms.difference_x[q], transforms.difference_y[ky]);
+                    if transforms.fft_z.is_some() {
+                        for k in 0..nz {
+                            let along_z = transforms.difference_z[k];
+                            phi[k] = (along_x * u[k] + along_y * v[k] + along_z * w[k]) * inverse_dt;
+                        }
+                    } else {
+                        for k in 0..nz {
+                            phi[k] =
+                                (along_x * u[k] + along_y * v[k] + (w[k + 1] - w[k]) * inverse_spacing) * inverse_dt;
+                        }
+                    }
+                    let poisson = LineParameters { in_plane, mean_mode, shift: 0.0, coefficient: 1.0, scale: 1.0 };
+                    pressure_operator.solve_line(phi, poisson, modified_upper);
+                    // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
+                    let (gradient_x, gradient_y) = (along_x.conj() * dt, along_y.conj() * dt);
+                    for k in 0..nz {
+                        u[k] += gradient_x * phi[k];
+                        v[k] += gradient_y * phi[k];
+                    }
+                    if transforms.fft_z.is_some() {
+                        for k in 0..nz {
+                            w[k] += transforms.difference_z[k].conj() * dt * phi[k];
+                        }
+                    } else {
+                        // Interior faces; a wall's faces keep w = 0, a far field's see phi = 0 on
+                        // the boundary face (ghost -phi).
+                        for k in 1..nz {
+                            w[k] -= (phi[k] - phi[k - 1]) * gradient_factor;
+                        }
+                        if far_field {
+                            w[0] -= phi[0] * (2.0 * gradient_factor);
+                            w[nz] += phi[nz - 1] * (2.0 * gradient_factor);
+                        }
+                    }
+                }
+                if let Some((_, inverse)) = &transforms.fft_z {
+                    for lines in [u, v, w, phi] {
+                        inverse.process_with_scratch(lines, fft_scratch);
+                    }
+                }
+            })
+        });
+    }
+
+    /// u* of the last [`Self::solve`] stored into (or added to) `velocity`.
+    pub fn write_velocity(&mut self, velocity: &mut [Field; 3], how: Store) {
+        for (spectrum, field) in self.velocity_spectra.iter_mut().zip(velocity) {
+            self.transforms.inverse_xy(spectrum, field, how);
+        }
+    }
+
+    /// p += phi of the last [`Self::solve`].
+    pub fn add_pressure_increment(&mut self, pressure: &mut Field) {
+        self.transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add);
+    }
+}
