@@ -1,9 +1,10 @@
-//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|squirmers|logging|checkpoint|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|startup|squirmers|logging|checkpoint|all]`.
 //!
 //! - fluid: ns per grid cell per step for a fluid-only box (Taylor-Green start; z periodic, or
 //!   `SQUIRM_BENCH_Z=wall` / `far-field`) at 64^3, 128^3 and 256^3 on 1 and 2 threads, beside a
 //!   forward plus inverse real 3-D FFT of the same grid timed in the same sitting, and the bytes
 //!   per cell the arrays count (the resident peak is measured with `/usr/bin/time -f %M`).
+//! - startup: the paper's monolayer case built and stepped twice, each part timed.
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
 //!   cost per collocation point per step.
@@ -210,10 +211,35 @@ fn logging() {
     let _ = std::fs::remove_dir_all(&directory);
 }
 
+/// Start-up of the paper's monolayer case (`runs/paper/monolayer_pushers_phi24.toml`) on 2
+/// threads: building the simulation (placement, bodies, plans, the spectra's first touch), then
+/// the first step (which touches the rest of the memory) and the second.
+fn startup() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/runs/paper/monolayer_pushers_phi24.toml"))
+        .expect("the paper's monolayer case");
+    let config = config(&text);
+    pool(2).install(|| {
+        let clock = Instant::now();
+        let mut simulation = Simulation::new(&config).unwrap();
+        let built = clock.elapsed();
+        let (first, _) = time_steps(&mut simulation, 1);
+        let (second, _) = time_steps(&mut simulation, 1);
+        println!("| quantity | value |");
+        println!("|---|---|");
+        println!("| Simulation::new | {:.2} s |", built.as_secs_f64());
+        println!("| first step | {:.2} s |", first.as_secs_f64());
+        println!("| start-up (both) | {:.2} s |", (built + first).as_secs_f64());
+        println!("| second step | {:.2} s |", second.as_secs_f64());
+    });
+}
+
 fn main() {
     let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
     if which == "fluid" || which == "all" {
         fluid();
+    }
+    if which == "startup" || which == "all" {
+        startup();
     }
     if which == "squirmers" || which == "all" {
         squirmers();

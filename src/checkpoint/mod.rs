@@ -82,11 +82,13 @@ pub fn path_of(run_dir: &Path, step: u64) -> PathBuf {
 
 /// Serialize to bytes (header + compressed body).
 pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: &[(&str, &[u8])]) -> Vec<u8> {
-    let mut raw = Vec::with_capacity(parts.iter().map(|(_, b)| b.len()).sum());
+    // The parts go through one zstd stream instead of being concatenated first: a copy of the
+    // whole state (56 bytes per cell) less at the peak of a run (issue 13).
+    let mut encoder = zstd::stream::write::Encoder::new(Vec::new(), ZSTD_LEVEL).expect("zstd encoder");
     let entries = parts
         .iter()
         .map(|(name, bytes)| {
-            raw.extend_from_slice(bytes);
+            encoder.write_all(bytes).expect("in-memory zstd compression does not fail");
             PartEntry {
                 name: (*name).to_string(),
                 length: bytes.len() as u64,
@@ -94,7 +96,7 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
             }
         })
         .collect();
-    let body = zstd::bulk::compress(&raw, ZSTD_LEVEL).expect("in-memory zstd compression does not fail");
+    let body = encoder.finish().expect("in-memory zstd compression does not fail");
     let header = Header {
         step,
         time,
@@ -106,13 +108,16 @@ pub fn encode(step: u64, time: f64, config_hash: &str, state_hash: &str, parts: 
         squirm_version: env!("CARGO_PKG_VERSION").to_string(),
     };
     let header_bytes = serde_json::to_vec(&header).expect("header serializes");
-    let mut out = Vec::with_capacity(16 + header_bytes.len() + body.len());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
-    out.extend_from_slice(&header_bytes);
-    out.extend_from_slice(blake3::hash(&header_bytes).as_bytes());
-    out.extend_from_slice(&body);
+    let mut prefix = Vec::with_capacity(16 + header_bytes.len() + 32);
+    prefix.extend_from_slice(MAGIC);
+    prefix.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    prefix.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
+    prefix.extend_from_slice(&header_bytes);
+    prefix.extend_from_slice(blake3::hash(&header_bytes).as_bytes());
+    // The prefix goes in front of the body in the body's own buffer, not into a second copy of
+    // the compressed state.
+    let mut out = body;
+    out.splice(0..0, prefix);
     out
 }
 
