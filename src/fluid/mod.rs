@@ -50,18 +50,18 @@ impl FluidState {
             let [lx, ly, _] = grid.length;
             for (component, location) in [(0, Location::FaceX), (1, Location::FaceY)] {
                 let field = &mut velocity.components[component];
-                let [nx, ny, nz] = field.shape;
-                for k in 0..nz {
+                let [nx, ny, _] = field.shape;
+                // Plane by plane in parallel: 256^3 takes 67 M sines and cosines.
+                field.data.par_chunks_mut(nx * ny).enumerate().for_each(|(k, plane)| {
                     for j in 0..ny {
                         for i in 0..nx {
                             let [x, y, _] = grid.node_position(location, [i, j, k]);
                             let (sx, cx) = (libm::sin(two_pi * x / lx), libm::cos(two_pi * x / lx));
                             let (sy, cy) = (libm::sin(two_pi * y / ly), libm::cos(two_pi * y / ly));
-                            let index = field.index(i, j, k);
-                            field.data[index] = if component == 0 { sx * cy } else { -cx * sy };
+                            plane[i + nx * j] = if component == 0 { sx * cy } else { -cx * sy };
                         }
                     }
-                }
+                });
             }
         }
         Self { velocity, pressure: Field::zeros(grid.shape(Location::Centre)), previous_convection: None }

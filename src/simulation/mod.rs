@@ -187,7 +187,8 @@ impl Simulation {
 
     /// Bytes held by the state and the workspace, for memory-per-cell figures.
     pub fn memory_bytes(&self) -> usize {
-        let fields: usize = self.state.fluid.velocity.components.iter().map(|c| c.data.len()).sum::<usize>() * 3
+        // Velocity and H^{n-1}.
+        let fields: usize = self.state.fluid.velocity.components.iter().map(|c| c.data.len()).sum::<usize>() * 2
             + self.state.fluid.pressure.data.len()
             + self.forcing_field.components.iter().map(|c| c.data.len()).sum::<usize>();
         fields * 8 + self.fluid_solver.workspace_bytes()
