@@ -262,20 +262,21 @@ fn threads_beyond_reason_are_bad_usage() {
     assert_usage_error(&run(&config, &dir.join("run"), &["--threads", "100000"]), "--threads");
 }
 
-/// A run whose set-up takes seconds: 600 squirmers on 82% of the plane, far past what random
-/// placement reaches, so it spends all its 1.2 million attempts before giving up.
+/// A run whose set-up takes seconds: 2000 squirmers on 81% of the plane, far past what random
+/// placement reaches, so it spends all its 4 million attempts before giving up (about 2 s of
+/// CPU with the placement's cell list).
 fn slow_set_up(config: &str, out: &Path) -> Child {
     let slow = [
         "--set",
-        "domain.length=[48.0,48.0,4.0]",
+        "domain.length=[88.0,88.0,4.0]",
         "--set",
-        "domain.cells=[96,96,8]",
+        "domain.cells=[176,176,8]",
         "--set",
         "squirmers.list=[]",
         "--set",
         "squirmers.confine=\"monolayer\"",
         "--set",
-        "squirmers.random={count=600,min_gap=0.0}",
+        "squirmers.random={count=2000,min_gap=0.0}",
     ];
     let mut args = vec!["run", config, "--out", out.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(&slow);

@@ -98,7 +98,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
     let placements = if let Some(random) = &squirmers.random {
         random_placements(config, &obstacle_bodies, random.seed, clearance)?
     } else {
-        let mut placements = Vec::new();
+        let mut placements = Placed::new(config, 2.0 * squirmers.radius, squirmers.list.len());
         for (index, placement) in squirmers.list.iter().enumerate() {
             let mut position = placement.position;
             if confined {
@@ -110,7 +110,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
                 .map_err(|message| ConfigError::new(key.clone(), message))?;
             placements.push((position, placement.orientation));
         }
-        placements
+        placements.placements
     };
     // Squirmers first: their ids are their indices.
     let mut all = squirmer_bodies(config, placements);
@@ -165,16 +165,92 @@ fn check_inside_walls(config: &Config, key: &str, position: Vector, half_height:
     Ok(())
 }
 
+/// The squirmers placed so far, binned by a cell list whose cells are at least one exclusion
+/// distance wide, so that a candidate is checked against the squirmers of its own and the 26
+/// neighbouring cells only: placing N squirmers costs O(N) checks, not O(N^2) (a million
+/// attempts against tens of thousands of placed squirmers took minutes).
+struct Placed {
+    placements: Vec<(Vector, Vector)>,
+    periodic_box: PeriodicBox,
+    counts: [usize; 3],
+    size: [f64; 3],
+    /// Indices into `placements` by cell, ascending inside a cell.
+    members: Vec<Vec<usize>>,
+}
+
+impl Placed {
+    /// An empty set for squirmers that must keep centre distances of at least `reach`.
+    fn new(config: &Config, reach: f64, capacity: usize) -> Self {
+        let periodic_box = PeriodicBox::from_config(config);
+        let length = periodic_box.length;
+        let mut counts: [usize; 3] =
+            std::array::from_fn(|axis| ((length[axis] / reach).floor().max(1.0) as usize).min(1 << 20));
+        // No more cells than a few per squirmer: a sparse large box gets larger cells (still at
+        // least `reach` wide), not a huge empty list.
+        let most = 4 * capacity.max(8);
+        while counts.iter().product::<usize>() > most {
+            let widest = (0..3).max_by_key(|&axis| counts[axis]).expect("three axes");
+            counts[widest] = counts[widest].div_ceil(2);
+        }
+        let size = std::array::from_fn(|axis| length[axis] / counts[axis] as f64);
+        let members = vec![Vec::new(); counts.iter().product()];
+        Self { placements: Vec::with_capacity(capacity), periodic_box, counts, size, members }
+    }
+
+    fn cell(&self, position: Vector) -> [usize; 3] {
+        std::array::from_fn(|axis| {
+            ((position[axis] / self.size[axis]).floor().max(0.0) as usize).min(self.counts[axis] - 1)
+        })
+    }
+
+    fn push(&mut self, placement: (Vector, Vector)) {
+        let [i, j, k] = self.cell(placement.0);
+        self.members[i + self.counts[0] * (j + self.counts[1] * k)].push(self.placements.len());
+        self.placements.push(placement);
+    }
+
+    /// The lowest index of a placed squirmer closer than `distance` to `position` (centre to
+    /// centre, nearest periodic image).
+    fn first_within(&self, position: Vector, distance: f64) -> Option<usize> {
+        let centre = self.cell(position);
+        let mut found: Option<usize> = None;
+        let mut visited: Vec<usize> = Vec::with_capacity(27);
+        for dz in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let wrapped: [usize; 3] = std::array::from_fn(|axis| {
+                        (centre[axis] as i64 + [dx, dy, dz][axis]).rem_euclid(self.counts[axis] as i64) as usize
+                    });
+                    let cell = wrapped[0] + self.counts[0] * (wrapped[1] + self.counts[1] * wrapped[2]);
+                    if visited.contains(&cell) {
+                        continue;
+                    }
+                    visited.push(cell);
+                    for &index in &self.members[cell] {
+                        let (other, _) = self.placements[index];
+                        if norm(self.periodic_box.separation(other, position)) < distance
+                            && found.is_none_or(|lowest| index < lowest)
+                        {
+                            found = Some(index);
+                        }
+                    }
+                }
+            }
+        }
+        found
+    }
+}
+
 /// Whether a squirmer at `position` keeps `gap` clear of obstacles and already placed squirmers.
 fn check_clear(
     config: &Config,
     obstacles: &[(Vector, BodyShape)],
-    placed: &[(Vector, Vector)],
+    placed: &Placed,
     position: Vector,
     gap: f64,
 ) -> Result<(), String> {
     let radius = config.squirmers.radius;
-    let periodic_box = PeriodicBox::from_config(config);
+    let periodic_box = &placed.periodic_box;
     for (index, (centre, shape)) in obstacles.iter().enumerate() {
         let quaternion = obstacle_quaternion(config.obstacles[index].angle);
         let local = rotate_inverse(quaternion, periodic_box.separation(*centre, position));
@@ -182,12 +258,10 @@ fn check_clear(
             return Err(format!("overlaps obstacles[{index}]"));
         }
     }
-    for (index, (other, _)) in placed.iter().enumerate() {
-        if norm(periodic_box.separation(*other, position)) < 2.0 * radius + gap {
-            return Err(format!("overlaps squirmer {index}"));
-        }
+    match placed.first_within(position, 2.0 * radius + gap) {
+        Some(index) => Err(format!("overlaps squirmer {index}")),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn random_placements(
@@ -202,11 +276,11 @@ fn random_placements(
     let confined = squirmers.confine == Confinement::Monolayer;
     let count = config.requested_squirmers();
     let mut generator = SplitMix64(seed);
-    let mut placed: Vec<(Vector, Vector)> = Vec::with_capacity(count);
+    let mut placed = Placed::new(config, 2.0 * radius + gap, count);
     let walls = config.domain.boundary[2] == Boundary::Wall;
     let attempts = ATTEMPTS_PER_SQUIRMER * count.max(1);
     for _ in 0..attempts {
-        if placed.len() == count {
+        if placed.placements.len() == count {
             break;
         }
         let x = generator.uniform() * lx;
@@ -232,14 +306,14 @@ fn random_placements(
             placed.push((position, orientation));
         }
     }
-    if placed.len() < count {
+    if placed.placements.len() < count {
         return Err(ConfigError::new(
             "squirmers.random",
             format!(
                 "placed only {} of {count} squirmers without overlap after {attempts} attempts: lower the count or area_fraction, or min_gap",
-                placed.len()
+                placed.placements.len()
             ),
         ));
     }
-    Ok(placed)
+    Ok(placed.placements)
 }
