@@ -439,3 +439,31 @@ fn numbers_in_messages_print_in_shortest_form() {
     assert_usage_error(&output, "1e-300");
     assert!(!stderr(&output).contains("0.0000"), "{}", stderr(&output));
 }
+
+#[test]
+fn degenerate_box_sizes_are_refused_naming_the_axis() {
+    let (dir, config) = setup("degenerate-box");
+    for (length, key) in [
+        ("[1e-300,1e-300,1e-300]", "domain.length[0]"),
+        ("[8.0,8.0,1e-300]", "domain.length[2]"),
+        ("[5e-324,5e-324,5e-324]", "domain.length[0]"),
+        ("[1e300,1e300,1e300]", "domain.length[0]"),
+        ("[8.0,1e200,8.0]", "domain.length[1]"),
+        ("[0.0,8.0,8.0]", "domain.length[0]"),
+        ("[8.0,-8.0,8.0]", "domain.length[1]"),
+        ("[8.0,8.0,inf]", "domain.length[2]"),
+        ("[nan,8.0,8.0]", "domain.length[0]"),
+    ] {
+        // With the squirmer, and as a fluid-only box (which ran, and blew up at step 1 with NaN).
+        for squirmers in [None, Some("squirmers.list=[]")] {
+            let box_size = format!("domain.length={length}");
+            let mut overrides = vec![box_size.as_str()];
+            overrides.extend(squirmers);
+            assert_refused_at_once(&dir, &config, &overrides, key);
+            let output = run(&config, &dir.join("refused"), &["--set", &box_size]);
+            let text = stderr(&output);
+            let longest_number = text.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
+            assert!(longest_number < 17, "numbers in shortest form: {text}");
+        }
+    }
+}

@@ -46,6 +46,11 @@ fn at_least_one(key: &str, value: u64) -> Result<(), ConfigError> {
     if value >= 1 { Ok(()) } else { Err(ConfigError::new(key, "must be at least 1")) }
 }
 
+/// Largest box side and smallest cell accepted: L^3, dx^3 and 1/dx^2 then stay far inside the
+/// range of f64.
+const LARGEST_LENGTH: f64 = 1e100;
+const SMALLEST_CELL: f64 = 1e-100;
+
 /// Most collision sub-steps per fluid step accepted (each is a full pass over the contacts).
 pub const MAX_COLLISION_SUBSTEPS: u32 = 1000;
 /// Most field sample planes accepted.
@@ -106,6 +111,22 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
                 format!(
                     "\"{}\" is not supported: x and y must be \"periodic\"; put walls or far-field on z",
                     domain.boundary[axis].name()
+                ),
+            ));
+        }
+    }
+    for axis in 0..3 {
+        // Positive and finite is not enough: a box of 1e-300 gives 1/dx^2 = inf and a box of
+        // 1e300 a cell volume of inf, and the first step is NaN.
+        let (length, dx) = (domain.length[axis], domain.length[axis] / domain.cells[axis] as f64);
+        if length > LARGEST_LENGTH || dx < SMALLEST_CELL {
+            return Err(ConfigError::new(
+                format!("domain.length[{axis}]"),
+                format!(
+                    "{} (cells of {}) is beyond what the grid's arithmetic holds: the box side must be at most \
+                     {LARGEST_LENGTH:e} and its cells at least {SMALLEST_CELL:e} (lengths are in squirmer radii)",
+                    Shown(length),
+                    Shown(dx)
                 ),
             ));
         }
