@@ -263,20 +263,21 @@ fn threads_beyond_reason_are_bad_usage() {
     assert_usage_error(&run(&config, &dir.join("run"), &["--threads", "100000"]), "--threads");
 }
 
-/// A run whose set-up takes seconds: 600 squirmers on 82% of the plane, far past what random
-/// placement reaches, so it spends all its 1.2 million attempts before giving up.
+/// A run whose set-up takes seconds: 2000 squirmers on 81% of the plane, far past what random
+/// placement reaches, so it spends all its 4 million attempts before giving up (about 2 s of
+/// CPU with the placement's cell list).
 fn slow_set_up(config: &str, out: &Path) -> Child {
     let slow = [
         "--set",
-        "domain.length=[48.0,48.0,4.0]",
+        "domain.length=[88.0,88.0,4.0]",
         "--set",
-        "domain.cells=[96,96,8]",
+        "domain.cells=[176,176,8]",
         "--set",
         "squirmers.list=[]",
         "--set",
         "squirmers.confine=\"monolayer\"",
         "--set",
-        "squirmers.random={count=600,min_gap=0.0}",
+        "squirmers.random={count=2000,min_gap=0.0}",
     ];
     let mut args = vec!["run", config, "--out", out.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(&slow);
@@ -424,4 +425,32 @@ fn numbers_in_messages_print_in_shortest_form() {
     let output = run(&config, &dir.join("run"), &["--set", tiny_box[0]]);
     assert_usage_error(&output, "1e-300");
     assert!(!stderr(&output).contains("0.0000"), "{}", stderr(&output));
+}
+
+#[test]
+fn degenerate_box_sizes_are_refused_naming_the_axis() {
+    let (dir, config) = setup("degenerate-box");
+    for (length, key) in [
+        ("[1e-300,1e-300,1e-300]", "domain.length[0]"),
+        ("[8.0,8.0,1e-300]", "domain.length[2]"),
+        ("[5e-324,5e-324,5e-324]", "domain.length[0]"),
+        ("[1e300,1e300,1e300]", "domain.length[0]"),
+        ("[8.0,1e200,8.0]", "domain.length[1]"),
+        ("[0.0,8.0,8.0]", "domain.length[0]"),
+        ("[8.0,-8.0,8.0]", "domain.length[1]"),
+        ("[8.0,8.0,inf]", "domain.length[2]"),
+        ("[nan,8.0,8.0]", "domain.length[0]"),
+    ] {
+        // With the squirmer, and as a fluid-only box (which ran, and blew up at step 1 with NaN).
+        for squirmers in [None, Some("squirmers.list=[]")] {
+            let box_size = format!("domain.length={length}");
+            let mut overrides = vec![box_size.as_str()];
+            overrides.extend(squirmers);
+            assert_refused_at_once(&dir, &config, &overrides, key);
+            let output = run(&config, &dir.join("refused"), &["--set", &box_size]);
+            let text = stderr(&output);
+            let longest_number = text.split(|c: char| !c.is_ascii_digit()).map(str::len).max().unwrap_or(0);
+            assert!(longest_number < 17, "numbers in shortest form: {text}");
+        }
+    }
 }
