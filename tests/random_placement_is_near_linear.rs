@@ -12,7 +12,6 @@
 use std::time::{Duration, Instant};
 
 use squirm::config::Config;
-use squirm::grid::PeriodicBox;
 use squirm::particles::placement::initial_bodies;
 
 /// `count` squirmers on 30% of a monolayer's plane (a = 1, dx = 0.5, min_gap 0.5 cells).
@@ -59,7 +58,7 @@ fn a_large_feasible_random_placement_finishes_fast() {
 fn placed_squirmers_keep_the_gap_from_every_other() {
     let config = monolayer(2_000);
     let bodies = initial_bodies(&config).expect("feasible").bodies;
-    let periodic_box = PeriodicBox::from_config(&config);
+    let periodic_box = config.domain.periodic_box();
     let least = 2.0 * config.squirmers.radius + 0.5 * config.dx();
     let positions: Vec<[f64; 3]> = bodies.iter().map(|b| b.rigid.position).collect();
     for (i, a) in positions.iter().enumerate() {

@@ -15,7 +15,7 @@
 //! measured from half the radius (97 against 516): each fails.
 
 use squirm::config::Config;
-use squirm::particles::{norm, sub};
+use squirm::geometry::{norm, sub};
 use squirm::simulation::Simulation;
 
 const STIFFNESS: f64 = 200.0;
