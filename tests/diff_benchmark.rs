@@ -15,8 +15,8 @@ use std::time::Instant;
 
 use log_support::{Random, diagnostics, obstacles, particles};
 use squirm::geometry::BodyShape;
-use squirm::log::records::{FieldPlaneRecord, encode_f64s};
 use squirm::log::{ChannelLayout, ChannelSequences, SegmentWriter, segment_path};
+use squirm::simulation::records::FieldPlaneRecord;
 
 const FRAMES: u64 = 10_000;
 const SQUIRMERS: u32 = 200;
@@ -24,7 +24,7 @@ const CELLS: u64 = 128;
 const POINTS_PER_BODY: u64 = 500;
 
 fn plane(step: u64, random: &mut Random) -> FieldPlaneRecord {
-    let mut array = || encode_f64s(&(0..64 * 64).map(|_| random.unit()).collect::<Vec<_>>());
+    let mut array = || (0..64 * 64).map(|_| random.unit()).collect::<Vec<_>>();
     FieldPlaneRecord {
         step,
         time: step as f64 * 0.002,

@@ -6,7 +6,7 @@
 //! solid mask, which is evaluated at the sample point itself.
 
 use squirm::config::Config;
-use squirm::log::records::{FieldPlaneRecord, decode_f64s};
+use squirm::simulation::records::FieldPlaneRecord;
 use squirm::simulation::{Simulation, observe};
 
 const CASE: &str = r#"
@@ -64,16 +64,16 @@ fn planes_sit_at_the_requested_coordinate() {
         let record = plane(&planes, name);
         assert_eq!(record.coordinate, expected, "{name}");
         assert_eq!(record.origin[2], expected, "{name}");
-        for (p, i) in decode_f64s(&record.p).expect("p").iter().zip((0..8).cycle()) {
+        for (p, i) in record.p.iter().zip((0..8).cycle()) {
             assert!((p - expected - 10.0 * (i as f64 + 0.5) * spacing).abs() < 1e-12, "{name}: p {p}");
         }
-        for u in decode_f64s(&record.u).expect("u") {
+        for &u in &record.u {
             assert!((u - expected).abs() < 1e-12, "{name}: u {u}");
         }
     }
     let between = plane(&planes, "between");
     assert_eq!(between.coordinate, 1.1);
-    for (index, p) in decode_f64s(&between.p).expect("p").iter().enumerate() {
+    for (index, p) in between.p.iter().enumerate() {
         // In-plane axes (y, z): sample index is at z = (index / 8 + 1/2) dx; p = z + 10 * 1.1.
         let z = ((index / 8) as f64 + 0.5) * spacing;
         assert!((p - z - 11.0).abs() < 1e-12, "x plane: p {p} at z {z}");
@@ -81,7 +81,7 @@ fn planes_sit_at_the_requested_coordinate() {
     // The sphere of radius 1 about (2, 2, 2) cuts z = 2 in a disc of radius 1, z = 2.25 in one
     // of radius sqrt(1 - 1/16): count the in-plane centres inside each.
     for (name, z) in [("face", 2.0f64), ("centre", 2.25)] {
-        let solid = decode_f64s(&plane(&planes, name).solid).expect("solid");
+        let solid = &plane(&planes, name).solid;
         let inside = (0..64)
             .filter(|index| {
                 let (x, y) = ((index % 8) as f64 * spacing + 0.25, (index / 8) as f64 * spacing + 0.25);

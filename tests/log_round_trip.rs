@@ -114,7 +114,7 @@ fn non_finite_values_are_refused_naming_the_field() {
     let text = error.to_string();
     assert!(text.contains("particles[3].velocity[1]") && text.contains("segment-0000.mcap"), "{text}");
     let mut plane = field(10, "mid_z", Axis::Z, [2, 2], &mut random);
-    plane.p = squirm::log::records::encode_f64s(&[0.0, f64::INFINITY, 0.0, 0.0]);
+    plane.p = vec![0.0, f64::INFINITY, 0.0, 0.0];
     let text = writer.write_field(&plane).expect_err("infinity refused").to_string();
     assert!(text.contains("p[1]"), "{text}");
     let mut diagnostics_record = diagnostics(10, &mut random);

@@ -30,10 +30,7 @@ fn writer_throughput_for_200_squirmers() {
             let plane = k.is_multiple_of(10).then(|| {
                 let mut record = field(step, "mid_z", squirm::geometry::Axis::Z, [1, 1], &mut random);
                 record.size = [256, 256];
-                let mut array = || {
-                    let values: Vec<f64> = (0..256 * 256).map(|_| random.unit()).collect();
-                    squirm::log::records::encode_f64s(&values)
-                };
+                let mut array = || (0..256 * 256).map(|_| random.unit()).collect::<Vec<f64>>();
                 (record.u, record.v, record.w, record.p, record.solid) = (array(), array(), array(), array(), array());
                 record
             });

@@ -18,8 +18,6 @@ mod common;
 
 use std::process::Command;
 
-use squirm::log::records::decode_f64s;
-
 #[test]
 fn diagnostics_planes_and_checkpoints_follow_the_schedule_and_the_plane_is_right() {
     let dir = common::Scratch::new("schedule", "run");
@@ -62,8 +60,7 @@ fn diagnostics_planes_and_checkpoints_follow_the_schedule_and_the_plane_is_right
     let reynolds = 10.0;
     for plane in planes {
         let decay = (-2.0 * plane.time / reynolds).exp();
-        let (u, v, w) =
-            (decode_f64s(&plane.u).unwrap(), decode_f64s(&plane.v).unwrap(), decode_f64s(&plane.w).unwrap());
+        let (u, v, w) = (&plane.u, &plane.v, &plane.w);
         let [nx, ny] = [plane.size[0] as usize, plane.size[1] as usize];
         assert_eq!((nx, ny), (32, 32));
         let mut worst: f64 = 0.0;

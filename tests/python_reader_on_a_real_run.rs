@@ -20,7 +20,6 @@ use std::process::Command;
 
 use common::cli::{squirm, stderr};
 use serde_json::{Value, json};
-use squirm::log::records::decode_f64s;
 
 fn python(script: &str, segment: &std::path::Path, extra: &[String]) -> String {
     let script = format!("{}/tests/python/{script}", env!("CARGO_MANIFEST_DIR"));
@@ -83,9 +82,7 @@ fn python_reads_every_channel_of_a_real_run_as_squirm_does() {
     }
     for (name, records) in &log.fields {
         for record in records {
-            let arrays: Vec<Vec<f64>> =
-                [&record.u, &record.w, &record.p].iter().map(|text| decode_f64s(text).expect("base64")).collect();
-            let values = json!({"u": picked(&arrays[0]), "w": picked(&arrays[1]), "p": picked(&arrays[2])});
+            let values = json!({"u": picked(&record.u), "w": picked(&record.w), "p": picked(&record.p)});
             expected.insert((format!("/fields/{name}"), record.step), json!([record.time, values]));
         }
     }

@@ -142,7 +142,7 @@ fn unknown_and_unavailable_statistics_are_named() {
 #[test]
 fn bad_data_is_an_error_naming_the_record() {
     let mut input = synthetic_input(40, 10, 10, 8, 4);
-    input.fields.get_mut("mid_z").unwrap()[1].u = "not base64!".into();
+    input.fields.get_mut("mid_z").unwrap()[1].u = vec![0.0; 3];
     let out = scratch("bad-field");
     let error =
         replay::replay(&input, &out, &[StatName::FluidVelocityCorrelation], TimeWindow::default(), &mut |_, _| {})

@@ -3,9 +3,9 @@
 use squirm::geometry::BodyShape;
 use squirm::geometry::PeriodicBox;
 use squirm::geometry::quaternion_about_z;
-use squirm::log::records::ObstaclesRecord;
 use squirm::replay::g_r::{self, DistanceBins};
 use squirm::replay::{c_uu, msd, p_theta, q6};
+use squirm::simulation::records::ObstaclesRecord;
 use std::f64::consts::PI;
 
 mod replay_support;
@@ -15,7 +15,7 @@ fn planar_box(length: [f64; 2]) -> PeriodicBox {
     PeriodicBox { length: [length[0], length[1], 10.0], periodic: [true, true, false] }
 }
 
-fn lattice_frame(points: &[[f64; 3]]) -> squirm::log::records::ParticlesRecord {
+fn lattice_frame(points: &[[f64; 3]]) -> squirm::simulation::records::ParticlesRecord {
     particles_frame(0, 0.0, points.iter().enumerate().map(|(id, p)| particle(id as u32, *p, [0.0; 3])).collect())
 }
 

@@ -19,11 +19,11 @@
 
 use squirm::geometry::PeriodicBox;
 use squirm::geometry::quaternion_about_z;
-use squirm::log::records::ParticlesRecord;
 use squirm::replay::g_r::DistanceBins;
 use squirm::replay::{
     self, ReplayInput, StatName, TimeWindow, i_p, mean_speeds, pdf_speed, pdf_u, separation, speed, trajectory,
 };
+use squirm::simulation::records::ParticlesRecord;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

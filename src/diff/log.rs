@@ -11,10 +11,10 @@
 use serde::Serialize;
 
 use crate::log::RunLog;
-use crate::log::records::{
-    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, decode_f64s,
-};
 use crate::log::{DIAGNOSTICS_TOPIC, FIELDS_TOPIC_PREFIX, OBSTACLES_TOPIC, PARTICLES_TOPIC};
+use crate::simulation::records::{
+    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord,
+};
 
 use super::DiffError;
 use super::compare::{Instance, QuantitySummary, Site, Tolerance, max_magnitude};
@@ -133,7 +133,10 @@ pub fn compare_logs(
             in_b,
             |r| r.step,
             &FIELD_QUANTITIES,
-            |q, x, y| field_plane(&topic, q, tolerance, x, y),
+            |q, x, y| {
+                field_plane(q, tolerance, x, y);
+                Ok(())
+            },
         )?);
     }
     // A channel neither log has (`/obstacles` of a run without obstacles) is no finding.
@@ -323,13 +326,7 @@ fn obstacles(q: &mut [QuantitySummary], tolerance: Tolerance, a: &ObstaclesRecor
 
 const FIELD_QUANTITIES: [&str; 7] = ["time", "plane", "u", "v", "w", "p", "solid"];
 
-fn field_plane(
-    topic: &str,
-    q: &mut [QuantitySummary],
-    tolerance: Tolerance,
-    a: &FieldPlaneRecord,
-    b: &FieldPlaneRecord,
-) -> Result<(), DiffError> {
+fn field_plane(q: &mut [QuantitySummary], tolerance: Tolerance, a: &FieldPlaneRecord, b: &FieldPlaneRecord) {
     let step = a.step;
     q[0].number(tolerance, step, a.time, b.time, 0.0, Site::default);
     let layout = |r: &FieldPlaneRecord| {
@@ -341,37 +338,30 @@ fn field_plane(
     let (layout_a, layout_b) = (layout(a), layout(b));
     q[1].text(step, Site::default(), &layout_a, &layout_b);
     if layout_a != layout_b {
-        return Ok(());
+        return;
     }
     let rows = u64::from(a.size[0].max(1));
-    let decode = |index: usize, text: &str| {
-        decode_f64s(text).ok_or_else(|| {
-            DiffError::Unreadable(format!(
-                "{topic} at step {step}: {} is not base64 of f64",
-                FIELD_QUANTITIES[2 + index]
-            ))
-        })
-    };
+    let bitwise_equal =
+        |x: &[f64], y: &[f64]| x.len() == y.len() && x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits());
     let arrays = [(&a.u, &b.u), (&a.v, &b.v), (&a.w, &b.w), (&a.p, &b.p), (&a.solid, &b.solid)];
-    let mut decoded = Vec::with_capacity(arrays.len());
-    for (index, (x, y)) in arrays.into_iter().enumerate() {
-        // Equal text is equal bits: no need to decode.
-        decoded.push(if x == y { None } else { Some((decode(index, x)?, decode(index, y)?)) });
+    let mut compared = Vec::with_capacity(arrays.len());
+    for (x, y) in arrays {
+        // Bitwise equal arrays need no sample-by-sample comparison.
+        compared.push(if bitwise_equal(x, y) { None } else { Some((x.as_slice(), y.as_slice())) });
     }
     // The velocity components share one scale, the plane's largest speed component: a component
     // that vanishes by symmetry on the plane (w on the monolayer's own plane) is round-off, and
     // its own magnitude is no scale for it.
-    let velocity_scale = if decoded[..3].iter().all(Option::is_none) {
+    let velocity_scale = if compared[..3].iter().all(Option::is_none) {
         0.0
     } else {
         let mut scale = 0.0_f64;
-        for index in 0..3 {
-            let (x, y) = (decode(index, arrays[index].0)?, decode(index, arrays[index].1)?);
+        for (x, y) in &arrays[..3] {
             scale = scale.max(max_magnitude(x.iter().copied(), y.iter().copied()));
         }
         scale
     };
-    for (index, pair) in decoded.into_iter().enumerate() {
+    for (index, pair) in compared.into_iter().enumerate() {
         let summary = &mut q[2 + index];
         let Some((x, y)) = pair else {
             summary.compared += u64::from(a.size[0]) * u64::from(a.size[1]);
@@ -383,7 +373,7 @@ fn field_plane(
         }
         let own = max_magnitude(x.iter().copied(), y.iter().copied());
         let scale = if index < 3 { own.max(velocity_scale) } else { own };
-        for (sample, (u, v)) in x.iter().zip(&y).enumerate() {
+        for (sample, (u, v)) in x.iter().zip(y).enumerate() {
             let sample = sample as u64;
             summary.number(tolerance, step, *u, *v, scale, || Site {
                 sample: Some([sample % rows, sample / rows]),
@@ -391,5 +381,4 @@ fn field_plane(
             });
         }
     }
-    Ok(())
 }

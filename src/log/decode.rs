@@ -4,12 +4,12 @@
 
 use super::framing::RawMessage;
 use super::reader::{ChannelReport, SegmentReport};
-use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use super::scan::{BatchError, ChannelEntry, Scan, Tables};
 use super::{
     DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX, GRID_SCHEMA, GRID_TOPIC_PREFIX,
     OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC, SCENE_TOPIC, SCENE_UPDATE_SCHEMA,
 };
+use crate::simulation::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use std::collections::BTreeMap;
 use std::path::Path;
 

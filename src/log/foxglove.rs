@@ -5,8 +5,8 @@
 //! arithmetic, `sqrt` and platform-independent `libm` functions, so these payloads are as
 //! reproducible as the records themselves.
 
-use super::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
 use crate::geometry::{Axis, BodyShape, quaternion_product, rotate};
+use crate::simulation::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, encode_f64s};
 use serde::Serialize;
 
 /// How to draw an obstacle of `shape` in its body frame (the frame of the `/obstacles` pose:
@@ -333,20 +333,11 @@ struct Grid {
     data: String,
 }
 
-/// The decoded arrays of a field plane, each `size[0] * size[1]` long.
-pub(crate) struct PlaneSamples {
-    pub(crate) u: Vec<f64>,
-    pub(crate) v: Vec<f64>,
-    pub(crate) w: Vec<f64>,
-    pub(crate) p: Vec<f64>,
-    pub(crate) solid: Vec<f64>,
-}
-
 /// `/foxglove/grid/<name>`: the plane as a grid whose columns run along the first in-plane axis
 /// (the record's index order is already Foxglove's row-major order), each cell holding
 /// float64 `u, v, w, p, solid`. The pose puts the grid's corner half a cell before sample
 /// (0, 0) and turns the grid's x-y plane onto the record's plane.
-pub(crate) fn plane_grid(record: &FieldPlaneRecord, samples: &PlaneSamples, log_time: u64) -> Vec<u8> {
+pub(crate) fn plane_grid(record: &FieldPlaneRecord, log_time: u64) -> Vec<u8> {
     const FIELDS: [&str; 5] = ["u", "v", "w", "p", "solid"];
     let half = std::f64::consts::FRAC_1_SQRT_2;
     // Quaternions [w, x, y, z] taking grid (x, y) onto the plane's (first, second) axes.
@@ -359,6 +350,7 @@ pub(crate) fn plane_grid(record: &FieldPlaneRecord, samples: &PlaneSamples, log_
     let mut corner = record.origin;
     corner[first] -= 0.5 * record.spacing;
     corner[second] -= 0.5 * record.spacing;
+    let samples = record;
     let count = samples.u.len();
     let mut cells = Vec::with_capacity(count * FIELDS.len());
     for index in 0..count {

@@ -1,5 +1,4 @@
-//! MCAP run logs, a file per job: the channel records (`records`), the record sink and the
-//! payload hash of the regression goldens (`sink`), the segment writer (`writer`) and its
+//! MCAP run logs, a file per job: the payload hash of the regression goldens (`sink`), the segment writer (`writer`) and its
 //! Foxglove channels (`foxglove`, `live`); reading back: record framing (`framing`), scanning
 //! and verification (`scan`), message decoding (`decode`), the run reader that replay uses
 //! (`reader`), the repair of a torn segment on `resume` (`repair`), `info` (`inspect`) and the
@@ -26,7 +25,6 @@ mod framing;
 mod inspect;
 mod live;
 mod reader;
-pub mod records;
 mod repair;
 mod scan;
 mod sink;
@@ -42,8 +40,15 @@ pub use live::{LiveError, LiveView};
 pub use reader::{ChannelReport, RunLog, SegmentReport, read_run_log, read_segments};
 pub use repair::{RepairReport, repair_segment};
 pub use scan::verify_segment;
-pub use sink::{PayloadHash, RecordSink};
+pub use sink::PayloadHash;
 pub use writer::{ChannelLayout, LogMetadata, SegmentWriter};
+
+/// The exact payload of a record (`simulation::records`) on its channel:
+/// `serde_json::to_vec(record)`.
+pub fn payload<T: Serialize>(record: &T) -> Vec<u8> {
+    // Records are plain numbers, strings and vectors: serialization cannot fail.
+    serde_json::to_vec(record).expect("a record serializes")
+}
 
 /// Topic of the `/diagnostics` channel.
 pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";

@@ -4,9 +4,9 @@
 //! (`scan`), with a warning saying what was dropped.
 
 use super::decode::{ChannelCounts, Decoded, decode_message};
-use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use super::scan::{Mode, scan_segment};
 use super::{LogError, log_dir, segment_paths};
+use crate::simulation::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,5 +1,6 @@
-//! Where the records of a run go: the [`RecordSink`] trait, implemented by the segment writer
-//! (the log of a run) and by [`PayloadHash`] (the digest the regression goldens keep).
+//! Where the records of a run go: the model's [`RecordSink`] trait is implemented by the
+//! segment writer (the log of a run) and by [`PayloadHash`] (the digest the regression goldens
+//! keep).
 //!
 //! The payload hash covers the squirm channels (`/diagnostics`, `/particles`, `/obstacles`,
 //! `/fields/<name>`) and not the Foxglove channels, which are computed from them. It is blake3
@@ -11,17 +12,8 @@
 
 use std::collections::BTreeMap;
 
-use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, payload};
-use super::{DIAGNOSTICS_TOPIC, FIELDS_TOPIC_PREFIX, OBSTACLES_TOPIC, PARTICLES_TOPIC, RunLog};
-
-/// Receives the records of a run, channel by channel.
-pub trait RecordSink {
-    type Error;
-    fn write_diagnostics(&mut self, record: &DiagnosticsRecord) -> Result<(), Self::Error>;
-    fn write_particles(&mut self, record: &ParticlesRecord) -> Result<(), Self::Error>;
-    fn write_obstacles(&mut self, record: &ObstaclesRecord) -> Result<(), Self::Error>;
-    fn write_field(&mut self, record: &FieldPlaneRecord) -> Result<(), Self::Error>;
-}
+use super::{DIAGNOSTICS_TOPIC, FIELDS_TOPIC_PREFIX, OBSTACLES_TOPIC, PARTICLES_TOPIC, RunLog, payload};
+use crate::simulation::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, RecordSink};
 
 /// The payload hash of the records written to it (module documentation).
 #[derive(Debug, Clone, Default)]

@@ -12,16 +12,15 @@
 //! the run loop calls it at every checkpoint, so a crash loses only messages after the newest
 //! checkpoint, which a resume writes again.
 
-use super::foxglove::{self, PlaneSamples};
+use super::foxglove;
 use super::live::LiveView;
-use super::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, decode_f64s, payload};
-use super::sink::RecordSink;
 use super::{
     ChannelSchema, ChannelSequences, DIAGNOSTICS_SCHEMA, DIAGNOSTICS_TOPIC, FIELD_PLANE_SCHEMA, FIELDS_TOPIC_PREFIX,
     GRID_SCHEMA, GRID_TOPIC_PREFIX, LogError, OBSTACLES_SCHEMA, OBSTACLES_TOPIC, PARTICLES_SCHEMA, PARTICLES_TOPIC,
-    SCENE_TOPIC, SCENE_UPDATE_SCHEMA, log_time_nanoseconds,
+    SCENE_TOPIC, SCENE_UPDATE_SCHEMA, log_time_nanoseconds, payload,
 };
 use crate::geometry::BodyShape;
+use crate::simulation::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord, RecordSink};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
@@ -306,29 +305,24 @@ impl SegmentWriter {
         check.vector("origin", &record.origin);
         check.value("spacing", record.spacing);
         check.finish()?;
-        let samples = self.plane_samples(&topic, record)?;
+        self.check_plane_arrays(&topic, record)?;
         let bytes = payload(record);
         self.emit(&topic, record.step, record.time, &bytes)?;
         if self.layout.foxglove {
             let log_time = self.log_time(&topic, record.step, record.time)?;
-            let grid = foxglove::plane_grid(record, &samples, log_time);
+            let grid = foxglove::plane_grid(record, log_time);
             let grid_topic = format!("{GRID_TOPIC_PREFIX}{}", record.name);
             self.emit(&grid_topic, record.step, record.time, &grid)?;
         }
         Ok(())
     }
 
-    /// Decode and check a plane's arrays.
-    fn plane_samples(&self, topic: &str, record: &FieldPlaneRecord) -> Result<PlaneSamples, LogError> {
+    /// Check that a plane's arrays fit its size and hold finite values only.
+    fn check_plane_arrays(&self, topic: &str, record: &FieldPlaneRecord) -> Result<(), LogError> {
         let expected = record.size[0] as usize * record.size[1] as usize;
-        let mut arrays = Vec::with_capacity(5);
-        for (name, text) in
+        for (name, values) in
             [("u", &record.u), ("v", &record.v), ("w", &record.w), ("p", &record.p), ("solid", &record.solid)]
         {
-            let Some(values) = decode_f64s(text) else {
-                let reason = format!("{name} is not base64 of little-endian f64 values");
-                return Err(self.bad_record(topic, record.step, reason));
-            };
             if values.len() != expected {
                 let reason = format!("{name} holds {} values, size {:?} needs {expected}", values.len(), record.size);
                 return Err(self.bad_record(topic, record.step, reason));
@@ -338,11 +332,8 @@ impl SegmentWriter {
                 check.value(&format!("{name}[{index}]"), values[index]);
             }
             check.finish()?;
-            arrays.push(values);
         }
-        let mut arrays = arrays.into_iter();
-        let mut next = || arrays.next().unwrap_or_default();
-        Ok(PlaneSamples { u: next(), v: next(), w: next(), p: next(), solid: next() })
+        Ok(())
     }
 
     fn bad_record(&self, topic: &str, step: u64, reason: String) -> LogError {

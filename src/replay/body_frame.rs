@@ -4,7 +4,7 @@
 
 use crate::geometry::PeriodicBox;
 use crate::geometry::rotate_inverse;
-use crate::log::records::{ObstacleRecord, ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{ObstacleRecord, ObstaclesRecord, ParticlesRecord};
 
 /// Obstacle and particle frames logged at the same step, in time order (both channels share
 /// the `log_every` cadence; frames of one channel missing from the other are skipped).

@@ -13,11 +13,11 @@
 //! value at r = 0, then averaged over the separations in rings of width one sample spacing. The
 //! FFTs use rustfft's scalar planner, so no CPU-feature choice of kernel can change a bit.
 
-use super::fields::decode_plane;
+use super::fields::check_plane;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::{ReplayError, StatOutput};
-use crate::log::records::FieldPlaneRecord;
+use crate::simulation::records::FieldPlaneRecord;
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlannerScalar};
 use std::sync::Arc;
@@ -97,14 +97,14 @@ impl PlaneTransform {
 /// C_uu from every record of one z plane.
 pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, ReplayError> {
     let first = planes.first().ok_or_else(|| ReplayError::BadData { what: "no field plane samples".into() })?;
-    let first = decode_plane(first)?;
+    let first = check_plane(first)?;
     let [nx, ny] = first.size;
     let spacing = first.spacing;
     let mut transform = PlaneTransform::new(first.size);
     let mut sum = vec![0.0; nx * ny];
     let mut pairs = vec![0.0; nx * ny];
     for record in planes {
-        let plane = decode_plane(record)?;
+        let plane = check_plane(record)?;
         if plane.size != first.size {
             return Err(ReplayError::BadData {
                 what: format!(
@@ -115,8 +115,8 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<VelocityCorrelation, Repla
         }
         let mask: Vec<f64> = (0..plane.u.len()).map(|index| if plane.is_fluid(index) { 1.0 } else { 0.0 }).collect();
         let masked = |values: &[f64]| values.iter().zip(&mask).map(|(value, m)| value * m).collect::<Vec<f64>>();
-        transform.add_autocorrelation(&masked(&plane.u), &mut sum);
-        transform.add_autocorrelation(&masked(&plane.v), &mut sum);
+        transform.add_autocorrelation(&masked(plane.u), &mut sum);
+        transform.add_autocorrelation(&masked(plane.v), &mut sum);
         transform.add_autocorrelation(&mask, &mut pairs);
     }
     // One fluid pair in one frame adds 1/n^2 to `pairs`; less than half of that is FFT round-off

@@ -10,7 +10,7 @@ use super::plot::{Figure, MapPanel};
 use super::table::{Table, number};
 use crate::geometry::BodyShape;
 use crate::geometry::PeriodicBox;
-use crate::log::records::{ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{ObstaclesRecord, ParticlesRecord};
 
 /// The density map.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,4 +1,4 @@
-//! Field planes: which logged plane is the monolayer plane, and decoding one record into arrays.
+//! Field planes: which logged plane is the monolayer plane, and checking one record's layout.
 //! Only planes normal to z are used for the in-plane statistics (C_uu, Eq. 30; PDF of u', Fig. 5;
 //! mean |u|, Fig. 10): x and y are periodic in every run, so the plane is periodic too, as the
 //! FFT autocorrelation of Eq. (30) assumes.
@@ -6,25 +6,25 @@
 use super::ReplayError;
 use crate::config::Config;
 use crate::geometry::Axis;
-use crate::log::records::{FieldPlaneRecord, decode_f64s};
+use crate::simulation::records::FieldPlaneRecord;
 use std::collections::BTreeMap;
 
-/// One decoded z plane: the in-plane velocity components and the solid mask.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlaneSample {
+/// One checked z plane: the in-plane velocity components and the solid mask.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneSample<'a> {
     /// Samples along x and along y.
     pub size: [usize; 2],
     /// Sample spacing.
     pub spacing: f64,
     /// u, row-major with x fastest.
-    pub u: Vec<f64>,
+    pub u: &'a [f64],
     /// v, same layout.
-    pub v: Vec<f64>,
+    pub v: &'a [f64],
     /// Solid mask (1 inside a body), same layout.
-    pub solid: Vec<f64>,
+    pub solid: &'a [f64],
 }
 
-impl PlaneSample {
+impl PlaneSample<'_> {
     /// Whether sample `index` lies in the fluid (cell centre outside every body).
     pub fn is_fluid(&self, index: usize) -> bool {
         self.solid[index] < 0.5
@@ -55,8 +55,8 @@ pub fn monolayer_plane<'a>(
     best.map(|(name, records, _)| (name, records))
 }
 
-/// Decode one z-plane record, checking its layout.
-pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayError> {
+/// One z-plane record's arrays, checking its layout.
+pub fn check_plane(record: &FieldPlaneRecord) -> Result<PlaneSample<'_>, ReplayError> {
     let bad =
         |what: &str| ReplayError::BadData { what: format!("/fields/{} at step {}: {what}", record.name, record.step) };
     if record.normal != Axis::Z {
@@ -70,18 +70,14 @@ pub fn decode_plane(record: &FieldPlaneRecord) -> Result<PlaneSample, ReplayErro
     if !(record.spacing.is_finite() && record.spacing > 0.0) {
         return Err(bad(&format!("spacing {} is not a positive number", record.spacing)));
     }
-    let decode = |name: &str, text: &str| -> Result<Vec<f64>, ReplayError> {
-        let values = decode_f64s(text).ok_or_else(|| bad(&format!("`{name}` is not base64 of f64 values")))?;
+    let check = |name: &str, values: &'_ [f64]| -> Result<(), ReplayError> {
         if values.len() != count {
             return Err(bad(&format!("`{name}` has {} values, size says {count}", values.len())));
         }
-        Ok(values)
+        Ok(())
     };
-    Ok(PlaneSample {
-        size,
-        spacing: record.spacing,
-        u: decode("u", &record.u)?,
-        v: decode("v", &record.v)?,
-        solid: decode("solid", &record.solid)?,
-    })
+    check("u", &record.u)?;
+    check("v", &record.v)?;
+    check("solid", &record.solid)?;
+    Ok(PlaneSample { size, spacing: record.spacing, u: &record.u, v: &record.v, solid: &record.solid })
 }

@@ -11,7 +11,7 @@ use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::PeriodicBox;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 use std::f64::consts::PI;
 
 /// Binning of a distance statistic: rings `[k dr, (k + 1) dr)` up to `max_distance`.

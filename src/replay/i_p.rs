@@ -12,7 +12,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::PeriodicBox;
 use crate::geometry::dot;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 
 /// I_p at ring centres.
 #[derive(Debug, Clone, PartialEq)]

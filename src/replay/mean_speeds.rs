@@ -3,11 +3,11 @@
 //! mean of the spatial (or over-squirmers) mean, against the concentration: the area fraction
 //! N pi a^2 / (L_x L_y) in a monolayer, else the volume fraction N 4/3 pi a^3 / (L_x L_y L_z).
 
-use super::fields::decode_plane;
+use super::fields::check_plane;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::{ReplayError, StatOutput};
-use crate::log::records::{FieldPlaneRecord, ParticlesRecord};
+use crate::simulation::records::{FieldPlaneRecord, ParticlesRecord};
 
 /// The two averages of Fig. 10.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +48,7 @@ pub fn mean_particle_speed(particles: &[ParticlesRecord]) -> f64 {
 pub fn mean_fluid_speed(planes: &[FieldPlaneRecord]) -> Result<f64, ReplayError> {
     let (mut total, mut frames) = (0.0, 0usize);
     for record in planes {
-        let plane = decode_plane(record)?;
+        let plane = check_plane(record)?;
         let (mut sum, mut count) = (0.0, 0usize);
         for index in 0..plane.u.len() {
             if plane.is_fluid(index) {

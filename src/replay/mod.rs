@@ -38,7 +38,7 @@ pub mod trajectory;
 use crate::config::{Config, Confinement};
 use crate::geometry::BodyShape;
 use crate::geometry::PeriodicBox;
-use crate::log::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{DiagnosticsRecord, FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use plot::Figure;
 use statistics::{Content, no_frames, statistic};
 use std::collections::BTreeMap;

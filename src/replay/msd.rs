@@ -11,7 +11,7 @@ use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::PeriodicBox;
-use crate::log::records::ObstaclesRecord;
+use crate::simulation::records::ObstaclesRecord;
 
 /// One lag of the MSD curve.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -25,7 +25,7 @@ use super::table::Table;
 use crate::geometry::BodyShape;
 use crate::geometry::PeriodicBox;
 use crate::geometry::rotate_inverse;
-use crate::log::records::{ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{ObstaclesRecord, ParticlesRecord};
 use std::f64::consts::PI;
 
 /// Angle bins over [0, 2 pi): 10 degrees each.
@@ -89,7 +89,7 @@ pub fn compute(
         force_collision: empty(),
         force_surface: empty(),
     };
-    let body_vectors = |pick: fn(&crate::log::records::ObstacleRecord) -> [f64; 3]| -> Vec<[f64; 3]> {
+    let body_vectors = |pick: fn(&crate::simulation::records::ObstacleRecord) -> [f64; 3]| -> Vec<[f64; 3]> {
         obstacles
             .iter()
             .filter_map(|frame| frame.obstacles.get(index))

@@ -6,7 +6,7 @@ use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::norm;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 
 /// Histogram of |U_p|.
 pub fn compute(particles: &[ParticlesRecord]) -> Histogram {

@@ -4,12 +4,12 @@
 //! left out, as the paper does) and over frames. The table gives sigma' x PDF against u'/sigma'
 //! with the standard Gaussian for reference. Two passes over the records: moments, then counts.
 
-use super::fields::decode_plane;
+use super::fields::check_plane;
 use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::{ReplayError, StatOutput};
-use crate::log::records::FieldPlaneRecord;
+use crate::simulation::records::FieldPlaneRecord;
 use std::f64::consts::PI;
 
 /// Largest |u'/sigma'| binned.
@@ -33,7 +33,7 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<FluctuationPdf, ReplayErro
     // Shifted sums (by the first fluid value) keep the variance accurate for a large mean flow.
     let (mut shift, mut sum, mut sum_squares, mut samples) = (None, 0.0, 0.0, 0u64);
     for record in planes {
-        let plane = decode_plane(record)?;
+        let plane = check_plane(record)?;
         for (index, u) in plane.u.iter().enumerate() {
             if plane.is_fluid(index) {
                 let reference = *shift.get_or_insert(*u);
@@ -53,7 +53,7 @@ pub fn compute(planes: &[FieldPlaneRecord]) -> Result<FluctuationPdf, ReplayErro
     let sigma = (sum_squares / count - mean_shifted * mean_shifted).max(0.0).sqrt();
     if sigma > 0.0 {
         for record in planes {
-            let plane = decode_plane(record)?;
+            let plane = check_plane(record)?;
             for (index, u) in plane.u.iter().enumerate() {
                 if plane.is_fluid(index) {
                     histogram.add((u - mean) / sigma);

@@ -11,7 +11,7 @@ use super::histogram::Histogram;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::PeriodicBox;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 
 /// Neighbours in the bond order.
 pub const NEIGHBOURS: usize = 6;

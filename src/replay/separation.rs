@@ -7,7 +7,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use crate::geometry::PeriodicBox;
 use crate::geometry::norm;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 
 /// Distance and y forces of one pair per frame.
 #[derive(Debug, Clone, PartialEq)]

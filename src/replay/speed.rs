@@ -6,7 +6,7 @@ use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
 use super::trajectory::SQUIRMER_LIMIT;
 use crate::geometry::norm;
-use crate::log::records::ParticlesRecord;
+use crate::simulation::records::ParticlesRecord;
 
 /// Speeds per frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@
 use super::mean_speeds::{mean_fluid_speed, mean_particle_speed};
 use super::{ReplayError, ReplayInput, StatName, TimeWindow, concentration};
 use crate::geometry::PeriodicBox;
-use crate::log::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{FieldPlaneRecord, ObstaclesRecord, ParticlesRecord};
 use serde::Serialize;
 
 /// The records a replay used, after its time window.

@@ -5,7 +5,7 @@ use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::{Table, number};
 use crate::geometry::PeriodicBox;
-use crate::log::records::{ObstaclesRecord, ParticlesRecord};
+use crate::simulation::records::{ObstaclesRecord, ParticlesRecord};
 
 /// At most this many squirmers (the lowest ids) get a trajectory: a paper figure shows one pair,
 /// and all 200 of a suspension over 10^4 frames would be a table of hundreds of megabytes.

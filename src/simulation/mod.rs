@@ -16,6 +16,7 @@
 
 pub mod observe;
 pub mod outputs;
+pub mod records;
 pub mod serialize;
 
 use std::sync::atomic::{AtomicBool, Ordering};

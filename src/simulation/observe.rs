@@ -1,14 +1,14 @@
 //! What the run loop reads off the simulation for the logs: the channel records of
-//! `log::records`, filled from the state through public accessors only.
+//! [`super::records`], filled from the state through public accessors only.
 
 use crate::geometry::{norm, rotate_inverse};
 use crate::grid::{Field, Grid, Location};
-use crate::log::records::{
-    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
-};
 use crate::particles::{Body, BodyKind};
 
 use super::Simulation;
+use super::records::{
+    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord,
+};
 
 pub fn diagnostics(simulation: &Simulation) -> DiagnosticsRecord {
     let flow = simulation.flow_diagnostics();
@@ -220,7 +220,8 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
             let [first, second] = plane.normal.in_plane();
             let size = [grid.cells[first], grid.cells[second]];
             let count = size[0] * size[1];
-            let mut values: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(count));
+            let [mut u, mut v, mut w, mut p, mut solid]: [Vec<f64>; 5] =
+                std::array::from_fn(|_| Vec::with_capacity(count));
             for b in 0..size[1] {
                 for a in 0..size[0] {
                     let mut index = [0; 3];
@@ -237,12 +238,12 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
                         let high = sample(upper);
                         std::array::from_fn(|q| (1.0 - weight) * low[q] + weight * high[q])
                     };
-                    for (quantity, value) in blended.into_iter().enumerate() {
-                        values[quantity].push(value);
+                    for (values, value) in [&mut u, &mut v, &mut w, &mut p].into_iter().zip(blended) {
+                        values.push(value);
                     }
                     let mut point = grid.node_position(Location::Centre, index);
                     point[axis] = coordinate;
-                    values[4].push(if is_solid(simulation, point) { 1.0 } else { 0.0 });
+                    solid.push(if is_solid(simulation, point) { 1.0 } else { 0.0 });
                 }
             }
             let mut origin = grid.node_position(Location::Centre, [0, 0, 0]);
@@ -256,11 +257,11 @@ pub fn field_planes(simulation: &Simulation) -> Vec<FieldPlaneRecord> {
                 size: [size[0] as u32, size[1] as u32],
                 origin,
                 spacing: grid.spacing,
-                u: encode_f64s(&values[0]),
-                v: encode_f64s(&values[1]),
-                w: encode_f64s(&values[2]),
-                p: encode_f64s(&values[3]),
-                solid: encode_f64s(&values[4]),
+                u,
+                v,
+                w,
+                p,
+                solid,
             }
         })
         .collect()

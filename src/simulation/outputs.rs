@@ -3,10 +3,9 @@
 //! outputs through [`OutputSchedule`] into a [`RecordSink`], so the golden payload hash of a case
 //! is the hash of the log the binary writes for it.
 
-use crate::config::Config;
-use crate::log::RecordSink;
-
+use super::records::RecordSink;
 use super::{Simulation, observe};
+use crate::config::Config;
 
 /// The cadences of `[output]`, in steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

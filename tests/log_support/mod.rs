@@ -3,10 +3,10 @@
 #![allow(dead_code)] // each test binary uses a different part of this support module
 
 use squirm::geometry::{Axis, BodyShape};
-use squirm::log::records::{
-    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
-};
 use squirm::log::{ChannelLayout, ChannelSequences, LogMetadata, SegmentWriter};
+use squirm::simulation::records::{
+    DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord,
+};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -160,7 +160,7 @@ pub fn obstacles(step: u64, random: &mut Random) -> ObstaclesRecord {
 
 pub fn field(step: u64, name: &str, normal: Axis, size: [u32; 2], random: &mut Random) -> FieldPlaneRecord {
     let count = (size[0] * size[1]) as usize;
-    let mut array = || encode_f64s(&(0..count).map(|_| random.tricky()).collect::<Vec<_>>());
+    let mut array = || (0..count).map(|_| random.tricky()).collect::<Vec<_>>();
     FieldPlaneRecord {
         step,
         time: time_of(step),

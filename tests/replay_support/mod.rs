@@ -3,9 +3,7 @@
 #![allow(dead_code)]
 
 use squirm::config::{Config, Confinement, CylinderSize, ObstacleConfig, ObstacleMotion, ObstacleShape, WedgeSize};
-use squirm::log::records::{
-    FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord, encode_f64s,
-};
+use squirm::simulation::records::{FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord};
 
 pub use squirm::random::SplitMix64;
 
@@ -80,11 +78,11 @@ pub fn plane(
         size: [size[0] as u32, size[1] as u32],
         origin: [0.5 * spacing, 0.5 * spacing, coordinate],
         spacing,
-        u: encode_f64s(u),
-        v: encode_f64s(v),
-        w: encode_f64s(&zeros),
-        p: encode_f64s(&zeros),
-        solid: encode_f64s(solid),
+        u: u.to_vec(),
+        v: v.to_vec(),
+        w: zeros.clone(),
+        p: zeros,
+        solid: solid.to_vec(),
     }
 }
 
@@ -235,7 +233,7 @@ pub fn synthetic_input(
         }
         input.particles.push(particles_frame(step, time, particles));
         input.obstacles.push(obstacles_frame(step, time, vec![wedge]));
-        input.diagnostics.push(squirm::log::records::DiagnosticsRecord {
+        input.diagnostics.push(squirm::simulation::records::DiagnosticsRecord {
             step,
             time,
             kinetic_energy: 1.0,

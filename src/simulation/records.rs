@@ -1,11 +1,26 @@
-//! The messages of the MCAP channels, one struct per channel, mirroring the JSON Schemas in
-//! `schemas/`. These are plain data: the simulation's observer fills them from the state, the
-//! writer serializes them, and replay decodes them. Vectors are `[f64; 3]`; serde_json with
-//! `float_roundtrip` writes them in shortest round-trip form, so they read back bitwise.
+//! The model's output vocabulary: one record per channel, mirroring the JSON Schemas in
+//! `schemas/`, and the [`RecordSink`] trait they leave the model through. These are plain
+//! numbers: the observer (`observe`) fills them from the state, the log writer serializes them,
+//! and replay reads them back. Vectors are `[f64; 3]`; serde_json with `float_roundtrip` writes
+//! them in shortest round-trip form, so they read back bitwise.
+//!
+//! A field plane holds its samples as `Vec<f64>`; only its serde representation is base64 of
+//! little-endian f64 (as Foxglove's own grid schema has it), so the model never encodes and the
+//! log's readers never decode by hand.
 
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::Axis;
+
+/// Receives the records of a run, channel by channel: the log's segment writer and its payload
+/// hash implement it.
+pub trait RecordSink {
+    type Error;
+    fn write_diagnostics(&mut self, record: &DiagnosticsRecord) -> Result<(), Self::Error>;
+    fn write_particles(&mut self, record: &ParticlesRecord) -> Result<(), Self::Error>;
+    fn write_obstacles(&mut self, record: &ObstaclesRecord) -> Result<(), Self::Error>;
+    fn write_field(&mut self, record: &FieldPlaneRecord) -> Result<(), Self::Error>;
+}
 
 /// `/diagnostics`: global health of the flow at one logged step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -82,8 +97,8 @@ pub struct ObstaclesRecord {
 }
 
 /// `/fields/<name>`: velocity, pressure and solid mask sampled on one plane at its coordinate
-/// (`simulation::observe::field_planes` says how). Arrays are base64 of little-endian f64, row-major with the first in-plane axis
-/// fastest (`index = i + rows_first * j`).
+/// (`simulation::observe::field_planes` says how). Arrays are row-major with the first in-plane
+/// axis fastest (`index = i + rows_first * j`); on the wire each is base64 of little-endian f64.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FieldPlaneRecord {
@@ -103,20 +118,19 @@ pub struct FieldPlaneRecord {
     pub origin: [f64; 3],
     /// Sample spacing (= dx).
     pub spacing: f64,
-    /// Cell-centred velocity components, base64 f64 LE.
-    pub u: String,
-    pub v: String,
-    pub w: String,
-    /// Pressure, base64 f64 LE.
-    pub p: String,
-    /// Solid mask (1 inside a squirmer or obstacle at the sample point, else 0), base64 f64 LE.
-    pub solid: String,
-}
-
-/// The exact payload of a record on its channel: `serde_json::to_vec(record)`.
-pub fn payload<T: Serialize>(record: &T) -> Vec<u8> {
-    // Records are plain numbers, strings and vectors: serialization cannot fail.
-    serde_json::to_vec(record).expect("a record serializes")
+    /// Cell-centred velocity components.
+    #[serde(with = "base64_f64s")]
+    pub u: Vec<f64>,
+    #[serde(with = "base64_f64s")]
+    pub v: Vec<f64>,
+    #[serde(with = "base64_f64s")]
+    pub w: Vec<f64>,
+    /// Pressure.
+    #[serde(with = "base64_f64s")]
+    pub p: Vec<f64>,
+    /// Solid mask (1 inside a squirmer or obstacle at the sample point, else 0).
+    #[serde(with = "base64_f64s")]
+    pub solid: Vec<f64>,
 }
 
 /// Field arrays travel as base64 of little-endian f64 (as Foxglove's own grid schema does).
@@ -130,11 +144,25 @@ pub fn encode_f64s(values: &[f64]) -> String {
 }
 
 /// Inverse of [`encode_f64s`]; `None` when the text is not base64 of a whole number of f64.
-pub fn decode_f64s(text: &str) -> Option<Vec<f64>> {
+fn decode_f64s(text: &str) -> Option<Vec<f64>> {
     use base64::Engine;
     let bytes = base64::engine::general_purpose::STANDARD.decode(text).ok()?;
     if !bytes.len().is_multiple_of(8) {
         return None;
     }
     Some(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("chunk of 8"))).collect())
+}
+
+/// The serde representation of a field array: a base64 string of its little-endian f64 bytes.
+mod base64_f64s {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(values: &[f64], serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&super::encode_f64s(values))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D::Error> {
+        let text = String::deserialize(deserializer)?;
+        super::decode_f64s(&text).ok_or_else(|| serde::de::Error::custom("not base64 of little-endian f64 values"))
+    }
 }
