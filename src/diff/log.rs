@@ -16,7 +16,6 @@ use crate::simulation::records::{
     DiagnosticsRecord, FieldPlaneRecord, ObstacleRecord, ObstaclesRecord, ParticleRecord, ParticlesRecord,
 };
 
-use super::DiffError;
 use super::compare::{Instance, QuantitySummary, Site, Tolerance, max_magnitude};
 
 /// Steps that one run logged on a channel and the other did not.
@@ -80,12 +79,7 @@ impl LogDiff {
 /// Compare two logs.
 /// `box_volume`, when the configurations give it (the same in both), sets the scale of the
 /// box-mean velocity (see [`diagnostics`]).
-pub fn compare_logs(
-    a: &RunLog,
-    b: &RunLog,
-    tolerance: Tolerance,
-    box_volume: Option<f64>,
-) -> Result<LogDiff, DiffError> {
+pub fn compare_logs(a: &RunLog, b: &RunLog, tolerance: Tolerance, box_volume: Option<f64>) -> LogDiff {
     let mut channels = vec![
         channel(
             PARTICLES_TOPIC,
@@ -93,33 +87,24 @@ pub fn compare_logs(
             &b.particles,
             |r| r.step,
             &PARTICLE_QUANTITIES,
-            |q, x, y| {
-                particles(q, tolerance, x, y);
-                Ok(())
-            },
-        )?,
+            |q, x, y| particles(q, tolerance, x, y),
+        ),
         channel(
             OBSTACLES_TOPIC,
             &a.obstacles,
             &b.obstacles,
             |r| r.step,
             &OBSTACLE_QUANTITIES,
-            |q, x, y| {
-                obstacles(q, tolerance, x, y);
-                Ok(())
-            },
-        )?,
+            |q, x, y| obstacles(q, tolerance, x, y),
+        ),
         channel(
             DIAGNOSTICS_TOPIC,
             &a.diagnostics,
             &b.diagnostics,
             |r| r.step,
             &DIAGNOSTIC_QUANTITIES,
-            |q, x, y| {
-                diagnostics(q, tolerance, x, y, box_volume);
-                Ok(())
-            },
-        )?,
+            |q, x, y| diagnostics(q, tolerance, x, y, box_volume),
+        ),
     ];
     let empty = Vec::new();
     let names: std::collections::BTreeSet<&String> = a.fields.keys().chain(b.fields.keys()).collect();
@@ -133,11 +118,8 @@ pub fn compare_logs(
             in_b,
             |r| r.step,
             &FIELD_QUANTITIES,
-            |q, x, y| {
-                field_plane(q, tolerance, x, y);
-                Ok(())
-            },
-        )?);
+            |q, x, y| field_plane(q, tolerance, x, y),
+        ));
     }
     // A channel neither log has (`/obstacles` of a run without obstacles) is no finding.
     channels.retain(|channel| channel.common_steps > 0 || channel.differs());
@@ -159,7 +141,7 @@ pub fn compare_logs(
             quantity: quantity.quantity.clone(),
             instance: instance.clone(),
         });
-    Ok(LogDiff { channels, first })
+    LogDiff { channels, first }
 }
 
 /// Pair the records of one channel by step (both lists are sorted by step, one per step) and
@@ -170,15 +152,15 @@ fn channel<T>(
     b: &[T],
     step: impl Fn(&T) -> u64,
     quantities: &[&str],
-    mut compare: impl FnMut(&mut [QuantitySummary], &T, &T) -> Result<(), DiffError>,
-) -> Result<ChannelDiff, DiffError> {
+    mut compare: impl FnMut(&mut [QuantitySummary], &T, &T),
+) -> ChannelDiff {
     let mut summaries: Vec<QuantitySummary> = quantities.iter().map(|q| QuantitySummary::new(topic, q)).collect();
     let (mut only_a, mut only_b) = (Vec::new(), Vec::new());
     let (mut i, mut j, mut common) = (0, 0, 0);
     while i < a.len() || j < b.len() {
         match (a.get(i).map(&step), b.get(j).map(&step)) {
             (Some(x), Some(y)) if x == y => {
-                compare(&mut summaries, &a[i], &b[j])?;
+                compare(&mut summaries, &a[i], &b[j]);
                 common += 1;
                 i += 1;
                 j += 1;
@@ -198,13 +180,13 @@ fn channel<T>(
             (None, None) => unreachable!("the loop runs while either list has records"),
         }
     }
-    Ok(ChannelDiff {
+    ChannelDiff {
         topic: topic.to_string(),
         common_steps: common,
         only_in_a: StepSet::of(&only_a),
         only_in_b: StepSet::of(&only_b),
         quantities: summaries,
-    })
+    }
 }
 
 const DIAGNOSTIC_QUANTITIES: [&str; 6] =

@@ -217,7 +217,7 @@ fn compare_logs(
     let unreadable = |e: crate::log::LogError| DiffError::Unreadable(e.to_string());
     let (a, b) = (a.map_err(unreadable)?, b.map_err(unreadable)?);
     report.warnings.extend(a.warnings.iter().chain(&b.warnings).cloned());
-    report.log = Some(log::compare_logs(&a, &b, tolerance, box_volume)?);
+    report.log = Some(log::compare_logs(&a, &b, tolerance, box_volume));
     Ok(())
 }
 
