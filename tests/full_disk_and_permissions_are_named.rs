@@ -15,24 +15,7 @@ use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::cli::stderr;
-
-const TINY: &str = "\
-[domain]
-length = [8.0, 8.0, 8.0]
-cells = [16, 16, 16]
-boundary = [\"periodic\", \"periodic\", \"periodic\"]
-[time]
-dt = 0.01
-steps = 20
-[[squirmers.list]]
-position = [4.0, 4.0, 4.0]
-orientation = [0.0, 0.0, 1.0]
-[output]
-log_every = 2
-field_every = 10
-checkpoint_every = 10
-";
+use common::cli::{TINY_RUN, stderr};
 
 const NOBODY: u32 = 65534;
 
@@ -57,7 +40,7 @@ fn run_on_a_full_disk(dir: &Path, size: &str) -> Output {
     let mount = dir.join("disk");
     std::fs::create_dir_all(&mount).unwrap();
     let config = dir.join("tiny.toml");
-    std::fs::write(&config, TINY).unwrap();
+    std::fs::write(&config, TINY_RUN).unwrap();
     let script = format!(
         "mount -t tmpfs -o size={size} none '{}' && exec '{}' run '{}' --out '{}/run' --quiet",
         mount.display(),
@@ -106,7 +89,7 @@ fn a_denied_permission_names_the_file_and_the_os_error() {
     let dir = common::Scratch::new("permission", "denied");
     std::fs::create_dir_all(&*dir).unwrap();
     let config = dir.join("tiny.toml");
-    std::fs::write(&config, TINY).unwrap();
+    std::fs::write(&config, TINY_RUN).unwrap();
     if running_as_root() {
         std::os::unix::fs::chown(&*dir, Some(NOBODY), Some(NOBODY)).unwrap();
         std::os::unix::fs::chown(&config, Some(NOBODY), Some(NOBODY)).unwrap();

@@ -9,30 +9,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::cli::{assert_one_error, assert_usage_error, squirm, stderr};
-
-const TINY: &str = "\
-[domain]
-length = [8.0, 8.0, 8.0]
-cells = [16, 16, 16]
-boundary = [\"periodic\", \"periodic\", \"periodic\"]
-[time]
-dt = 0.01
-steps = 20
-[[squirmers.list]]
-position = [4.0, 4.0, 4.0]
-orientation = [0.0, 0.0, 1.0]
-[output]
-log_every = 2
-field_every = 10
-checkpoint_every = 10
-";
+use common::cli::{TINY_RUN, assert_one_error, assert_usage_error, squirm, stderr};
 
 /// A scratch folder holding `tiny.toml`; returns (folder, config path).
 fn setup(name: &str) -> (PathBuf, String) {
     let dir = common::cli::scratch("misuse", name);
     let config = dir.join("tiny.toml");
-    std::fs::write(&config, TINY).unwrap();
+    std::fs::write(&config, TINY_RUN).unwrap();
     (dir, config.to_string_lossy().into_owned())
 }
 
@@ -225,7 +208,7 @@ fn absurd_requests_that_hung_are_refused_at_once() {
     let crowd = ["squirmers.list=[]", "squirmers.random.count=1000000"];
     assert_refused_at_once(&dir, &config, &crowd, "densest packing");
     assert_refused_at_once(&dir, &config, &["time.collision_substeps=4000000000"], "time.collision_substeps");
-    let mut planes = String::from(TINY);
+    let mut planes = String::from(TINY_RUN);
     for index in 0..50_000 {
         planes.push_str(&format!("[[output.planes]]\nname = \"p{index}\"\nnormal = \"z\"\ncoordinate = 4.0\n"));
     }

@@ -3,6 +3,25 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+/// A run small enough for the misuse tests: one squirmer on 16^3 cells, 20 steps, logging every
+/// 2 and checkpointing every 10.
+pub const TINY_RUN: &str = "\
+[domain]
+length = [8.0, 8.0, 8.0]
+cells = [16, 16, 16]
+boundary = [\"periodic\", \"periodic\", \"periodic\"]
+[time]
+dt = 0.01
+steps = 20
+[[squirmers.list]]
+position = [4.0, 4.0, 4.0]
+orientation = [0.0, 0.0, 1.0]
+[output]
+log_every = 2
+field_every = 10
+checkpoint_every = 10
+";
+
 pub fn squirm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
 }
