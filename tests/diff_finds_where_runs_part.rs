@@ -5,8 +5,12 @@
 //! segments compare alone; bad usage is one `error:` line and exit 2; neither folder is ever
 //! modified.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use common::cli::{files_under, squirm};
 
 /// Two squirmers side by side, swimming along y, with a surface gap of 0.75 = 1.5 cells: in
 /// contact with the default collision range (2 cells), apart with a range of 1 cell.
@@ -30,18 +34,12 @@ field_every = 5
 checkpoint_every = 5
 "#;
 
-fn squirm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squirm")).args(args).output().expect("run squirm")
-}
-
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("squirm-diff-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::cli::scratch("diff", name);
     std::fs::write(dir.join("pair.toml"), PAIR).unwrap();
     dir
 }
@@ -61,24 +59,6 @@ fn diff(a: &Path, b: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["diff", a.to_str().unwrap(), b.to_str().unwrap()];
     args.extend_from_slice(extra);
     squirm(&args)
-}
-
-/// Every file under `dir` with its bytes, sorted: to show that diff writes nothing.
-fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut pending = vec![dir.to_path_buf()];
-    while let Some(folder) = pending.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                pending.push(path);
-            } else {
-                files.push((path.clone(), std::fs::read(&path).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -107,12 +87,12 @@ fn a_rerun_and_another_thread_count_are_identical_and_nothing_is_written() {
     let first = run(&dir, "first", &["--threads", "2"]);
     let rerun = run(&dir, "rerun", &["--threads", "2"]);
     let one_thread = run(&dir, "one_thread", &["--threads", "1"]);
-    let before = (snapshot(&first), snapshot(&rerun));
+    let before = (files_under(&first), files_under(&rerun));
     let output = diff(&first, &rerun, &[]);
     assert_identical(&output);
     assert!(text(&output.stderr).is_empty(), "{}", text(&output.stderr));
     assert!(text(&output.stdout).contains("checkpoint step 10: velocity.u: bitwise equal"));
-    assert_eq!((snapshot(&first), snapshot(&rerun)), before, "diff must not modify either folder");
+    assert_eq!((files_under(&first), files_under(&rerun)), before, "diff must not modify either folder");
     assert_identical(&diff(&first, &one_thread, &[]));
     let report = json(&diff(&first, &one_thread, &["--json"]));
     assert_eq!(report["identical"], true);

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::cli::{TINY_RUN, assert_one_error, assert_usage_error, squirm, stderr};
+use common::cli::{TINY_RUN, assert_one_error, assert_usage_error, files_under, squirm, stderr};
 
 /// A scratch folder holding `tiny.toml`; returns (folder, config path).
 fn setup(name: &str) -> (PathBuf, String) {
@@ -32,20 +32,7 @@ fn succeeded(output: std::process::Output) -> std::process::Output {
 
 /// Every file under `dir` with its bytes, the lock file aside (it names the last holder).
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut pending = vec![dir.to_path_buf()];
-    while let Some(folder) = pending.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                pending.push(path);
-            } else if path.file_name().unwrap() != "squirm.lock" {
-                files.push((path.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&path).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
+    files_under(dir).into_iter().filter(|(path, _)| path.file_name().unwrap() != "squirm.lock").collect()
 }
 
 fn spawn(args: &[&str]) -> Child {

@@ -1,6 +1,6 @@
 //! Running the real binary in temporary folders, and the contract's shape of an error.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// A run small enough for the misuse tests: one squirmer on 16^3 cells, 20 steps, logging every
@@ -52,4 +52,23 @@ pub fn assert_one_error(output: &Output, code: i32, needle: &str) {
 /// Exit code 2 and exactly one `error:` line that mentions `needle`.
 pub fn assert_usage_error(output: &Output, needle: &str) {
     assert_one_error(output, 2, needle);
+}
+
+/// Every file under `dir`, by its path relative to `dir`, with its bytes, sorted: to show that a
+/// command left a folder as it was.
+pub fn files_under(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut pending = vec![dir.to_path_buf()];
+    while let Some(folder) = pending.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path);
+            } else {
+                files.push((path.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
 }
