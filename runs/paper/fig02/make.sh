@@ -19,7 +19,7 @@ for re in 0.1 1.0; do
 done
 for re in 0.1 1.0; do
   for beta in -3 3; do
-    echo "Re $re beta $beta: centre distance at t = 0, 2, 5, 10:"
+    echo "Re $re beta $beta: centre distance at t = 0.05 (the first logged step), 2, 5, 10:"
     awk -F, 'NR == 1 { next } { t = $1 + 0 } t == 0.05 || t == 2 || t == 5 || t == 10 { print "  t", $1, "d", $2 }' \
       $O/re$re/beta$beta/stats/separation.csv
   done
