@@ -120,41 +120,37 @@ fn squirmers() {
 /// Checkpoint write and read throughput for 128^3 cells with 200 squirmers in a monolayer.
 fn checkpoints() {
     use squirm::checkpoint;
-    use squirm::checkpoint::state_hash;
-    use squirm::simulation::serialize::state_parts;
+    use squirm::checkpoint::state_hash_of;
+    use squirm::simulation::serialize::write_parts;
     let text = "[domain]\nlength = [51.2, 51.2, 51.2]\ncells = [128, 128, 128]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\ninitial = \"taylor-green\"\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n";
     let mut simulation = Simulation::new(&config(text)).unwrap();
     simulation.step().unwrap();
     let directory = std::env::temp_dir().join(format!("squirm-bench-checkpoint-{}", std::process::id()));
+    let state = &simulation.state;
     let clock = Instant::now();
-    let parts = state_parts(&simulation.state);
-    let serialized = clock.elapsed();
-    let borrowed: Vec<(&str, &[u8])> = parts.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-    let raw: usize = borrowed.iter().map(|(_, b)| b.len()).sum();
-    let clock = Instant::now();
-    state_hash(borrowed.iter().copied());
+    state_hash_of(state);
     let hashed = clock.elapsed();
     let clock = Instant::now();
-    let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, "bench", &borrowed);
-    let encoded = clock.elapsed();
-    let clock = Instant::now();
-    let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes).unwrap();
+    let path =
+        checkpoint::write_atomic(&directory, state.step, state.time, "bench", |sink| write_parts(state, sink)).unwrap();
     let written = clock.elapsed();
     let clock = Instant::now();
-    checkpoint::read(&path).unwrap();
+    let loaded = checkpoint::read(&path).unwrap();
     let read = clock.elapsed();
+    let file_bytes = std::fs::metadata(&path).unwrap().len();
     let _ = std::fs::remove_dir_all(&directory);
+    let raw: u64 = loaded.header.parts.iter().map(|part| part.length).sum();
     let cells = simulation.grid.cell_count() as f64;
-    let mb = raw as f64 / 1e6;
-    let rate = |d: Duration| mb / d.as_secs_f64();
+    let rate = |d: Duration| raw as f64 / 1e6 / d.as_secs_f64();
     println!("| quantity | value |");
     println!("|---|---|");
     println!("| state bytes | {raw} ({:.1} per cell) |", raw as f64 / cells);
-    println!("| file bytes | {} ({:.1} per cell) |", bytes.len(), bytes.len() as f64 / cells);
-    println!("| serialize | {:.0} MB/s |", rate(serialized));
-    println!("| blake3 state hash | {:.0} MB/s |", rate(hashed));
-    println!("| encode (part digests, state hash, zstd level 3) | {:.0} MB/s |", rate(encoded));
-    println!("| atomic write (fsync, rename) | {:.0} MB/s |", rate(written));
+    println!("| file bytes | {file_bytes} ({:.1} per cell) |", file_bytes as f64 / cells);
+    println!("| blake3 state hash (streamed) | {:.0} MB/s |", rate(hashed));
+    println!(
+        "| write (streamed: digests, zstd level 3, scratch file, copy, fsync, rename) | {:.0} MB/s |",
+        rate(written)
+    );
     println!("| read and verify | {:.0} MB/s |", rate(read));
 }
 

@@ -5,21 +5,24 @@ mod common;
 
 use std::path::Path;
 
-use common::load_case;
+use common::{Scratch, load_case};
 use squirm::checkpoint::{self, FORMAT_VERSION};
 use squirm::random::SplitMix64;
 use squirm::simulation::Simulation;
-use squirm::simulation::serialize::state_parts;
+use squirm::simulation::serialize::write_parts;
 
+/// The bytes of a checkpoint file as the run writes it (streamed through the digests and zstd
+/// into a scratch file, then behind the header), after 3 steps.
 fn real_checkpoint() -> Vec<u8> {
     let config = load_case("runs/regression/monolayer_wedge.toml", &[]);
     let mut simulation = Simulation::new(&config).unwrap();
     for _ in 0..3 {
         simulation.step().unwrap();
     }
-    let parts = state_parts(&simulation.state);
-    let borrowed: Vec<(&str, &[u8])> = parts.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-    checkpoint::encode(3, simulation.state.time, "config", &borrowed)
+    let directory = Scratch::new("corruption", &format!("{:?}", std::thread::current().id()));
+    let state = &simulation.state;
+    let path = checkpoint::write_atomic(&directory, 3, state.time, "config", |sink| write_parts(state, sink)).unwrap();
+    std::fs::read(path).unwrap()
 }
 
 #[test]

@@ -60,7 +60,7 @@ fn restored_run_continues_bitwise() {
         let parts: Vec<(String, Vec<u8>)> =
             state_parts(&first_half.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
         drop(first_half);
-        let mut resumed = restore(&config, &parts).expect("restore");
+        let mut resumed = restore(&config, parts).expect("restore");
         run_and_hash(&mut resumed, 10, &mut ignored);
         assert_same_state(&straight, &resumed);
     }
@@ -73,6 +73,6 @@ fn restore_refuses_a_state_of_another_configuration() {
     let parts: Vec<(String, Vec<u8>)> =
         state_parts(&simulation.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
     let other = load_case(CASES[0], &["domain.cells=[32,32,8]"]);
-    let error = restore(&other, &parts).err().expect("must refuse");
+    let error = restore(&other, parts).err().expect("must refuse");
     assert!(error.contains("shape") || error.contains("bodies"), "{error}");
 }

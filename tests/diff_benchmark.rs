@@ -124,8 +124,12 @@ fn write_run(dir: &Path, perturbed: bool) {
         ("bodies", &bodies),
         ("log_sequences", &sequences),
     ];
-    let bytes = squirm::checkpoint::encode(FRAMES, FRAMES as f64 * 0.002, "benchmark", &parts);
-    squirm::checkpoint::write_atomic(&dir.join("checkpoints"), FRAMES, &bytes).unwrap();
+    squirm::checkpoint::write_atomic(&dir.join("checkpoints"), FRAMES, FRAMES as f64 * 0.002, "benchmark", |sink| {
+        for (name, bytes) in parts {
+            sink.part(name, bytes);
+        }
+    })
+    .unwrap();
 }
 
 #[test]

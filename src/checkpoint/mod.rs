@@ -1,17 +1,19 @@
 //! Hashed checkpoint files (layout in `schemas/checkpoint.md`): magic, format version, a JSON
 //! header (step, time, configuration hash, state hash, part table, lengths) and its blake3
-//! digest, then the zstd-compressed canonical state parts. Writing is atomic (temporary file in the same folder,
-//! fsync, rename, fsync of the folder); reading checks magic, version and lengths before it
-//! allocates, and the hash of every part before anything is used.
+//! digest, then the zstd-compressed canonical state parts. Writing streams the state through the
+//! digests and the compressor a piece at a time (no copy of the state in memory) and is atomic
+//! (temporary file in the same folder, fsync, rename, fsync of the folder); reading checks
+//! magic, version and lengths before it allocates, and the hash of every part before anything
+//! is used.
 
 use std::fs;
-use std::io::{Read, Write};
+use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::simulation::State;
-use crate::simulation::serialize::state_parts;
+use crate::simulation::serialize::{PartSink, write_parts};
 
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"SQRMCKPT";
@@ -89,75 +91,211 @@ pub fn path_of(run_dir: &Path, step: u64) -> PathBuf {
 
 /// The state hash, the one number that says two runs are in the same state: what `squirm hash`
 /// prints, what a checkpoint header carries and what `runs/regression/golden.json` keeps. It
-/// is blake3 over the canonical parts of the model state (`simulation::serialize::state_parts`:
+/// is blake3 over the canonical parts of the model state (`simulation::serialize::write_parts`:
 /// clock, velocity, pressure, previous convection, bodies) in order, each fed as its name, its
-/// length (u64 LE) and its bytes; a [`LOG_SEQUENCES_PART`] among `parts` is left out, so the
-/// hash does not depend on what was logged, and that part is covered by its own digest.
+/// length (u64 LE) and its bytes; a [`LOG_SEQUENCES_PART`] is left out, so the hash does not
+/// depend on what was logged, and that part is covered by its own digest.
+#[derive(Default)]
+pub struct StateHasher {
+    hasher: blake3::Hasher,
+    skipping: bool,
+}
+
+impl StateHasher {
+    pub fn finalize(&self) -> blake3::Hash {
+        self.hasher.finalize()
+    }
+}
+
+impl PartSink for StateHasher {
+    fn begin_part(&mut self, name: &str, length: u64) {
+        self.skipping = name == LOG_SEQUENCES_PART;
+        if !self.skipping {
+            self.hasher.update(name.as_bytes());
+            self.hasher.update(&length.to_le_bytes());
+        }
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        if !self.skipping {
+            self.hasher.update(bytes);
+        }
+    }
+}
+
+/// The state hash ([`StateHasher`]) of parts held in memory.
 pub fn state_hash<'a>(parts: impl IntoIterator<Item = (&'a str, &'a [u8])>) -> blake3::Hash {
-    let mut hasher = blake3::Hasher::new();
-    for (name, bytes) in parts.into_iter().filter(|(name, _)| *name != LOG_SEQUENCES_PART) {
-        hasher.update(name.as_bytes());
-        hasher.update(&(bytes.len() as u64).to_le_bytes());
-        hasher.update(bytes);
+    let mut hasher = StateHasher::default();
+    for (name, bytes) in parts {
+        hasher.part(name, bytes);
     }
     hasher.finalize()
 }
 
 /// The state hash of a state, as hex.
 pub fn state_hash_of(state: &State) -> String {
-    let parts = state_parts(state);
-    state_hash(parts.iter().map(|(name, bytes)| (*name, bytes.as_slice()))).to_hex().to_string()
+    let mut hasher = StateHasher::default();
+    write_parts(state, &mut hasher);
+    hasher.finalize().to_hex().to_string()
 }
 
-/// Serialize to bytes (header + compressed body); the header's state hash is computed here.
-pub fn encode(step: u64, time: f64, config_hash: &str, parts: &[(&str, &[u8])]) -> Vec<u8> {
-    // The parts go through one zstd stream instead of being concatenated first: a copy of the
-    // whole state (56 bytes per cell) less at the peak of a run (issue 13).
-    let mut encoder = zstd::stream::write::Encoder::new(Vec::new(), ZSTD_LEVEL).expect("zstd encoder");
-    let entries = parts
-        .iter()
-        .map(|(name, bytes)| {
-            encoder.write_all(bytes).expect("in-memory zstd compression does not fail");
-            PartEntry {
-                name: (*name).to_string(),
-                length: bytes.len() as u64,
-                blake3: blake3::hash(bytes).to_hex().to_string(),
-            }
+/// Passes bytes on to `inner`, counting and hashing them.
+struct HashingWriter<W> {
+    inner: W,
+    hasher: blake3::Hasher,
+    length: u64,
+}
+
+impl<W: Write> Write for HashingWriter<W> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let written = self.inner.write(bytes)?;
+        self.hasher.update(&bytes[..written]);
+        self.length += written as u64;
+        Ok(written)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// The header's account of a body: the part table, the state hash, the compressed length and
+/// digest, all taken while the parts stream through [`BodyWriter`].
+struct BodySummary {
+    parts: Vec<PartEntry>,
+    state_hash: String,
+    compressed_length: u64,
+    compressed_blake3: String,
+}
+
+/// Compresses the parts streamed into it (one zstd frame of their concatenation) into `W`,
+/// digesting every part, the state and the compressed bytes on the way. The first I/O error is
+/// kept and returned by [`BodyWriter::finish`] (a sink cannot fail mid-part).
+struct BodyWriter<W: Write> {
+    encoder: zstd::stream::write::Encoder<'static, HashingWriter<W>>,
+    parts: Vec<PartEntry>,
+    part_hasher: blake3::Hasher,
+    part_written: u64,
+    state_hasher: StateHasher,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> BodyWriter<W> {
+    fn new(inner: W) -> std::io::Result<Self> {
+        let sink = HashingWriter { inner, hasher: blake3::Hasher::new(), length: 0 };
+        Ok(Self {
+            encoder: zstd::stream::write::Encoder::new(sink, ZSTD_LEVEL)?,
+            parts: Vec::new(),
+            part_hasher: blake3::Hasher::new(),
+            part_written: 0,
+            state_hasher: StateHasher::default(),
+            error: None,
         })
-        .collect();
-    let body = encoder.finish().expect("in-memory zstd compression does not fail");
-    let header = Header {
-        step,
-        time,
-        config_hash: config_hash.to_string(),
-        state_hash: state_hash(parts.iter().copied()).to_hex().to_string(),
-        parts: entries,
-        compressed_length: body.len() as u64,
-        compressed_blake3: blake3::hash(&body).to_hex().to_string(),
-        squirm_version: env!("CARGO_PKG_VERSION").to_string(),
-    };
-    let header_bytes = serde_json::to_vec(&header).expect("header serializes");
-    let mut prefix = Vec::with_capacity(16 + header_bytes.len() + 32);
+    }
+
+    /// Seal the open part's entry with its digest.
+    fn close_part(&mut self) {
+        if let Some(entry) = self.parts.last_mut()
+            && entry.blake3.is_empty()
+        {
+            assert_eq!(self.part_written, entry.length, "state part `{}` announced another length", entry.name);
+            entry.blake3 = self.part_hasher.finalize().to_hex().to_string();
+            self.part_hasher.reset();
+            self.part_written = 0;
+        }
+    }
+
+    fn finish(mut self) -> std::io::Result<(BodySummary, W)> {
+        self.close_part();
+        if let Some(error) = self.error {
+            return Err(error);
+        }
+        let sink = self.encoder.finish()?;
+        let summary = BodySummary {
+            parts: self.parts,
+            state_hash: self.state_hasher.finalize().to_hex().to_string(),
+            compressed_length: sink.length,
+            compressed_blake3: sink.hasher.finalize().to_hex().to_string(),
+        };
+        Ok((summary, sink.inner))
+    }
+}
+
+impl<W: Write> PartSink for BodyWriter<W> {
+    fn begin_part(&mut self, name: &str, length: u64) {
+        self.close_part();
+        self.parts.push(PartEntry { name: name.to_string(), length, blake3: String::new() });
+        self.state_hasher.begin_part(name, length);
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        self.part_hasher.update(bytes);
+        self.part_written += bytes.len() as u64;
+        self.state_hasher.write(bytes);
+        if self.error.is_none()
+            && let Err(error) = self.encoder.write_all(bytes)
+        {
+            self.error = Some(error);
+        }
+    }
+}
+
+/// Magic, version, header length, the header and its digest: what precedes the body.
+fn prefix(header: &Header) -> Vec<u8> {
+    let header_bytes = serde_json::to_vec(header).expect("header serializes");
+    let mut prefix = Vec::with_capacity(16 + header_bytes.len() + HEADER_DIGEST_BYTES);
     prefix.extend_from_slice(MAGIC);
     prefix.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     prefix.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
     prefix.extend_from_slice(&header_bytes);
     prefix.extend_from_slice(blake3::hash(&header_bytes).as_bytes());
-    // The prefix goes in front of the body in the body's own buffer, not into a second copy of
-    // the compressed state.
-    let mut out = body;
-    out.splice(0..0, prefix);
-    out
+    prefix
 }
 
-/// Write atomically into `directory`; returns the final path.
-pub fn write_atomic(directory: &Path, step: u64, bytes: &[u8]) -> Result<PathBuf, CheckpointError> {
+/// Write the checkpoint of `step` atomically into `directory`, the parts coming from
+/// `write_parts` (the state's, then [`LOG_SEQUENCES_PART`]); returns the final path.
+///
+/// The header comes first in the file but holds the body's length and digest, known only once
+/// the body is compressed: the body goes into a scratch file, unlinked as soon as it is open
+/// (a crash leaves nothing of it; its errors name the temporary file it is part of), then is
+/// copied behind the header in the kernel. So neither the state nor its compressed form is
+/// held in memory (issue 13), and the bytes are those the in-memory writer made before.
+pub fn write_atomic(
+    directory: &Path,
+    step: u64,
+    time: f64,
+    config_hash: &str,
+    write_parts: impl FnOnce(&mut dyn PartSink),
+) -> Result<PathBuf, CheckpointError> {
     fs::create_dir_all(directory).map_err(io(directory))?;
     let path = directory.join(file_name(step));
     let temporary = directory.join(format!(".{}.tmp", file_name(step)));
+    let scratch = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&temporary)
+        .and_then(|file| fs::remove_file(&temporary).map(|()| file))
+        .map_err(io(&temporary))?;
+    let mut body = BodyWriter::new(scratch).map_err(io(&temporary))?;
+    write_parts(&mut body);
+    let (summary, mut scratch) = body.finish().map_err(io(&temporary))?;
+    let header = Header {
+        step,
+        time,
+        config_hash: config_hash.to_string(),
+        state_hash: summary.state_hash,
+        parts: summary.parts,
+        compressed_length: summary.compressed_length,
+        compressed_blake3: summary.compressed_blake3,
+        squirm_version: env!("CARGO_PKG_VERSION").to_string(),
+    };
     {
         let mut file = fs::File::create(&temporary).map_err(io(&temporary))?;
-        file.write_all(bytes).map_err(io(&temporary))?;
+        file.write_all(&prefix(&header)).map_err(io(&temporary))?;
+        scratch.rewind().map_err(io(&temporary))?;
+        let copied = std::io::copy(&mut scratch, &mut file).map_err(io(&temporary))?;
+        if copied != header.compressed_length {
+            return Err(corrupt(&temporary, format!("copied {copied} of {} body bytes", header.compressed_length)));
+        }
         file.sync_all().map_err(io(&temporary))?;
     }
     fs::rename(&temporary, &path).map_err(io(&path))?;
@@ -178,6 +316,8 @@ pub fn read_header(path: &Path) -> Result<Header, CheckpointError> {
 
 /// Bytes of the blake3 digest that follows the header.
 const HEADER_DIGEST_BYTES: usize = 32;
+/// Most bytes a part's buffer grows by at a time while it is decompressed.
+const DECODE_STEP_BYTES: u64 = 1 << 26;
 
 fn check_prefix(path: &Path, prefix: &[u8; 16]) -> Result<u32, CheckpointError> {
     if &prefix[..8] != MAGIC {
@@ -234,27 +374,34 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
     if blake3::hash(body).to_hex().as_str() != header.compressed_blake3 {
         return Err(corrupt(path, "compressed state does not match its digest"));
     }
-    let raw_length: u64 = header.parts.iter().map(|p| p.length).fold(0u64, |sum, l| sum.saturating_add(l));
-    // Stream the decompression, reading at most the declared length plus one byte, so a forged
-    // length never allocates more than the data really holds.
-    let mut raw = Vec::new();
-    zstd::stream::read::Decoder::new(body)
-        .map_err(io(path))?
-        .take(raw_length.saturating_add(1))
-        .read_to_end(&mut raw)
-        .map_err(|e| corrupt(path, format!("compressed state is damaged ({e})")))?;
-    if raw.len() as u64 != raw_length {
-        return Err(corrupt(path, format!("state holds {} bytes, the header says {raw_length}", raw.len())));
-    }
+    // Decompress part by part, each read in bounded steps up to its declared length, so a
+    // forged length allocates at most one step more than the data really holds.
+    let mut decoder = zstd::stream::read::Decoder::new(body).map_err(io(path))?;
+    let damaged = |e: std::io::Error| corrupt(path, format!("compressed state is damaged ({e})"));
     let mut parts = Vec::with_capacity(header.parts.len());
-    let mut offset = 0usize;
     for entry in &header.parts {
-        let part = raw[offset..offset + entry.length as usize].to_vec();
-        offset += entry.length as usize;
+        let mut part = Vec::new();
+        while (part.len() as u64) < entry.length {
+            let step = (entry.length - part.len() as u64).min(DECODE_STEP_BYTES) as usize;
+            part.reserve_exact(step);
+            let read = (&mut decoder).take(step as u64).read_to_end(&mut part).map_err(damaged)?;
+            if read < step {
+                break;
+            }
+        }
+        if part.len() as u64 != entry.length {
+            return Err(corrupt(
+                path,
+                format!("state part `{}` holds {} bytes, the header says {}", entry.name, part.len(), entry.length),
+            ));
+        }
         if blake3::hash(&part).to_hex().as_str() != entry.blake3 {
             return Err(corrupt(path, format!("state part `{}` does not match its digest", entry.name)));
         }
         parts.push((entry.name.clone(), part));
+    }
+    if decoder.read(&mut [0u8; 1]).map_err(damaged)? != 0 {
+        return Err(corrupt(path, "the state holds more bytes than the header's parts"));
     }
     let hash = state_hash(parts.iter().map(|(n, b)| (n.as_str(), b.as_slice())));
     if hash.to_hex().as_str() != header.state_hash {

@@ -55,7 +55,7 @@ pub fn export(args: ExportArgs) -> Result<(), CliError> {
     }
     let parts: Vec<(String, Vec<u8>)> =
         loaded.parts.into_iter().filter(|(name, _)| name != LOG_SEQUENCES_PART).collect();
-    let simulation = restore(&config, &parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let simulation = restore(&config, parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
     let fields_path = out.unwrap_or_else(|| {
         args.dir.join("export").join(PathBuf::from(checkpoint::file_name(loaded.header.step)).with_extension("vti"))
     });

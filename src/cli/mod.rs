@@ -328,7 +328,7 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         Some((_, bytes)) => ChannelSequences::from_bytes(bytes).map_err(|e| CliError::Failure(e.to_string()))?,
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
-    let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let mut simulation = restore(&config, state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
     let start = simulation.state.step;
     let end_step = match args.steps {
         Some(steps) => start.checked_add(steps).ok_or_else(|| {

@@ -14,7 +14,7 @@ use crate::config::Config;
 use crate::log::{ChannelLayout, LiveView, LogMetadata, SegmentWriter};
 use crate::log::{ChannelSequences, segment_path};
 use crate::simulation::outputs::OutputSchedule;
-use crate::simulation::serialize::state_parts;
+use crate::simulation::serialize::write_parts;
 use crate::simulation::{Observer, Simulation};
 
 use super::CliError;
@@ -121,13 +121,13 @@ impl Session {
         let writer = self.writer();
         writer.flush().map_err(|e| CliError::Failure(e.to_string()))?;
         let sequences = writer.sequences().to_bytes();
-        let state = state_parts(&simulation.state);
-        let mut parts: Vec<(&str, &[u8])> = state.iter().map(|(n, b)| (*n, b.as_slice())).collect();
-        parts.push((checkpoint::LOG_SEQUENCES_PART, &sequences));
-        let bytes = checkpoint::encode(simulation.state.step, simulation.state.time, &self.config_hash, &parts);
         let directory = self.run_dir.join("checkpoints");
-        let path = checkpoint::write_atomic(&directory, simulation.state.step, &bytes)
-            .map_err(|e| CliError::Failure(e.to_string()))?;
+        let (step, time) = (simulation.state.step, simulation.state.time);
+        let path = checkpoint::write_atomic(&directory, step, time, &self.config_hash, |sink| {
+            write_parts(&simulation.state, sink);
+            sink.part(checkpoint::LOG_SEQUENCES_PART, &sequences);
+        })
+        .map_err(|e| CliError::Failure(e.to_string()))?;
         checkpoint::prune(&directory, simulation.config.output.keep_checkpoints)
             .map_err(|e| CliError::Failure(e.to_string()))?;
         self.last_checkpoint_step = Some(simulation.state.step);

@@ -12,20 +12,33 @@ use super::{Simulation, State};
 /// Part names, in serialization order.
 pub const PART_NAMES: [&str; 5] = ["clock", "velocity", "pressure", "previous_convection", "bodies"];
 
-struct Writer(Vec<u8>);
+/// Where canonical parts go: each announced by its name and length, then its bytes in pieces
+/// ([`write_parts`] hands over at most 64 KiB at a time). The state hash and the checkpoint
+/// writer consume the state this way, so no byte copy of the state (56 bytes per cell) is ever
+/// held (issue 13: it was the peak of a run's memory, at the final checkpoint).
+pub trait PartSink {
+    fn begin_part(&mut self, name: &str, length: u64);
+    fn write(&mut self, bytes: &[u8]);
+    /// A whole part at once.
+    fn part(&mut self, name: &str, bytes: &[u8]) {
+        self.begin_part(name, bytes.len() as u64);
+        self.write(bytes);
+    }
+}
 
-impl Writer {
+/// Largest piece [`write_parts`] hands to a sink: big enough for blake3's SIMD and zstd, small
+/// enough to stay in cache.
+const PIECE_BYTES: usize = 1 << 16;
+
+/// Little-endian encoding of the numbers of one part, to a [`PartSink`] or to a length count.
+trait Encode {
+    fn bytes(&mut self, bytes: &[u8]);
+    fn f64s(&mut self, values: &[f64]);
     fn u64(&mut self, value: u64) {
-        self.0.extend_from_slice(&value.to_le_bytes());
+        self.bytes(&value.to_le_bytes());
     }
     fn f64(&mut self, value: f64) {
-        self.0.extend_from_slice(&value.to_le_bytes());
-    }
-    fn f64s(&mut self, values: &[f64]) {
-        self.0.reserve(values.len() * 8);
-        for value in values {
-            self.f64(*value);
-        }
+        self.bytes(&value.to_le_bytes());
     }
     fn field(&mut self, field: &Field) {
         for n in field.shape {
@@ -35,10 +48,149 @@ impl Writer {
     }
 }
 
+/// Counts the bytes a part will have, without encoding them.
+struct Length(u64);
+
+impl Encode for Length {
+    fn bytes(&mut self, bytes: &[u8]) {
+        self.0 += bytes.len() as u64;
+    }
+    fn f64s(&mut self, values: &[f64]) {
+        self.0 += 8 * values.len() as u64;
+    }
+}
+
+/// Gathers the encoded bytes into pieces of [`PIECE_BYTES`] and hands them to a sink, so the
+/// sink sees few large writes whether a part holds fields or many small body vectors.
+struct ToSink<'a> {
+    sink: &'a mut dyn PartSink,
+    piece: Vec<u8>,
+}
+
+impl ToSink<'_> {
+    fn flush(&mut self) {
+        if !self.piece.is_empty() {
+            self.sink.write(&self.piece);
+            self.piece.clear();
+        }
+    }
+}
+
+impl Encode for ToSink<'_> {
+    fn bytes(&mut self, bytes: &[u8]) {
+        if self.piece.len() + bytes.len() > PIECE_BYTES {
+            self.flush();
+        }
+        self.piece.extend_from_slice(bytes);
+    }
+    fn f64s(&mut self, mut values: &[f64]) {
+        while !values.is_empty() {
+            let room = (PIECE_BYTES - self.piece.len()) / 8;
+            if room == 0 {
+                self.flush();
+                continue;
+            }
+            let (now, later) = values.split_at(room.min(values.len()));
+            self.piece.extend(now.iter().flat_map(|value| value.to_le_bytes()));
+            values = later;
+        }
+    }
+}
+
+fn clock(state: &State, out: &mut dyn Encode) {
+    out.u64(state.step);
+    out.f64(state.time);
+    out.u64(state.contacts);
+}
+
+fn velocity(state: &State, out: &mut dyn Encode) {
+    for component in &state.fluid.velocity.components {
+        out.field(component);
+    }
+}
+
+fn pressure(state: &State, out: &mut dyn Encode) {
+    out.field(&state.fluid.pressure);
+}
+
+fn previous_convection(state: &State, out: &mut dyn Encode) {
+    match &state.fluid.previous_convection {
+        None => out.u64(0),
+        Some(convection) => {
+            out.u64(1);
+            for component in &convection.components {
+                out.field(component);
+            }
+        }
+    }
+}
+
+fn bodies(state: &State, out: &mut dyn Encode) {
+    out.u64(state.bodies.len() as u64);
+    for body in &state.bodies {
+        let rigid = &body.rigid;
+        out.f64s(&rigid.position);
+        out.f64s(&rigid.quaternion);
+        out.f64s(&rigid.velocity);
+        out.f64s(&rigid.angular_velocity);
+        let loads = &body.loads;
+        for vector in [loads.force_hydro, loads.torque_hydro, loads.force_collision, loads.torque_collision] {
+            out.f64s(&vector);
+        }
+        out.u64(body.lambda.len() as u64);
+        for lambda in &body.lambda {
+            out.f64s(lambda);
+        }
+    }
+}
+
+/// Encoders of the parts, in [`PART_NAMES`] order.
+const PART_ENCODERS: [fn(&State, &mut dyn Encode); 5] = [clock, velocity, pressure, previous_convection, bodies];
+
+/// Feed the canonical parts of a state to `sink`, in [`PART_NAMES`] order, a piece at a time.
+pub fn write_parts(state: &State, sink: &mut dyn PartSink) {
+    let mut piece = Vec::with_capacity(PIECE_BYTES);
+    for (name, encode) in PART_NAMES.into_iter().zip(PART_ENCODERS) {
+        let mut length = Length(0);
+        encode(state, &mut length);
+        sink.begin_part(name, length.0);
+        let mut out = ToSink { sink, piece: std::mem::take(&mut piece) };
+        encode(state, &mut out);
+        out.flush();
+        piece = out.piece;
+    }
+}
+
+/// Collects every part into its own buffer.
+struct Collect(Vec<Vec<u8>>);
+
+impl PartSink for Collect {
+    fn begin_part(&mut self, _name: &str, length: u64) {
+        self.0.push(Vec::with_capacity(length as usize));
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        self.0.last_mut().expect("a part has begun").extend_from_slice(bytes);
+    }
+}
+
+/// The canonical parts of a state as byte buffers, in [`PART_NAMES`] order (a copy of the
+/// whole state: for comparing states part by part and for restart tests; hashing and
+/// checkpoints use [`write_parts`]).
+pub fn state_parts(state: &State) -> Vec<(&'static str, Vec<u8>)> {
+    let mut parts = Collect(Vec::with_capacity(PART_NAMES.len()));
+    write_parts(state, &mut parts);
+    PART_NAMES.into_iter().zip(parts.0).collect()
+}
+
 /// Reader over one part; every read is bounds-checked.
 struct Reader<'a> {
     bytes: &'a [u8],
     part: &'static str,
+}
+
+/// A reader over part `index` of `parts`.
+fn part(parts: &[(String, Vec<u8>)], index: usize) -> Reader<'_> {
+    Reader { bytes: &parts[index].1, part: PART_NAMES[index] }
 }
 
 impl Reader<'_> {
@@ -76,78 +228,32 @@ impl Reader<'_> {
     }
 }
 
-/// The canonical parts of a state, in [`PART_NAMES`] order.
-pub fn state_parts(state: &State) -> Vec<(&'static str, Vec<u8>)> {
-    let mut clock = Writer(Vec::new());
-    clock.u64(state.step);
-    clock.f64(state.time);
-    clock.u64(state.contacts);
-    let mut velocity = Writer(Vec::new());
-    for component in &state.fluid.velocity.components {
-        velocity.field(component);
-    }
-    let mut pressure = Writer(Vec::new());
-    pressure.field(&state.fluid.pressure);
-    let mut previous = Writer(Vec::new());
-    match &state.fluid.previous_convection {
-        None => previous.u64(0),
-        Some(convection) => {
-            previous.u64(1);
-            for component in &convection.components {
-                previous.field(component);
-            }
-        }
-    }
-    let mut bodies = Writer(Vec::new());
-    bodies.u64(state.bodies.len() as u64);
-    for body in &state.bodies {
-        let rigid = &body.rigid;
-        bodies.f64s(&rigid.position);
-        bodies.f64s(&rigid.quaternion);
-        bodies.f64s(&rigid.velocity);
-        bodies.f64s(&rigid.angular_velocity);
-        let loads = &body.loads;
-        for vector in [loads.force_hydro, loads.torque_hydro, loads.force_collision, loads.torque_collision] {
-            bodies.f64s(&vector);
-        }
-        bodies.u64(body.lambda.len() as u64);
-        for lambda in &body.lambda {
-            bodies.f64s(lambda);
-        }
-    }
-    vec![
-        ("clock", clock.0),
-        ("velocity", velocity.0),
-        ("pressure", pressure.0),
-        ("previous_convection", previous.0),
-        ("bodies", bodies.0),
-    ]
-}
-
-/// Rebuild a simulation from its configuration and canonical parts (as `state_parts` wrote
-/// them). The error says which part does not fit.
-pub fn restore(config: &Config, parts: &[(String, Vec<u8>)]) -> Result<Simulation, String> {
+/// Rebuild a simulation from its configuration and canonical parts (as [`write_parts`] wrote
+/// them), freeing each field part once it is in the state, so a resume holds at most the
+/// parts not yet read beside the state. The error says which part does not fit.
+pub fn restore(config: &Config, mut parts: Vec<(String, Vec<u8>)>) -> Result<Simulation, String> {
     let mut simulation = Simulation::new(config).map_err(|e| e.to_string())?;
     let names: Vec<&str> = parts.iter().map(|(name, _)| name.as_str()).collect();
     if names != PART_NAMES {
         return Err(format!("state parts are {names:?}, expected {PART_NAMES:?}"));
     }
-    let part = |index: usize| Reader { bytes: &parts[index].1, part: PART_NAMES[index] };
     let state = &mut simulation.state;
-    let mut clock = part(0);
+    let mut clock = part(&parts, 0);
     state.step = clock.u64()?;
     state.time = clock.f64()?;
     state.contacts = clock.u64()?;
     clock.finish()?;
-    let mut velocity = part(1);
+    let mut velocity = part(&parts, 1);
     for component in &mut state.fluid.velocity.components {
         velocity.field_into(component)?;
     }
     velocity.finish()?;
-    let mut pressure = part(2);
+    parts[1].1 = Vec::new();
+    let mut pressure = part(&parts, 2);
     pressure.field_into(&mut state.fluid.pressure)?;
     pressure.finish()?;
-    let mut previous = part(3);
+    parts[2].1 = Vec::new();
+    let mut previous = part(&parts, 3);
     state.fluid.previous_convection = match previous.u64()? {
         0 => None,
         1 => {
@@ -160,7 +266,8 @@ pub fn restore(config: &Config, parts: &[(String, Vec<u8>)]) -> Result<Simulatio
         other => return Err(format!("state part `previous_convection` has flag {other}")),
     };
     previous.finish()?;
-    let mut bodies = part(4);
+    parts[3].1 = Vec::new();
+    let mut bodies = part(&parts, 4);
     let count = bodies.u64()?;
     if count != state.bodies.len() as u64 {
         return Err(format!("state has {count} bodies, run.toml gives {}", state.bodies.len()));
