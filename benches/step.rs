@@ -1,4 +1,4 @@
-//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|startup|squirmers|logging|checkpoint|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|startup|squirmers|logging|checkpoint|scaling|all]`.
 //!
 //! - fluid: ns per grid cell per step for a fluid-only box (Taylor-Green start; z periodic, or
 //!   `SQUIRM_BENCH_Z=wall` / `far-field`) at 64^3, 128^3 and 256^3 on 1 and 2 threads, beside a
@@ -10,6 +10,10 @@
 //!   cost per collocation point per step.
 //! - logging: observation and MCAP writing cost at the default cadence, as a share of the step.
 //! - checkpoint: write and read throughput and size per cell, 128^3 with 200 squirmers.
+//! - scaling: on 2 threads, time per step against cells (fluid only, 64^3 to 256^3), divided
+//!   by N log2 N, and against squirmers (50 to 800 in a fixed 256^2 x 64 box) per collocation
+//!   point; wall and CPU time (user + system of all threads, `/proc/self/stat`), since on a
+//!   shared machine the CPU time is the steadier figure.
 
 use std::time::{Duration, Instant};
 
@@ -55,16 +59,31 @@ fn fft_pair_ns_per_cell(n: usize, repeats: usize) -> f64 {
     clock.elapsed().as_secs_f64() * 1e9 / (grid.cell_count() * repeats) as f64
 }
 
+/// CPU time of this process so far (user + system, all threads), from `/proc/self/stat`
+/// (Linux; 100 ticks a second); None elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name's closing parenthesis: state, ppid, ... utime is the 12th,
+    // stime the 13th.
+    let fields: Vec<&str> = stat[stat.rfind(')')? + 1..].split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 / 100.0)
+}
+
+/// A fluid-only cube of n^3 cells, Taylor-Green start, z boundary `boundary`.
+fn taylor_green_box(n: usize, boundary: &str) -> Config {
+    config(&format!(
+        "[domain]\nlength = [6.283185307179586, 6.283185307179586, 6.283185307179586]\ncells = [{n}, {n}, {n}]\nboundary = [\"periodic\", \"periodic\", \"{boundary}\"]\n[fluid]\nre = 100.0\ninitial = \"taylor-green\"\n[time]\ndt = 0.001\n"
+    ))
+}
+
 fn fluid() {
     let boundary = std::env::var("SQUIRM_BENCH_Z").unwrap_or_else(|_| "periodic".into());
     println!("z boundary: {boundary}");
     println!("| cells | threads | ns/cell/step | FFT pair ns/cell | step / FFT pair | bytes/cell (counted) |");
     println!("|---|---|---|---|---|---|");
     for n in [64usize, 128, 256] {
-        let text = format!(
-            "[domain]\nlength = [6.283185307179586, 6.283185307179586, 6.283185307179586]\ncells = [{n}, {n}, {n}]\nboundary = [\"periodic\", \"periodic\", \"{boundary}\"]\n[fluid]\nre = 100.0\ninitial = \"taylor-green\"\n[time]\ndt = 0.001\n"
-        );
-        let config = config(&text);
+        let config = taylor_green_box(n, &boundary);
         let steps = if n >= 256 { 3 } else { 10 };
         for threads in [1, 2] {
             let (elapsed, cells, memory, pair) = pool(threads).install(|| {
@@ -152,6 +171,135 @@ fn checkpoints() {
         rate(written)
     );
     println!("| read and verify | {:.0} MB/s |", rate(read));
+}
+
+/// Wall and CPU time of `steps` steps after `warm_up` untimed ones, with the stage times.
+fn timed_with_cpu(simulation: &mut Simulation, warm_up: usize, steps: usize) -> (Duration, Option<f64>, StageTimes) {
+    time_steps(simulation, warm_up);
+    let cpu_before = cpu_seconds();
+    let (elapsed, stages) = time_steps(simulation, steps);
+    let cpu = cpu_before.zip(cpu_seconds()).map(|(before, after)| after - before);
+    (elapsed, cpu, stages)
+}
+
+fn or_na(value: Option<f64>, decimals: usize) -> String {
+    value.map_or_else(|| "n/a".to_string(), |v| format!("{v:.decimals$}"))
+}
+
+/// The issue 13 scaling table on 2 threads: the fluid step against cells (N log N: the FFTs),
+/// and the particle part against collocation points (linear: spreading and gathering over the
+/// delta kernel's 4^3 cells around each point).
+fn scaling() {
+    let reference_cells = (128usize * 128 * 128) as f64;
+    let n_log_n = |cells: f64| cells * cells.log2();
+    println!("Fluid only, periodic cube, Taylor-Green start, 2 threads; 'per N log2 N' is relative to 128^3");
+    println!(
+        "| cells | steps | wall ms/step | wall ns/cell | wall per N log2 N | CPU ms/step | CPU ns/cell | CPU per N log2 N |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let rows: Vec<(usize, usize, f64, Option<f64>)> = [64usize, 96, 128, 192, 256]
+        .into_iter()
+        .map(|n| {
+            let config = taylor_green_box(n, "periodic");
+            // About ten 128^3 steps' worth of cells per size, at least 3 steps.
+            let steps = ((10.0 * reference_cells / (n * n * n) as f64).round() as usize).clamp(3, 80);
+            let (elapsed, cpu, _) = pool(2).install(|| {
+                let mut simulation = Simulation::new(&config).unwrap();
+                timed_with_cpu(&mut simulation, 2, steps)
+            });
+            (n, steps, elapsed.as_secs_f64() / steps as f64, cpu.map(|seconds| seconds / steps as f64))
+        })
+        .collect();
+    let (_, _, wall_128, cpu_128) = rows.iter().find(|row| row.0 == 128).copied().expect("a 128^3 row");
+    let (wall_reference, cpu_reference) =
+        (wall_128 / n_log_n(reference_cells), cpu_128.map(|seconds| seconds / n_log_n(reference_cells)));
+    for (n, steps, wall, cpu) in rows {
+        let cells = (n * n * n) as f64;
+        println!(
+            "| {n}^3 | {steps} | {:.1} | {:.1} | {:.2} | {} | {} | {} |",
+            wall * 1e3,
+            wall * 1e9 / cells,
+            wall / n_log_n(cells) / wall_reference,
+            or_na(cpu.map(|c| c * 1e3), 1),
+            or_na(cpu.map(|c| c * 1e9 / cells), 1),
+            or_na(cpu.zip(cpu_reference).map(|(c, r)| c / n_log_n(cells) / r), 2),
+        );
+    }
+    println!();
+    println!(
+        "Squirmers placed at random in a periodic 51.2 x 51.2 x 12.8 box (256^2 x 64 cells, a/dx = 5), 2 threads; \
+         the per-point columns are the cost added since the row above (the first: the box without squirmers), per added collocation point"
+    );
+    println!(
+        "| squirmers | collocation points | step ms | fluid ms | particles ms | collisions ms | particles ns per added point | step CPU ms | step CPU ns per added point |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let box_text = "[domain]\nlength = [51.2, 51.2, 12.8]\ncells = [256, 256, 64]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\n[time]\ndt = 0.002\n[collision]\nrange = 1.0\n";
+    // The particle stage costs something without squirmers too (clearing the forcing field,
+    // 24 bytes a cell), and so does having bodies at all: the per-point columns are the
+    // marginal cost, what the added points cost over the row above. Linear cost: a constant.
+    let mut previous: Option<(usize, f64, Option<f64>)> = None;
+    let mut with_squirmers: Vec<(f64, f64, Option<f64>)> = Vec::new();
+    for count in [0usize, 50, 100, 200, 400, 800] {
+        let placement =
+            if count == 0 { String::new() } else { format!("[squirmers.random]\ncount = {count}\nseed = 1\n") };
+        let config = config(&format!("{box_text}{placement}"));
+        let steps = 5;
+        let (elapsed, cpu, stages, points) = pool(2).install(|| {
+            let mut simulation = Simulation::new(&config).unwrap();
+            let points: usize = simulation.state.bodies.iter().map(|b| b.lambda.len()).sum();
+            let (elapsed, cpu, stages) = timed_with_cpu(&mut simulation, 1, steps);
+            (elapsed, cpu, stages, points)
+        });
+        let per_step_ms = |d: Duration| d.as_secs_f64() * 1e3 / steps as f64;
+        let cpu = cpu.map(|seconds| seconds / steps as f64);
+        let particles = stages.particles.as_secs_f64() / steps as f64;
+        let (points_before, particles_before, cpu_before) = previous.unwrap_or((points, particles, cpu));
+        previous = Some((points, particles, cpu));
+        if points > 0 {
+            with_squirmers.push((points as f64, particles, cpu));
+        }
+        let per_added_point = |seconds: f64| {
+            if points == points_before {
+                "-".to_string()
+            } else {
+                format!("{:.0}", seconds * 1e9 / (points - points_before) as f64)
+            }
+        };
+        println!(
+            "| {count} | {points} | {:.1} | {:.1} | {:.1} | {:.2} | {} | {} | {} |",
+            per_step_ms(elapsed),
+            per_step_ms(stages.fluid),
+            per_step_ms(stages.particles),
+            per_step_ms(stages.collisions),
+            per_added_point(particles - particles_before),
+            or_na(cpu.map(|c| c * 1e3), 1),
+            cpu.zip(cpu_before).map_or_else(|| "n/a".to_string(), |(c, before)| per_added_point(c - before)),
+        );
+    }
+    let fit = |samples: &[(f64, f64)]| {
+        let (slope, intercept) = least_squares(samples);
+        let worst = samples.iter().map(|(x, y)| ((y - intercept - slope * x) / y).abs()).fold(0.0, f64::max);
+        format!("{:.1} ms + {:.0} ns x points (residuals at most {:.1}%)", intercept * 1e3, slope * 1e9, 100.0 * worst)
+    };
+    let particles: Vec<(f64, f64)> = with_squirmers.iter().map(|(x, particles, _)| (*x, *particles)).collect();
+    println!("Least-squares line over the rows with squirmers: particles {}", fit(&particles));
+    let cpu: Option<Vec<(f64, f64)>> = with_squirmers.iter().map(|(x, _, cpu)| cpu.map(|c| (*x, c))).collect();
+    println!(
+        "Least-squares line over the rows with squirmers: step CPU {}",
+        cpu.map_or_else(|| "n/a".into(), |c| fit(&c))
+    );
+}
+
+/// Slope and intercept of the least-squares line through `samples` (x, y).
+fn least_squares(samples: &[(f64, f64)]) -> (f64, f64) {
+    let count = samples.len() as f64;
+    let mean_x = samples.iter().map(|(x, _)| x).sum::<f64>() / count;
+    let mean_y = samples.iter().map(|(_, y)| y).sum::<f64>() / count;
+    let covariance: f64 = samples.iter().map(|(x, y)| (x - mean_x) * (y - mean_y)).sum();
+    let variance: f64 = samples.iter().map(|(x, _)| (x - mean_x).powi(2)).sum();
+    let slope = covariance / variance;
+    (slope, mean_y - slope * mean_x)
 }
 
 /// Logging overhead at the default cadence (records every 10 steps, field planes every 100)
@@ -244,5 +392,8 @@ fn main() {
     }
     if which == "checkpoint" || which == "all" {
         checkpoints();
+    }
+    if which == "scaling" || which == "all" {
+        scaling();
     }
 }
