@@ -111,9 +111,9 @@ fn monolayer_config() -> Config {
 fn squirmers() {
     let config = monolayer_config();
     println!(
-        "| threads | step ms | fluid ms | particles ms | collisions ms | particle+collision share | ns per collocation point |"
+        "| threads | step ms | fluid ms | particles ms | collisions ms | health check ms | particle+collision share | ns per collocation point |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|");
     for threads in [1, 2] {
         let (elapsed, stages, points) = pool(threads).install(|| {
             let mut simulation = Simulation::new(&config).unwrap();
@@ -126,11 +126,12 @@ fn squirmers() {
         let share = (stages.particles + stages.collisions).as_secs_f64() / elapsed.as_secs_f64();
         let per_point = stages.particles.as_secs_f64() * 1e9 / 3.0 / points as f64;
         println!(
-            "| {threads} | {:.1} | {:.1} | {:.1} | {:.2} | {:.1}% | {per_point:.0} |",
+            "| {threads} | {:.1} | {:.1} | {:.1} | {:.2} | {:.1} | {:.1}% | {per_point:.0} |",
             per(elapsed),
             per(stages.fluid),
             per(stages.particles),
             per(stages.collisions),
+            per(stages.health),
             100.0 * share
         );
     }

@@ -34,6 +34,37 @@ pub fn max_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
     partial.iter().fold(f64::NEG_INFINITY, |max, part| max_or_nan(max, *part))
 }
 
+/// Largest |value| of `values`, NaN if any value is NaN: [`max_by`] of `abs`, with the same
+/// result, but vectorized. Each chunk keeps [`LANES`] running maxima and NaN flags, a shape
+/// the compiler turns into SIMD (`a > m ? a : m` is x86's `maxpd`, which on its own would
+/// drop a NaN, hence the flags); order plays no part in a maximum, so the result is the same
+/// on any thread count. The per-step health check spends this on 3 values per cell (issue 13:
+/// `max_by`'s branchy NaN test per value was 3% of the paper's monolayer run).
+pub fn max_abs(values: &[f64]) -> f64 {
+    let partial: Vec<f64> = values
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut max = [0.0f64; LANES];
+            let mut nan = [false; LANES];
+            let lanes = chunk.chunks_exact(LANES);
+            let rest = lanes.remainder();
+            for group in lanes {
+                for lane in 0..LANES {
+                    let magnitude = group[lane].abs();
+                    max[lane] = if magnitude > max[lane] { magnitude } else { max[lane] };
+                    nan[lane] |= magnitude.is_nan();
+                }
+            }
+            let max = rest.iter().fold(max.into_iter().fold(0.0, f64::max), |max, value| max_or_nan(max, value.abs()));
+            if nan.contains(&true) { f64::NAN } else { max }
+        })
+        .collect();
+    partial.iter().fold(f64::NEG_INFINITY, |max, part| max_or_nan(max, *part))
+}
+
+/// Lanes of [`max_abs`]: two SSE2 or one AVX register of f64, twice over.
+const LANES: usize = 8;
+
 /// Plain left-to-right sum of a short sequence (per-particle integrals over collocation points).
 pub fn ordered_sum(values: impl IntoIterator<Item = f64>) -> f64 {
     values.into_iter().fold(0.0, |sum, value| sum + value)
@@ -45,6 +76,28 @@ mod tests {
 
     fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(f)
+    }
+
+    #[test]
+    fn max_abs_is_max_by_of_abs_nan_and_all() {
+        let mut random = crate::random::SplitMix64(5);
+        let mut values: Vec<f64> =
+            (0..3 * CHUNK + 77).map(|_| (random.next_u64() as f64 / u64::MAX as f64 - 0.5) * 1e3).collect();
+        let reference = |values: &[f64]| max_by(values.len(), |n| values[n].abs());
+        values[CHUNK + 5] = -2e3;
+        assert_eq!(max_abs(&values).to_bits(), reference(&values).to_bits());
+        assert_eq!(max_abs(&values), 2e3);
+        for special in [f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE / 4.0, -0.0] {
+            let mut with = values.clone();
+            with[2 * CHUNK] = special;
+            assert_eq!(max_abs(&with).to_bits(), reference(&with).to_bits(), "{special}");
+        }
+        for nan in [f64::NAN, -f64::NAN] {
+            values[3 * CHUNK + 1] = nan;
+            assert!(max_abs(&values).is_nan() && reference(&values).is_nan());
+        }
+        assert_eq!(max_abs(&[-0.0, -0.0]).to_bits(), 0.0f64.to_bits());
+        assert_eq!(max_abs(&[]), reference(&[]));
     }
 
     #[test]

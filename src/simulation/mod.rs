@@ -30,7 +30,7 @@ use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
 use crate::particles::{Body, BodyKind};
-use crate::reduce::max_by;
+use crate::reduce::max_abs;
 use crate::rigid_motion;
 
 /// The complete solver state: fields, history terms, bodies with their Lagrangian forcing,
@@ -209,7 +209,7 @@ impl Simulation {
         let step = self.state.step;
         let mut speed_sum = 0.0;
         for (name, component) in ["u", "v", "w"].iter().zip(&self.state.fluid.velocity.components) {
-            let max = max_by(component.data.len(), |n| component.data[n].abs());
+            let max = max_abs(&component.data);
             if !max.is_finite() {
                 return Err(BlowUp { step, quantity: format!("max |{name}|"), value: max });
             }
