@@ -16,6 +16,12 @@ use crate::geometry::Vector;
 /// Points filling a sphere of `radius`; spacing and retraction in absolute length.
 pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {
     let outer = radius - retraction;
+    if surface_only() {
+        let count = ((4.0 * std::f64::consts::PI * outer * outer / (spacing * spacing)).round() as usize).max(1);
+        let ball = 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
+        let offsets = fibonacci_shell(count).iter().map(|p| [p[0] * outer, p[1] * outer, p[2] * outer]).collect();
+        return PointSet::new(offsets, vec![ball / count as f64; count]);
+    }
     let shells = ((outer / spacing + 0.5).floor() as usize).max(1);
     let radii: Vec<f64> = (0..shells).map(|s| outer - s as f64 * spacing).collect();
     let innermost = radii[shells - 1];
@@ -88,4 +94,8 @@ pub fn extruded(
         offsets.extend(plane.iter().map(|p| [p[0], p[1], z]));
     }
     PointSet::new(offsets, vec![share; count])
+}
+
+pub fn surface_only() -> bool {
+    std::env::var("SQUIRM_SURFACE").is_ok()
 }

@@ -11,30 +11,78 @@ use crate::geometry::Vector;
 /// The eight (node index, weight) pairs of a point for one component.
 #[derive(Debug, Clone, Copy)]
 pub struct Stencil {
-    pub nodes: [usize; 8],
-    pub weights: [f64; 8],
+    pub nodes: [usize; 64],
+    pub weights: [f64; 64],
+    pub count: usize,
+}
+
+fn support() -> usize {
+    static W: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *W.get_or_init(|| std::env::var("SQUIRM_KERNEL").ok().and_then(|v| v.parse().ok()).unwrap_or(2))
+}
+
+/// 1-D weights of the kernel of support `w` at `s` (node units): first node index and weights.
+fn weights_1d(w: usize, s: f64) -> (i64, [f64; 4]) {
+    let mut out = [0.0; 4];
+    match w {
+        2 => {
+            let f = s.floor();
+            let t = s - f;
+            out[0] = 1.0 - t;
+            out[1] = t;
+            (f as i64, out)
+        }
+        3 => {
+            let c = (s + 0.5).floor();
+            for (n, o) in out.iter_mut().enumerate().take(3) {
+                let r = (s - (c - 1.0 + n as f64)).abs();
+                *o = if r <= 0.5 {
+                    (1.0 + (1.0 - 3.0 * r * r).sqrt()) / 3.0
+                } else if r <= 1.5 {
+                    (5.0 - 3.0 * r - (1.0 - 3.0 * (1.0 - r) * (1.0 - r)).max(0.0).sqrt()) / 6.0
+                } else {
+                    0.0
+                };
+            }
+            (c as i64 - 1, out)
+        }
+        _ => {
+            let f = s.floor();
+            for (n, o) in out.iter_mut().enumerate() {
+                let r = (s - (f - 1.0 + n as f64)).abs();
+                *o = if r <= 1.0 {
+                    (3.0 - 2.0 * r + (1.0 + 4.0 * r - 4.0 * r * r).sqrt()) / 8.0
+                } else if r <= 2.0 {
+                    (5.0 - 2.0 * r - (-7.0 + 12.0 * r - 4.0 * r * r).max(0.0).sqrt()) / 8.0
+                } else {
+                    0.0
+                };
+            }
+            (f as i64 - 1, out)
+        }
+    }
 }
 
 /// Trilinear stencil of `point` on the nodes of component `component`.
 pub fn stencil(grid: &Grid, field: &Field, component: usize, point: Vector) -> Stencil {
     let offset = location_offset(VELOCITY_LOCATIONS[component]);
+    let w = support();
     let mut base = [0i64; 3];
-    let mut fraction = [0.0; 3];
+    let mut one_d = [[0.0; 4]; 3];
     for axis in 0..3 {
         let s = point[axis] / grid.spacing - offset[axis];
-        let floor = s.floor();
-        base[axis] = floor as i64;
-        fraction[axis] = s - floor;
+        (base[axis], one_d[axis]) = weights_1d(w, s);
     }
     let [nx, ny, planes] = field.shape.map(|n| n as i64);
     let periodic_z = grid.z_periodic();
-    let mut nodes = [0usize; 8];
-    let mut weights = [0.0; 8];
-    for corner in 0..8 {
-        let step = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+    let mut nodes = [0usize; 64];
+    let mut weights = [0.0; 64];
+    let count = w * w * w;
+    for corner in 0..count {
+        let step = [corner % w, (corner / w) % w, corner / (w * w)];
         let mut weight = 1.0;
         for axis in 0..3 {
-            weight *= if step[axis] == 1 { fraction[axis] } else { 1.0 - fraction[axis] };
+            weight *= one_d[axis][step[axis]];
         }
         let i = (base[0] + step[0] as i64).rem_euclid(nx);
         let j = (base[1] + step[1] as i64).rem_euclid(ny);
@@ -48,7 +96,7 @@ pub fn stencil(grid: &Grid, field: &Field, component: usize, point: Vector) -> S
         nodes[corner] = (i + nx * (j + ny * k)) as usize;
         weights[corner] = weight;
     }
-    Stencil { nodes, weights }
+    Stencil { nodes, weights, count }
 }
 
 /// Interpolate the three staggered components at `point`.
@@ -57,7 +105,7 @@ pub fn interpolate(grid: &Grid, field: &VectorField, point: Vector) -> Vector {
         let data = &field.components[component];
         let s = stencil(grid, data, component, point);
         let mut value = 0.0;
-        for corner in 0..8 {
+        for corner in 0..s.count {
             value += s.weights[corner] * data.data[s.nodes[corner]];
         }
         value
@@ -71,7 +119,7 @@ pub fn spread(grid: &Grid, field: &mut VectorField, point: Vector, amount: Vecto
     for component in 0..3 {
         let data = &mut field.components[component];
         let s = stencil(grid, data, component, point);
-        for corner in 0..8 {
+        for corner in 0..s.count {
             data.data[s.nodes[corner]] += amount[component] * s.weights[corner] * inverse_volume;
         }
     }

@@ -87,9 +87,16 @@ pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<Poi
             let active = match body.kind {
                 BodyKind::Squirmer => {
                     let orientation = body.orientation();
-                    let raw: Vec<Vector> =
-                        arms.iter().map(|arm| parameters.squirmer.active_velocity(*arm, orientation)).collect();
-                    without_rigid_part(body, &arms, raw)
+                    if super::collocation::surface_only() {
+                        let a = parameters.squirmer.radius;
+                        arms.iter()
+                            .map(|arm| parameters.squirmer.active_velocity(scale(*arm, a / crate::geometry::norm(*arm)), orientation))
+                            .collect()
+                    } else {
+                        let raw: Vec<Vector> =
+                            arms.iter().map(|arm| parameters.squirmer.active_velocity(*arm, orientation)).collect();
+                        without_rigid_part(body, &arms, raw)
+                    }
                 }
                 BodyKind::Obstacle { .. } => vec![[0.0; 3]; arms.len()],
             };

@@ -164,6 +164,9 @@ impl Simulation {
                 &CouplingSettings { tolerance: settings.tolerance, max_iterations: settings.max_iterations },
                 &mut self.forcing_field,
             );
+            if std::env::var("SQUIRM_TRACE").is_ok() {
+                eprintln!("coupling: step {} iterations {} residual {:.3e}", state.step, self.coupling.iterations, self.coupling.residual);
+            }
         }
         rigid_motion::update_velocities(
             &self.grid,
