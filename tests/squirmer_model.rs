@@ -7,7 +7,7 @@
 //! - u_a is solenoidal (central finite differences at interior points);
 //! - the point volumes sum to the sphere volume, and the points are spaced as requested.
 
-use squirm::particles::collocation::sphere;
+use squirm::particles::collocation::{ShellLayout, sphere};
 use squirm::particles::squirmer::SquirmerModel;
 
 type Vector = [f64; 3];
@@ -35,7 +35,7 @@ fn oblique() -> Vector {
 /// V B1 and V a B1.
 fn net_force_and_torque(resolution: f64, beta: f64, exponent: i32) -> (f64, f64) {
     let dx = 1.0 / resolution;
-    let points = sphere(1.0, dx, 0.3 * dx);
+    let points = sphere(1.0, dx, 0.3 * dx, ShellLayout::Fibonacci);
     let squirmer = model(beta, exponent);
     let e = oblique();
     let mut force = [0.0; 3];
@@ -146,11 +146,15 @@ fn active_field_is_divergence_free() {
 #[test]
 fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
     let sphere_volume = 4.0 / 3.0 * std::f64::consts::PI;
-    for resolution in [4.0, 8.0, 16.0] {
-        for (spacing_ratio, retraction_ratio) in [(1.0, 0.3), (1.0, 0.2), (1.2, 0.5)] {
+    for (layout, resolution, (spacing_ratio, retraction_ratio)) in [ShellLayout::Fibonacci, ShellLayout::Mirrored]
+        .into_iter()
+        .flat_map(|layout| [4.0, 8.0, 16.0].map(|resolution| (layout, resolution)))
+        .flat_map(|(layout, resolution)| [(1.0, 0.3), (1.0, 0.2), (1.2, 0.5), (1.5, 0.44)].map(|pair| (layout, resolution, pair)))
+    {
+        {
             let dx = 1.0 / resolution;
             let spacing = spacing_ratio * dx;
-            let points = sphere(1.0, spacing, retraction_ratio * dx);
+            let points = sphere(1.0, spacing, retraction_ratio * dx, layout);
             let total: f64 = points.volumes.iter().sum();
             // Shell slabs telescope: exact up to round-off.
             assert!((total - sphere_volume).abs() < 1e-12 * sphere_volume, "volume {total}");
@@ -177,11 +181,17 @@ fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
             let per_point = (sphere_volume / points.offsets.len() as f64).cbrt() / spacing;
             let nearest = mean_nearest_neighbour(&points.offsets) / spacing;
             eprintln!(
-                "a/dx {resolution} h/dx {spacing_ratio} retraction {retraction_ratio}: {} points, (V/N)^(1/3)/h = {per_point:.3}, nearest/h = {nearest:.3}",
+                "{layout:?} a/dx {resolution} h/dx {spacing_ratio} retraction {retraction_ratio}: {} points, (V/N)^(1/3)/h = {per_point:.3}, nearest/h = {nearest:.3}",
                 points.offsets.len()
             );
             assert!((per_point - 1.0).abs() < 0.08, "volume per point {per_point} h^3");
-            assert!((0.85..1.25).contains(&nearest), "mean nearest-neighbour distance {nearest} h");
+            let closest = match layout {
+                ShellLayout::Fibonacci => 0.85,
+                // A point and its mirror images sit closer than lattice neighbours where the
+                // spiral comes near a mirror plane (measured 0.67-0.90 h).
+                ShellLayout::Mirrored => 0.65,
+            };
+            assert!((closest..1.25).contains(&nearest), "mean nearest-neighbour distance {nearest} h");
         }
     }
 }
@@ -198,4 +208,25 @@ fn mean_nearest_neighbour(points: &[Vector]) -> f64 {
         total += best;
     }
     total / points.len() as f64
+}
+
+#[test]
+fn mirrored_shells_are_symmetric_under_the_three_mirrors() {
+    // The implicit scheme's layout: every point's images under x -> -x, y -> -y and z -> -z are
+    // points of the set (up to the centroid shift, which is zero by that symmetry), with the
+    // same volume. This is what makes a lone neutral squirmer swim straight and keeps the
+    // fore-aft symmetric B2 mode from carrying thrust; the Fibonacci layout fails it.
+    for resolution in [5.0, 8.0] {
+        let dx = 1.0 / resolution;
+        for (layout, symmetric) in [(ShellLayout::Mirrored, true), (ShellLayout::Fibonacci, false)] {
+            let points = sphere(1.0, 1.5 * dx, 0.44 * dx, layout);
+            let has = |target: Vector| {
+                points.offsets.iter().any(|r| (0..3).all(|a| (r[a] - target[a]).abs() < 1e-12))
+            };
+            let all_mirrored = points.offsets.iter().all(|r| {
+                has([-r[0], r[1], r[2]]) && has([r[0], -r[1], r[2]]) && has([r[0], r[1], -r[2]])
+            });
+            assert_eq!(all_mirrored, symmetric, "{layout:?} at a/dx {resolution}");
+        }
+    }
 }

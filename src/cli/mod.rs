@@ -124,7 +124,7 @@ const BYTES_PER_POINT: f64 = 128.0;
 fn estimated_points(config: &Config) -> f64 {
     let dx = config.dx();
     let radius = config.squirmers.radius;
-    let squirmer = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / (config.forcing.point_spacing * dx).powi(3);
+    let squirmer = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / (config.forcing.spacing() * dx).powi(3);
     let obstacles: f64 = config
         .obstacles
         .iter()

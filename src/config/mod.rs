@@ -221,19 +221,18 @@ impl Default for CollisionConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ForcingConfig {
-    /// Mean spacing of the collocation points in units of dx (paper: 1.0-1.2). 1.2 by default:
-    /// at 1.0 the point set nearly over-determines the kernel nodes and lambda creeps for
-    /// thousands of steps (docs/validation.md).
-    pub point_spacing: f64,
+    /// How lambda, U and omega of a step are found (`crate::coupling`); it also picks the delta
+    /// kernel and the layout of the points (`crate::particles::Discretization`).
+    pub coupling: Coupling,
+    /// Mean spacing of the collocation points in units of dx (paper: 1.0-1.2). Absent: the
+    /// coupling's calibrated value ([`Coupling::point_spacing`]), written out in `run.toml`.
+    pub point_spacing: Option<f64>,
     /// Retraction of the outermost shell from the surface, in units of dx (paper: 1/5-1/3).
-    /// 0.32 by default: with m = 2 and spacing 1.2 the swimming speed is then within 1.2% of U0
-    /// at a/dx = 8 and 16 (docs/validation.md).
-    pub retraction: f64,
+    /// Absent: the coupling's calibrated value ([`Coupling::retraction`]).
+    pub retraction: Option<f64>,
     /// Direct-forcing sweeps per step: 1 is the paper's explicit scheme; more repeat Eqs.
     /// (27)-(28) on the corrected field (multi-direct forcing, Breugem 2012).
     pub sweeps: u32,
-    /// How lambda, U and omega of a step are found (`crate::coupling`).
-    pub coupling: Coupling,
     /// Implicit coupling: the largest velocity mismatch |U + omega x r + u_a - u| at any point
     /// that ends the iteration (a velocity; the swimming speed is 1 for B1 = 1.5).
     pub tolerance: f64,
@@ -244,25 +243,61 @@ pub struct ForcingConfig {
 impl Default for ForcingConfig {
     fn default() -> Self {
         Self {
-            point_spacing: 1.2,
-            retraction: 0.32,
+            coupling: Coupling::Implicit,
+            point_spacing: None,
+            retraction: None,
             sweeps: 1,
-            coupling: Coupling::Explicit,
             tolerance: 1e-3,
-            max_iterations: 8,
+            max_iterations: 20,
         }
     }
 }
 
-/// The particle-fluid coupling of a step.
+impl ForcingConfig {
+    /// The point spacing in units of dx, resolved.
+    pub fn spacing(&self) -> f64 {
+        self.point_spacing.unwrap_or(self.coupling.point_spacing())
+    }
+
+    /// The retraction in units of dx, resolved.
+    pub fn retraction(&self) -> f64 {
+        self.retraction.unwrap_or(self.coupling.retraction())
+    }
+}
+
+/// The particle-fluid coupling of a step, with the discretization it was calibrated with
+/// (docs/validation.md, "Particle-fluid coupling").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Coupling {
-    /// The paper's scheme, Eqs. (25)-(28) once per step from u* (no inner iterations).
+    /// The paper's scheme, Eqs. (25)-(28) once per step from u* (no inner iterations), with its
+    /// trilinear kernel and Fibonacci shells.
     Explicit,
     /// lambda^{n+1}, U^{n+1}, omega^{n+1} solved together with the fluid step, so the fluid
-    /// inside every body follows its rigid motion plus u_a at the end of the step.
+    /// inside every body follows its rigid motion plus u_a at the end of the step; Roma's
+    /// three-point kernel and mirrored shells.
     Implicit,
+}
+
+impl Coupling {
+    /// Calibrated point spacing / dx. Explicit: 1.2 (at 1.0 lambda creeps for thousands of
+    /// steps). Implicit: 1.5 (the point response is then well conditioned with Roma's kernel).
+    pub fn point_spacing(self) -> f64 {
+        match self {
+            Coupling::Explicit => 1.2,
+            Coupling::Implicit => 1.5,
+        }
+    }
+
+    /// Calibrated retraction / dx. Explicit: 0.32 (squirmer speed within 1.2% of U0 at a/dx 8
+    /// and 16 at small viscous numbers). Implicit: 0.44 (sphere-array drag within 0.2% of Zick
+    /// & Homsy at a/dx 5 and 8).
+    pub fn retraction(self) -> f64 {
+        match self {
+            Coupling::Explicit => 0.32,
+            Coupling::Implicit => 0.44,
+        }
+    }
 }
 
 /// An obstacle's shape and sizes as the file gives them: the `shape` key names the variant and
@@ -469,6 +504,9 @@ impl Config {
 
     /// Fill in defaults that depend on other keys.
     fn resolve(&mut self) {
+        let forcing = &mut self.forcing;
+        forcing.point_spacing = Some(forcing.spacing());
+        forcing.retraction = Some(forcing.retraction());
         if self.output.planes.is_empty() {
             self.output.planes.push(PlaneConfig {
                 name: "mid_z".into(),

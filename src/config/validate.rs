@@ -270,16 +270,18 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     positive("collision.stiffness", config.collision.stiffness)?;
     positive("collision.range", config.collision.range)?;
     let forcing = &config.forcing;
-    if !(forcing.point_spacing.is_finite() && (0.5..=2.0).contains(&forcing.point_spacing)) {
+    let spacing = forcing.spacing();
+    if !(spacing.is_finite() && (0.5..=2.0).contains(&spacing)) {
         return Err(ConfigError::new(
             "forcing.point_spacing",
-            format!("{} must be between 0.5 and 2 (paper: 1.0-1.2)", forcing.point_spacing),
+            format!("{spacing} must be between 0.5 and 2 (paper: 1.0-1.2)"),
         ));
     }
-    if !(forcing.retraction.is_finite() && (0.0..=1.0).contains(&forcing.retraction)) {
+    let retraction = forcing.retraction();
+    if !(retraction.is_finite() && (0.0..=1.0).contains(&retraction)) {
         return Err(ConfigError::new(
             "forcing.retraction",
-            format!("{} must be between 0 and 1 cell (paper: 0.2-0.33)", forcing.retraction),
+            format!("{retraction} must be between 0 and 1 cell (paper: 0.2-0.33)"),
         ));
     }
 

@@ -1,7 +1,7 @@
-//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`): lambda^{n+1},
-//! U^{n+1} and omega^{n+1} found together with the fluid step, so that the fluid inside every
-//! body moves with U + omega x r + u_a at the end of the step whatever the viscous number
-//! dt/(Re dx^2).
+//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`, the default):
+//! lambda^{n+1}, U^{n+1} and omega^{n+1} found together with the fluid step, so that the fluid
+//! inside every body moves with U + omega x r + u_a at the end of the step whatever the viscous
+//! number dt/(Re dx^2).
 //!
 //! Why: the paper's explicit scheme (Eqs. 25-28) reads U^{n+1} from u*, a fluid step in which
 //! the fictitious fluid was free. When the viscous number is large (5 at the paper's a/dx = 5,
@@ -10,38 +10,39 @@
 //! and 10% slow at t = 20 (docs/validation.md, "Particle-fluid coupling").
 //!
 //! How: the fluid step is affine in the body force (`FluidSolver::respond`), so the coupled
-//! problem of a step is the fixed point of the paper's own particle sub-problem applied to the
-//! step's result: from a pair (u_k, lambda_k), with u_k the fluid step forced by lambda_k,
-//! Eqs. (25)-(26) give U, omega and Eq. (27) gives lambda_{k+1} = lambda_k + (U + omega x r +
-//! u_a - u_k)/dt; u_{k+1} = u_k + respond(spread(lambda_{k+1} - lambda_k)) is divergence free
-//! and obeys the fluid equations, unlike Eq. (28). The fixed point meets the constraint, the
-//! force and torque balance of every body (Eqs. 23-24) and the fluid step at once. Plain
-//! iteration converges slowly for the same reason the explicit scheme does, so the iterates are
-//! combined by Anderson acceleration (Walker & Ni, SIAM J. Numer. Anal. 49, 1715, 2011; for
-//! linear problems it is equivalent to GMRES), over a short history, in the inner product
-//! weighted by the points' volumes. The iteration stops when the largest mismatch at any point
-//! is below `forcing.tolerance`, or after `forcing.max_iterations`.
+//! problem of a step is linear in the unknowns x = (lambda at every point, U and omega of every
+//! body). Its equations: the constraint U + omega x r + u_a = u at every point, and the force
+//! and torque balance of every body (Eqs. 23-24). Each iteration evaluates both residuals on the
+//! current iterate, takes every body's Newton step with its measured point response
+//! ([`response::PointResponse`]: exact for a lone body at a grid node, and nearly so anywhere,
+//! with Roma's kernel), and combines the iterates by Anderson acceleration (Walker & Ni, SIAM J.
+//! Numer. Anal. 49, 1715, 2011; for linear problems it is equivalent to GMRES), which takes care
+//! of what the per-body steps neglect: the other bodies, walls, the box. A body whose point set
+//! is too large to measure takes the paper's step instead: lambda += mismatch/dt, U and omega
+//! from Eqs. (25)-(26). One fluid response per iteration. The iteration stops when the largest
+//! mismatch at any point is below `forcing.tolerance`, or after `forcing.max_iterations`.
 //!
 //! The caller then runs the paper's particle sub-problem on (u_K, lambda_K): Eqs. (25)-(26),
 //! the collision sub-steps, Eqs. (27)-(28) for what is left (the residual and the collision
-//! impulses). With no iterations this is the explicit scheme exactly.
-//!
-//! Status (docs/validation.md, "Particle-fluid coupling"): at viscous number 5 and a/dx 5 the
-//! point constraint is ill-conditioned (30 iterations leave a mismatch of about 0.03 U0), so
-//! the default stays the explicit scheme until a preconditioner for each body's surface-layer
-//! modes makes a few iterations enough.
+//! impulses), which keeps momentum exact whatever the residual. With no iterations this is the
+//! explicit scheme.
 //!
 //! Determinism: every inner product is a sum in point order over bodies in order; the small
-//! least-squares problem is solved by the same arithmetic on every machine.
+//! dense problems are solved by the same arithmetic on every machine.
+
+pub mod response;
+
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::fluid::{FluidSolver, FluidState};
+use crate::fluid::{FluidParameters, FluidSolver, FluidState};
 use crate::geometry::{Vector, scale, sub};
-use crate::grid::{Grid, VectorField};
+use crate::grid::VectorField;
 use crate::particles::forcing::{self, ForcingParameters, PointSamples};
-use crate::particles::{Body, delta};
+use crate::particles::{Body, PointSet, delta};
 use crate::rigid_motion;
+use response::PointResponse;
 
 /// Settings of the implicit coupling.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,9 +64,33 @@ pub struct CouplingReport {
 /// Previous iterates kept by the Anderson acceleration.
 const HISTORY: usize = 10;
 
+/// Every body's point response, measured once per distinct point set (all squirmers share
+/// one); None for a set of more than [`response::MAX_POINTS`] points.
+pub fn measure_responses(
+    bodies: &[Body],
+    kernel: delta::Kernel,
+    dx: f64,
+    parameters: &FluidParameters,
+) -> Vec<Option<Arc<PointResponse>>> {
+    let mut measured: Vec<(Arc<PointSet>, Option<Arc<PointResponse>>)> = Vec::new();
+    bodies
+        .iter()
+        .map(|body| {
+            if let Some((_, response)) = measured.iter().find(|(points, _)| Arc::ptr_eq(points, &body.points)) {
+                return response.clone();
+            }
+            let response = (body.points.offsets.len() <= response::MAX_POINTS)
+                .then(|| PointResponse::measure(&body.points, kernel, dx, parameters).map(Arc::new))
+                .flatten();
+            measured.push((body.points.clone(), response.clone()));
+            response
+        })
+        .collect()
+}
+
 /// Iterate u (in `fluid.velocity`, with p), and every body's lambda, to the coupled solution of
-/// the step, starting from the fluid step forced by lambda^n (on the solver's grid). `scratch`
-/// is overwritten.
+/// the step, starting from the fluid step forced by lambda^n (on the solver's grid). `responses`
+/// are [`measure_responses`]'s; `scratch` is overwritten.
 pub fn solve_implicit(
     fluid_solver: &mut FluidSolver,
     fluid: &mut FluidState,
@@ -73,72 +98,96 @@ pub fn solve_implicit(
     samples: &[PointSamples],
     parameters: &ForcingParameters,
     settings: &CouplingSettings,
+    responses: &[Option<Arc<PointResponse>>],
     scratch: &mut VectorField,
 ) -> CouplingReport {
     // A copy of the few numbers of the grid: the solver itself is borrowed mutably below.
     let grid = &fluid_solver.grid.clone();
-    let weights: Vec<f64> = bodies.iter().flat_map(|body| body.points.volumes.iter().copied()).collect();
+    let (dt, kernel) = (parameters.dt, parameters.kernel);
+    // The unknowns: lambda of every point, then (U, omega) of every body. The weights make the
+    // inner product a kinetic energy: lambda dt is a velocity over dV, U over V, omega over J.
+    let mut weights: Vec<f64> =
+        bodies.iter().flat_map(|body| body.points.volumes.iter().flat_map(|v| [v * dt * dt; 3])).collect();
+    for body in bodies.iter() {
+        let spin = (body.points.inertia[0][0] + body.points.inertia[1][1] + body.points.inertia[2][2]) / 3.0;
+        weights.extend([body.points.volume; 3]);
+        weights.extend([spin; 3]);
+    }
+    let mut rigid: Vec<(Vector, Vector)> = bodies
+        .par_iter()
+        .zip(samples)
+        .map(|(body, sample)| rigid_motion::rigid_velocities(grid, &fluid.velocity, body, sample, parameters))
+        .collect();
     let mut acceleration = Anderson::new(weights);
     let mut report = CouplingReport::default();
     loop {
-        let increments = point_increments(grid, &fluid.velocity, bodies, samples, parameters);
-        report.residual =
-            increments.iter().flatten().flatten().fold(0.0, |max: f64, value| max.max(value.abs())) * parameters.dt;
+        // U + omega x r + u_a - u at every point (a velocity).
+        let mismatches: Vec<Vec<Vector>> = samples
+            .par_iter()
+            .zip(&rigid)
+            .map(|(sample, motion)| {
+                forcing::constraint_increments(grid, kernel, &fluid.velocity, sample, *motion, dt)
+                    .into_iter()
+                    .map(|increment| scale(increment, dt))
+                    .collect()
+            })
+            .collect();
+        report.residual = mismatches.iter().flatten().flatten().fold(0.0, |max: f64, value| max.max(value.abs()));
         if report.residual <= settings.tolerance
             || report.iterations >= settings.max_iterations
             || !report.residual.is_finite()
         {
             return report;
         }
-        let lambda: Vec<f64> = bodies.iter().flat_map(|body| body.lambda.iter().flatten().copied()).collect();
-        let residual: Vec<f64> = increments.iter().flatten().flatten().copied().collect();
-        let next = acceleration.next(&lambda, &residual);
-        // lambda_{k+1} - lambda_k, point by point, and the fluid's response to it.
-        let mut offset = 0;
-        let mut changes = Vec::with_capacity(bodies.len());
-        for body in bodies.iter_mut() {
-            let change: Vec<Vector> = (0..body.lambda.len())
-                .map(|l| {
-                    let at = offset + 3 * l;
-                    let new = [next[at], next[at + 1], next[at + 2]];
-                    let change = sub(new, body.lambda[l]);
-                    body.lambda[l] = new;
-                    change
-                })
-                .collect();
-            offset += 3 * body.lambda.len();
-            changes.push(change);
-        }
+        let steps: Vec<response::NewtonStep> = bodies
+            .par_iter()
+            .zip(samples)
+            .zip(&rigid)
+            .zip(&mismatches)
+            .zip(responses)
+            .map(|((((body, sample), motion), mismatch), response)| match response {
+                Some(response) => {
+                    let unbalanced = forcing::unbalanced_loads(body, sample, *motion, parameters);
+                    response.newton_step(body, mismatch, unbalanced, dt)
+                }
+                None => {
+                    let (velocity, angular_velocity) =
+                        rigid_motion::rigid_velocities(grid, &fluid.velocity, body, sample, parameters);
+                    response::NewtonStep {
+                        lambda: mismatch.iter().map(|m| scale(*m, 1.0 / dt)).collect(),
+                        velocity: sub(velocity, motion.0),
+                        angular_velocity: sub(angular_velocity, motion.1),
+                    }
+                }
+            })
+            .collect();
+        let mut x: Vec<f64> = bodies.iter().flat_map(|body| body.lambda.iter().flatten().copied()).collect();
+        x.extend(rigid.iter().flat_map(|(u, w)| u.iter().chain(w).copied()));
+        let mut f: Vec<f64> = steps.iter().flat_map(|step| step.lambda.iter().flatten().copied()).collect();
+        f.extend(steps.iter().flat_map(|step| step.velocity.iter().chain(&step.angular_velocity).copied()));
+        let next = acceleration.next(&x, &f);
+        // lambda_{k+1} - lambda_k, point by point, spread, and the fluid's response to it.
         for component in &mut scratch.components {
             component.fill(0.0);
         }
-        for ((body, sample), change) in bodies.iter().zip(samples).zip(&changes) {
-            for (l, value) in change.iter().enumerate() {
-                delta::spread(grid, scratch, sample.positions[l], scale(*value, body.points.volumes[l]));
+        let mut offset = 0;
+        for (body, sample) in bodies.iter_mut().zip(samples) {
+            for (l, lambda) in body.lambda.iter_mut().enumerate() {
+                let at = offset + 3 * l;
+                let new = [next[at], next[at + 1], next[at + 2]];
+                delta::spread(grid, kernel, scratch, sample.positions[l], scale(sub(new, *lambda), body.points.volumes[l]));
+                *lambda = new;
             }
+            offset += 3 * body.lambda.len();
+        }
+        for motion in rigid.iter_mut() {
+            let value = |i: usize| [next[offset + i], next[offset + i + 1], next[offset + i + 2]];
+            *motion = (value(0), value(3));
+            offset += 6;
         }
         fluid_solver.respond(fluid, scratch);
         report.iterations += 1;
     }
-}
-
-/// (U + omega x r + u_a - u)/dt at every point, U and omega from Eqs. (25)-(26) on the current
-/// u and lambda: the residual of the coupled problem, and the step of plain iteration.
-fn point_increments(
-    grid: &Grid,
-    velocity: &VectorField,
-    bodies: &[Body],
-    samples: &[PointSamples],
-    parameters: &ForcingParameters,
-) -> Vec<Vec<Vector>> {
-    bodies
-        .par_iter()
-        .zip(samples)
-        .map(|(body, sample)| {
-            let rigid = rigid_motion::rigid_velocities(grid, velocity, body, sample, parameters);
-            forcing::constraint_increments(grid, velocity, sample, rigid, parameters.dt)
-        })
-        .collect()
 }
 
 /// Anderson acceleration of the fixed-point iteration x -> x + f(x) (type II, mixing 1): the
@@ -156,12 +205,11 @@ impl Anderson {
         Self { weights, previous: None, differences: Vec::new() }
     }
 
-    /// Weighted inner product over the points (three components each), in point order.
+    /// Weighted inner product, in order.
     fn dot(&self, a: &[f64], b: &[f64]) -> f64 {
         let mut sum = 0.0;
-        for (p, weight) in self.weights.iter().enumerate() {
-            let at = 3 * p;
-            sum += weight * (a[at] * b[at] + a[at + 1] * b[at + 1] + a[at + 2] * b[at + 2]);
+        for ((weight, x), y) in self.weights.iter().zip(a).zip(b) {
+            sum += weight * x * y;
         }
         sum
     }

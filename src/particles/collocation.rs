@@ -1,10 +1,13 @@
 //! Collocation point sets (paper Sec. II B and Fig. 1 inset; Sec. III C for obstacles).
 //!
-//! A sphere is filled by concentric shells of approximately uniform points (a Fibonacci
-//! lattice on each shell), the shells a mean spacing h = `forcing.point_spacing` dx apart, the
-//! outermost retracted from the surface by `forcing.retraction` dx. Each shell owns the
-//! spherical slab between the mid-radii to its neighbours (the outermost reaching the surface),
-//! shared equally by its points, so the point volumes sum to the sphere's volume exactly.
+//! A sphere is filled by concentric shells of approximately uniform points, the shells a mean
+//! spacing h = `forcing.point_spacing` dx apart, the outermost retracted from the surface by
+//! `forcing.retraction` dx. Each shell owns the spherical slab between the mid-radii to its
+//! neighbours (the outermost reaching the surface), shared equally by its points, so the point
+//! volumes sum to the sphere's volume exactly. On each shell the points lie on a Fibonacci
+//! lattice ([`ShellLayout::Fibonacci`], the explicit scheme's), or on a Fibonacci-like lattice
+//! over one octant mirrored into the other seven ([`ShellLayout::Mirrored`], the implicit
+//! scheme's), which keeps the symmetry of an axisymmetric squirmer exactly.
 //!
 //! An obstacle is filled on a lattice of spacing dx in plane and height/3 through the height
 //! (the paper), keeping lattice points at least the retraction inside the body; each point gets
@@ -13,15 +16,16 @@
 use super::PointSet;
 use crate::geometry::Vector;
 
+/// How the points of one spherical shell are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShellLayout {
+    Fibonacci,
+    Mirrored,
+}
+
 /// Points filling a sphere of `radius`; spacing and retraction in absolute length.
-pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {
+pub fn sphere(radius: f64, spacing: f64, retraction: f64, layout: ShellLayout) -> PointSet {
     let outer = radius - retraction;
-    if surface_only() {
-        let count = ((4.0 * std::f64::consts::PI * outer * outer / (spacing * spacing)).round() as usize).max(1);
-        let ball = 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
-        let offsets = fibonacci_shell(count).iter().map(|p| [p[0] * outer, p[1] * outer, p[2] * outer]).collect();
-        return PointSet::new(offsets, vec![ball / count as f64; count]);
-    }
     let shells = ((outer / spacing + 0.5).floor() as usize).max(1);
     let radii: Vec<f64> = (0..shells).map(|s| outer - s as f64 * spacing).collect();
     let innermost = radii[shells - 1];
@@ -38,9 +42,13 @@ pub fn sphere(radius: f64, spacing: f64, retraction: f64) -> PointSet {
         } else {
             0.0
         };
-        let count = ((4.0 * std::f64::consts::PI * r * r / (spacing * spacing)).round() as usize).max(1);
-        let share = (ball(outside) - ball(inside)) / count as f64;
-        for point in fibonacci_shell(count) {
+        let count = (4.0 * std::f64::consts::PI * r * r / (spacing * spacing)).round() as usize;
+        let shell = match layout {
+            ShellLayout::Fibonacci => fibonacci_shell(count.max(1)),
+            ShellLayout::Mirrored => mirrored_fibonacci_shell(count),
+        };
+        let share = (ball(outside) - ball(inside)) / shell.len() as f64;
+        for point in shell {
             offsets.push([point[0] * r, point[1] * r, point[2] * r]);
             volumes.push(share);
         }
@@ -63,6 +71,34 @@ fn fibonacci_shell(count: usize) -> Vec<Vector> {
             [rho * libm::cos(phi), rho * libm::sin(phi), z]
         })
         .collect()
+}
+
+/// About `count` nearly uniform unit vectors, symmetric under the mirrors x -> -x, y -> -y and
+/// z -> -z of the body frame: a golden-ratio spiral over one quadrant of azimuth at the heights
+/// of a Fibonacci lattice of the upper hemisphere, reflected into the other seven octants. Each
+/// point keeps half the lattice spacing from the mirror planes, so that it and its image are a
+/// spacing apart like any other neighbours. On such a set a field that is axisymmetric about the
+/// body's axis (z) carries no sideways force and no torque, so a lone neutral squirmer swims
+/// straight, and the fore-aft symmetric B2 mode alone carries no thrust (docs/validation.md,
+/// "Particle-fluid coupling").
+fn mirrored_fibonacci_shell(count: usize) -> Vec<Vector> {
+    let per_octant = (count as f64 / 8.0).round().max(1.0) as usize;
+    let spacing = (std::f64::consts::PI / (2 * per_octant) as f64).sqrt();
+    let golden_fraction = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let mut points = Vec::with_capacity(8 * per_octant);
+    for i in 0..per_octant {
+        let z = 1.0 - (2 * i + 1) as f64 / (2 * per_octant) as f64;
+        let rho = (1.0 - z * z).max(0.0).sqrt();
+        // The fraction of the quadrant kept clear at each mirror plane: half a spacing.
+        let margin = (spacing / (std::f64::consts::PI * rho)).min(0.5);
+        let fraction = margin + (1.0 - 2.0 * margin) * ((i as f64 + 0.5) * golden_fraction).fract();
+        let phi = std::f64::consts::FRAC_PI_2 * fraction;
+        let (x, y) = (rho * libm::cos(phi), rho * libm::sin(phi));
+        for height in [z, -z] {
+            points.extend([[x, y, height], [-x, y, height], [-x, -y, height], [x, -y, height]]);
+        }
+    }
+    points
 }
 
 /// Points filling a prism-like body of `height` along z whose in-plane shape is given by its
@@ -94,8 +130,4 @@ pub fn extruded(
         offsets.extend(plane.iter().map(|p| [p[0], p[1], z]));
     }
     PointSet::new(offsets, vec![share; count])
-}
-
-pub fn surface_only() -> bool {
-    std::env::var("SQUIRM_SURFACE").is_ok()
 }

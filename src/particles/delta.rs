@@ -1,109 +1,110 @@
-//! The trilinear discrete delta function that maps between the Lagrangian collocation points
-//! and the Eulerian staggered grid (paper Sec. II C, after Eq. 28). Each velocity component is
+//! The discrete delta functions that map between the Lagrangian collocation points and the
+//! Eulerian staggered grid (paper Sec. II C, after Eq. 28). Each velocity component is
 //! interpolated from, and spread onto, its own staggered nodes. x and y wrap periodically; along
 //! a periodic z too, while along a bounded z the weights of nodes outside the stored planes are
 //! dropped (those nodes do not exist).
+//!
+//! Two kernels, each a product of one-dimensional weights phi(r), r the distance to a node in
+//! cells:
+//! - [`Kernel::Trilinear`], the paper's: phi = 1 - |r| on two nodes per axis;
+//! - [`Kernel::Roma`], the three-point function of Roma, Peskin & Berger (J. Comput. Phys. 153,
+//!   509, 1999): phi = (1 + sqrt(1 - 3 r^2))/3 for |r| <= 1/2, (5 - 3|r| - sqrt(1 - 3 (1 -
+//!   |r|)^2))/6 for 1/2 <= |r| <= 3/2. Besides sum phi = 1 and sum r phi = 0 it keeps sum phi^2 =
+//!   1/2 wherever the point sits within its cell, so the response of the grid to a point force
+//!   hardly depends on the point's sub-cell position; the trilinear kernel's sum phi^2 runs from 1
+//!   (on a node) to 1/2 (mid-cell). The implicit coupling needs that (`crate::coupling`).
 
 use crate::grid::{Field, Grid, VELOCITY_LOCATIONS, VectorField, location_offset};
 
 use crate::geometry::Vector;
 
-/// The eight (node index, weight) pairs of a point for one component.
+/// The delta kernel of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    Trilinear,
+    Roma,
+}
+
+impl Kernel {
+    /// Nodes per axis.
+    pub fn width(self) -> usize {
+        match self {
+            Kernel::Trilinear => 2,
+            Kernel::Roma => 3,
+        }
+    }
+
+    /// The first node (index along the axis) and the weights of the `width` nodes from it, for a
+    /// point at `s` in node units.
+    fn weights(self, s: f64) -> (i64, [f64; 3]) {
+        match self {
+            Kernel::Trilinear => {
+                let floor = s.floor();
+                let fraction = s - floor;
+                (floor as i64, [1.0 - fraction, fraction, 0.0])
+            }
+            Kernel::Roma => {
+                let nearest = (s + 0.5).floor();
+                let weights = [-1.0, 0.0, 1.0].map(|step| {
+                    let r = (s - (nearest + step)).abs();
+                    if r <= 0.5 {
+                        (1.0 + (1.0 - 3.0 * r * r).sqrt()) / 3.0
+                    } else {
+                        (5.0 - 3.0 * r - (1.0 - 3.0 * (1.0 - r) * (1.0 - r)).max(0.0).sqrt()) / 6.0
+                    }
+                });
+                (nearest as i64 - 1, weights)
+            }
+        }
+    }
+}
+
+/// The (node index, weight) pairs of a point for one component: the first `count` entries.
 #[derive(Debug, Clone, Copy)]
 pub struct Stencil {
-    pub nodes: [usize; 64],
-    pub weights: [f64; 64],
+    pub nodes: [usize; 27],
+    pub weights: [f64; 27],
     pub count: usize,
 }
 
-fn support() -> usize {
-    static W: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    *W.get_or_init(|| std::env::var("SQUIRM_KERNEL").ok().and_then(|v| v.parse().ok()).unwrap_or(2))
-}
-
-/// 1-D weights of the kernel of support `w` at `s` (node units): first node index and weights.
-fn weights_1d(w: usize, s: f64) -> (i64, [f64; 4]) {
-    let mut out = [0.0; 4];
-    match w {
-        2 => {
-            let f = s.floor();
-            let t = s - f;
-            out[0] = 1.0 - t;
-            out[1] = t;
-            (f as i64, out)
-        }
-        3 => {
-            let c = (s + 0.5).floor();
-            for (n, o) in out.iter_mut().enumerate().take(3) {
-                let r = (s - (c - 1.0 + n as f64)).abs();
-                *o = if r <= 0.5 {
-                    (1.0 + (1.0 - 3.0 * r * r).sqrt()) / 3.0
-                } else if r <= 1.5 {
-                    (5.0 - 3.0 * r - (1.0 - 3.0 * (1.0 - r) * (1.0 - r)).max(0.0).sqrt()) / 6.0
-                } else {
-                    0.0
-                };
-            }
-            (c as i64 - 1, out)
-        }
-        _ => {
-            let f = s.floor();
-            for (n, o) in out.iter_mut().enumerate() {
-                let r = (s - (f - 1.0 + n as f64)).abs();
-                *o = if r <= 1.0 {
-                    (3.0 - 2.0 * r + (1.0 + 4.0 * r - 4.0 * r * r).sqrt()) / 8.0
-                } else if r <= 2.0 {
-                    (5.0 - 2.0 * r - (-7.0 + 12.0 * r - 4.0 * r * r).max(0.0).sqrt()) / 8.0
-                } else {
-                    0.0
-                };
-            }
-            (f as i64 - 1, out)
-        }
-    }
-}
-
-/// Trilinear stencil of `point` on the nodes of component `component`.
-pub fn stencil(grid: &Grid, field: &Field, component: usize, point: Vector) -> Stencil {
+/// The stencil of `kernel` at `point` on the nodes of component `component`.
+pub fn stencil(grid: &Grid, kernel: Kernel, field: &Field, component: usize, point: Vector) -> Stencil {
     let offset = location_offset(VELOCITY_LOCATIONS[component]);
-    let w = support();
-    let mut base = [0i64; 3];
-    let mut one_d = [[0.0; 4]; 3];
+    let width = kernel.width();
+    let mut first = [0i64; 3];
+    let mut axis_weights = [[0.0; 3]; 3];
     for axis in 0..3 {
-        let s = point[axis] / grid.spacing - offset[axis];
-        (base[axis], one_d[axis]) = weights_1d(w, s);
+        (first[axis], axis_weights[axis]) = kernel.weights(point[axis] / grid.spacing - offset[axis]);
     }
     let [nx, ny, planes] = field.shape.map(|n| n as i64);
     let periodic_z = grid.z_periodic();
-    let mut nodes = [0usize; 64];
-    let mut weights = [0.0; 64];
-    let count = w * w * w;
-    for corner in 0..count {
-        let step = [corner % w, (corner / w) % w, corner / (w * w)];
+    let mut stencil = Stencil { nodes: [0; 27], weights: [0.0; 27], count: width * width * width };
+    for corner in 0..stencil.count {
+        let step = [corner % width, (corner / width) % width, corner / (width * width)];
         let mut weight = 1.0;
         for axis in 0..3 {
-            weight *= one_d[axis][step[axis]];
+            weight *= axis_weights[axis][step[axis]];
         }
-        let i = (base[0] + step[0] as i64).rem_euclid(nx);
-        let j = (base[1] + step[1] as i64).rem_euclid(ny);
-        let mut k = base[2] + step[2] as i64;
+        let i = (first[0] + step[0] as i64).rem_euclid(nx);
+        let j = (first[1] + step[1] as i64).rem_euclid(ny);
+        let mut k = first[2] + step[2] as i64;
         if periodic_z {
             k = k.rem_euclid(planes);
         } else if !(0..planes).contains(&k) {
             weight = 0.0;
             k = 0;
         }
-        nodes[corner] = (i + nx * (j + ny * k)) as usize;
-        weights[corner] = weight;
+        stencil.nodes[corner] = (i + nx * (j + ny * k)) as usize;
+        stencil.weights[corner] = weight;
     }
-    Stencil { nodes, weights, count }
+    stencil
 }
 
 /// Interpolate the three staggered components at `point`.
-pub fn interpolate(grid: &Grid, field: &VectorField, point: Vector) -> Vector {
+pub fn interpolate(grid: &Grid, kernel: Kernel, field: &VectorField, point: Vector) -> Vector {
     std::array::from_fn(|component| {
         let data = &field.components[component];
-        let s = stencil(grid, data, component, point);
+        let s = stencil(grid, kernel, data, component, point);
         let mut value = 0.0;
         for corner in 0..s.count {
             value += s.weights[corner] * data.data[s.nodes[corner]];
@@ -114,11 +115,11 @@ pub fn interpolate(grid: &Grid, field: &VectorField, point: Vector) -> Vector {
 
 /// Add `amount` (a vector) times the delta kernel at `point` to `field`: the node values grow by
 /// amount * weight / dx^3, so the grid integral of what is spread equals `amount`.
-pub fn spread(grid: &Grid, field: &mut VectorField, point: Vector, amount: Vector) {
+pub fn spread(grid: &Grid, kernel: Kernel, field: &mut VectorField, point: Vector, amount: Vector) {
     let inverse_volume = 1.0 / grid.cell_volume();
     for component in 0..3 {
         let data = &mut field.components[component];
-        let s = stencil(grid, data, component, point);
+        let s = stencil(grid, kernel, data, component, point);
         for corner in 0..s.count {
             data.data[s.nodes[corner]] += amount[component] * s.weights[corner] * inverse_volume;
         }

@@ -33,6 +33,10 @@ pub struct ForcingParameters {
     /// Fr g/|g| of Eq. (15).
     pub gravity: Vector,
     pub squirmer: SquirmerModel,
+    pub kernel: delta::Kernel,
+    /// u_a is evaluated at lever arm r times this factor (1 in the paper's scheme; see
+    /// `crate::coupling::ImplicitDiscretization::active_stretch`).
+    pub active_stretch: f64,
 }
 
 /// The collocation points of one body at the start of the particle sub-problem, and its
@@ -61,13 +65,13 @@ fn point_arms(body: &Body) -> Vec<Vector> {
 }
 
 /// Spread lambda^n dV of every point onto `forcing` (zeroed first), in fixed order.
-pub fn spread_lambda(grid: &Grid, bodies: &[Body], forcing: &mut VectorField) {
+pub fn spread_lambda(grid: &Grid, kernel: delta::Kernel, bodies: &[Body], forcing: &mut VectorField) {
     for component in &mut forcing.components {
         component.fill(0.0);
     }
     for body in bodies {
         for (arm, (lambda, volume)) in point_arms(body).iter().zip(body.lambda.iter().zip(&body.points.volumes)) {
-            delta::spread(grid, forcing, add(body.rigid.position, *arm), scale(*lambda, *volume));
+            delta::spread(grid, kernel, forcing, add(body.rigid.position, *arm), scale(*lambda, *volume));
         }
     }
 }
@@ -87,16 +91,9 @@ pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<Poi
             let active = match body.kind {
                 BodyKind::Squirmer => {
                     let orientation = body.orientation();
-                    if super::collocation::surface_only() {
-                        let a = parameters.squirmer.radius;
-                        arms.iter()
-                            .map(|arm| parameters.squirmer.active_velocity(scale(*arm, a / crate::geometry::norm(*arm)), orientation))
-                            .collect()
-                    } else {
-                        let raw: Vec<Vector> =
-                            arms.iter().map(|arm| parameters.squirmer.active_velocity(*arm, orientation)).collect();
-                        without_rigid_part(body, &arms, raw)
-                    }
+                    let raw: Vec<Vector> =
+                        arms.iter().map(|arm| parameters.squirmer.active_velocity(scale(*arm, parameters.active_stretch), orientation)).collect();
+                    without_rigid_part(body, &arms, raw)
                 }
                 BodyKind::Obstacle { .. } => vec![[0.0; 3]; arms.len()],
             };
@@ -132,10 +129,34 @@ pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> 
     (total, moment)
 }
 
+/// What the force and torque balance of Eqs. (23)-(24) leaves over for the motion `rigid` =
+/// (U^{n+1}, omega^{n+1}) with the body's current lambda: Sigma lambda dV + (rho_r - 1) V ((U^{n+1}
+/// - U^n)/dt - Fr g/|g|) and Sigma r x lambda dV + (rho_r - 1) [J (omega^{n+1} - omega^n)/dt +
+/// omega^n x J omega^n]; both vanish for the coupled solution.
+pub fn unbalanced_loads(
+    body: &Body,
+    sample: &PointSamples,
+    rigid: (Vector, Vector),
+    parameters: &ForcingParameters,
+) -> (Vector, Vector) {
+    let (total, moment) = weighted_sums(body, &sample.arms, &body.lambda);
+    let excess = body.density_ratio - 1.0;
+    let dt = parameters.dt;
+    let inertia = body.inertia_lab();
+    let acceleration = sub(scale(sub(rigid.0, sample.velocity_before), 1.0 / dt), parameters.gravity);
+    let omega = sample.angular_velocity_before;
+    let angular = add(
+        scale(multiply(inertia, sub(rigid.1, omega)), 1.0 / dt),
+        cross(omega, multiply(inertia, omega)),
+    );
+    (add(total, scale(acceleration, excess * body.points.volume)), add(moment, scale(angular, excess)))
+}
+
 /// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u
 /// interpolated from `velocity`.
 pub fn constraint_increments(
     grid: &Grid,
+    kernel: delta::Kernel,
     velocity: &VectorField,
     sample: &PointSamples,
     rigid: (Vector, Vector),
@@ -143,7 +164,7 @@ pub fn constraint_increments(
 ) -> Vec<Vector> {
     (0..sample.arms.len())
         .map(|l| {
-            let sampled = delta::interpolate(grid, velocity, sample.positions[l]);
+            let sampled = delta::interpolate(grid, kernel, velocity, sample.positions[l]);
             scale(sub(sample.target(l, rigid.0, rigid.1), sampled), 1.0 / dt)
         })
         .collect()
@@ -160,6 +181,7 @@ pub fn constraint_increments(
 /// `sweeps` = 1 is the paper's scheme.
 pub fn correct_velocity(
     grid: &Grid,
+    kernel: delta::Kernel,
     velocity: &mut VectorField,
     bodies: &mut [Body],
     samples: &[PointSamples],
@@ -171,14 +193,14 @@ pub fn correct_velocity(
             .par_iter()
             .zip(samples)
             .map(|(body, sample)| {
-                constraint_increments(grid, velocity, sample, (body.rigid.velocity, body.rigid.angular_velocity), dt)
+                constraint_increments(grid, kernel, velocity, sample, (body.rigid.velocity, body.rigid.angular_velocity), dt)
             })
             .collect();
         // All increments were read from the same field; now Eq. (28), in fixed order.
         for ((body, sample), increment) in bodies.iter_mut().zip(samples).zip(&increments) {
             for (l, change) in increment.iter().enumerate() {
                 body.lambda[l] = add(body.lambda[l], *change);
-                delta::spread(grid, velocity, sample.positions[l], scale(*change, dt * body.points.volumes[l]));
+                delta::spread(grid, kernel, velocity, sample.positions[l], scale(*change, dt * body.points.volumes[l]));
             }
         }
     }

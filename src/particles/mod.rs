@@ -3,7 +3,8 @@
 //! collocation points carrying the pseudo body force lambda (Eqs. 21-28).
 //!
 //! Sub-modules: `squirmer` (surface modes and the interior active field, Eqs. 1-3),
-//! `collocation` (point sets filling a body), `delta` (trilinear interpolation and spreading),
+//! `collocation` (point sets filling a body), `delta` (the delta kernels: interpolation and
+//! spreading),
 //! `forcing` (the particle sub-problem, Eqs. 25-29), `placement` (explicit and seeded random
 //! placement).
 
@@ -15,7 +16,59 @@ pub mod squirmer;
 
 use std::sync::Arc;
 
+use crate::config::Coupling;
 use crate::geometry::{Matrix, Quaternion, Vector, add, dot, rotate, scale, solve_linear, sub};
+
+/// The discretization of the bodies that a coupling was calibrated with (docs/validation.md,
+/// "Particle-fluid coupling"): the delta kernel, the layout of the points on each shell, and
+/// the stretch of the active field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Discretization {
+    pub kernel: delta::Kernel,
+    pub shells: collocation::ShellLayout,
+    coupling: Coupling,
+}
+
+impl Discretization {
+    pub fn of(coupling: Coupling) -> Self {
+        let (kernel, shells) = match coupling {
+            Coupling::Explicit => (delta::Kernel::Trilinear, collocation::ShellLayout::Fibonacci),
+            Coupling::Implicit => (delta::Kernel::Roma, collocation::ShellLayout::Mirrored),
+        };
+        Self { kernel, shells, coupling }
+    }
+
+    /// The in-plane lattice spacing of an extruded obstacle's points: dx in the paper's scheme;
+    /// the point spacing in the implicit one, whose point response is well conditioned only
+    /// with points about 1.5 dx apart.
+    pub fn lattice_spacing(&self, dx: f64, point_spacing: f64) -> f64 {
+        match self.coupling {
+            Coupling::Explicit => dx,
+            Coupling::Implicit => point_spacing,
+        }
+    }
+
+    /// The factor s by which a point's lever arm is stretched where u_a of Eq. (3) is evaluated,
+    /// for squirmers of `radius` whose outermost shell sits at `outermost`, on cells of `dx`.
+    ///
+    /// The kernel averages the velocity over about 1.5 dx on either side of a point, and u_a
+    /// falls steeply inside the surface (as q^m), so the outermost shell, retracted 0.44 dx to
+    /// give the right drag, imposes a weaker slip than the surface's: with s = 1 the converged
+    /// implicit scheme swims at 0.71 U0 at a/dx 5. s = 1 + f (a/R - 1) closes the fraction f of
+    /// the gap between the outermost radius R and a; f was calibrated so that a neutral squirmer
+    /// swims at U0 (after the box correction): f = 0.70 at a/dx 5 and 0.565 at a/dx 8, linear in
+    /// dx/a between and beyond (an extrapolation outside a/dx 5-8). The paper's scheme imposes
+    /// u_a as written: s = 1.
+    pub fn active_stretch(&self, radius: f64, outermost: f64, dx: f64) -> f64 {
+        match self.coupling {
+            Coupling::Explicit => 1.0,
+            Coupling::Implicit => {
+                let fraction = (0.565 + 1.8 * (dx / radius - 0.125)).clamp(0.0, 1.0);
+                1.0 + fraction * (radius / outermost - 1.0)
+            }
+        }
+    }
+}
 
 /// Kinematic state of a rigid body: everything Eqs. (25)-(29) advance.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,7 +10,8 @@ use crate::geometry::{
 };
 use crate::random::SplitMix64;
 
-use super::{Body, BodyKind, Loads, Mobility, RigidState, collocation};
+use super::collocation::ShellLayout;
+use super::{Body, BodyKind, Discretization, Loads, Mobility, RigidState, collocation};
 
 /// Attempts per requested squirmer before a random placement gives up.
 const ATTEMPTS_PER_SQUIRMER: usize = 2000;
@@ -38,8 +39,9 @@ struct Surroundings<'a> {
 /// Build squirmers and obstacles from a validated configuration.
 pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
     let dx = config.dx();
-    let spacing = config.forcing.point_spacing * dx;
-    let retraction = config.forcing.retraction * dx;
+    let spacing = config.forcing.spacing() * dx;
+    let retraction = config.forcing.retraction() * dx;
+    let discretization = Discretization::of(config.forcing.coupling);
     let squirmers = &config.squirmers;
     let confined = squirmers.confine == Confinement::Monolayer;
     let mid_plane = 0.5 * config.domain.length[2];
@@ -52,13 +54,13 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         let key = format!("obstacles[{index}]");
         let shape = obstacle.shape.body_shape();
         let points = match shape {
-            BodyShape::Sphere { radius } => collocation::sphere(radius, spacing, retraction),
+            BodyShape::Sphere { radius } => collocation::sphere(radius, spacing, retraction, discretization.shells),
             _ => collocation::extruded(
                 |p| shape.signed_distance(p),
                 shape.in_plane_extent(),
                 shape.height(),
                 shape.volume(),
-                dx,
+                discretization.lattice_spacing(dx, spacing),
                 retraction,
             ),
         };
@@ -124,7 +126,7 @@ pub fn initial_bodies(config: &Config) -> Result<InitialBodies, ConfigError> {
         placements.placements
     };
     // Squirmers first: their ids are their indices.
-    let mut all = squirmer_bodies(squirmers, spacing, retraction, placements);
+    let mut all = squirmer_bodies(squirmers, spacing, retraction, discretization.shells, placements);
     all.append(&mut bodies);
     Ok(InitialBodies { bodies: all, obstacle_shapes })
 }
@@ -136,12 +138,13 @@ fn squirmer_bodies(
     squirmers: &SquirmersConfig,
     spacing: f64,
     retraction: f64,
+    shells: ShellLayout,
     placements: Vec<(Vector, Vector)>,
 ) -> Vec<Body> {
     if placements.is_empty() {
         return Vec::new();
     }
-    let points = Arc::new(collocation::sphere(squirmers.radius, spacing, retraction));
+    let points = Arc::new(collocation::sphere(squirmers.radius, spacing, retraction, shells));
     let mobility = if squirmers.confine == Confinement::Monolayer { Mobility::InPlane } else { Mobility::Free };
     placements
         .into_iter()

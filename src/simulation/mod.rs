@@ -19,17 +19,19 @@ pub mod outputs;
 pub mod records;
 pub mod serialize;
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::collisions::CollisionModel;
 use crate::config::{Boundary, Config, ConfigError, Coupling};
+use crate::coupling::response::PointResponse;
 use crate::coupling::{self, CouplingReport, CouplingSettings};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
 use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
-use crate::particles::{Body, BodyKind};
+use crate::particles::{Body, BodyKind, Discretization};
 use crate::reduce::max_by;
 use crate::rigid_motion;
 
@@ -92,6 +94,9 @@ pub struct Simulation {
     /// What the implicit coupling of the last step did (zero iterations in the explicit
     /// scheme); workspace, not state: every step recomputes it.
     pub coupling: CouplingReport,
+    /// Per body, the implicit coupling's measured point response (empty in the explicit
+    /// scheme); workspace, rebuilt from the configuration.
+    point_responses: Vec<Option<Arc<PointResponse>>>,
 }
 
 impl Simulation {
@@ -124,11 +129,30 @@ impl Simulation {
             walls_z,
             obstacle_shapes: initial.obstacle_shapes,
         };
+        let discretization = Discretization::of(config.forcing.coupling);
+        let point_responses = if config.forcing.coupling == Coupling::Implicit {
+            coupling::measure_responses(
+                &state.bodies,
+                discretization.kernel,
+                grid.spacing,
+                &FluidParameters::from_config(config),
+            )
+        } else {
+            Vec::new()
+        };
+        let outermost = squirmers.radius - config.forcing.retraction() * grid.spacing;
         Ok(Self {
             config: config.clone(),
+            point_responses,
             fluid_solver: FluidSolver::new(&grid, FluidParameters::from_config(config)),
             forcing_field: VectorField::zeros(&grid),
-            forcing_parameters: ForcingParameters { dt: config.time.dt, gravity: squirmers.gravity, squirmer },
+            forcing_parameters: ForcingParameters {
+                dt: config.time.dt,
+                gravity: squirmers.gravity,
+                squirmer,
+                kernel: discretization.kernel,
+                active_stretch: discretization.active_stretch(squirmers.radius, outermost, grid.spacing),
+            },
             collision_model,
             coupling: CouplingReport::default(),
             squirmer,
@@ -148,7 +172,7 @@ impl Simulation {
         let dt = self.config.time.dt;
         let state = &mut self.state;
         let clock = std::time::Instant::now();
-        forcing::spread_lambda(&self.grid, &state.bodies, &mut self.forcing_field);
+        forcing::spread_lambda(&self.grid, self.forcing_parameters.kernel, &state.bodies, &mut self.forcing_field);
         let spread = clock.elapsed();
         self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
         let fluid = clock.elapsed();
@@ -162,11 +186,9 @@ impl Simulation {
                 &samples,
                 &self.forcing_parameters,
                 &CouplingSettings { tolerance: settings.tolerance, max_iterations: settings.max_iterations },
+                &self.point_responses,
                 &mut self.forcing_field,
             );
-            if std::env::var("SQUIRM_TRACE").is_ok() {
-                eprintln!("coupling: step {} iterations {} residual {:.3e}", state.step, self.coupling.iterations, self.coupling.residual);
-            }
         }
         rigid_motion::update_velocities(
             &self.grid,
@@ -180,6 +202,7 @@ impl Simulation {
         let collided = clock.elapsed();
         forcing::correct_velocity(
             &self.grid,
+            self.forcing_parameters.kernel,
             &mut state.fluid.velocity,
             &mut state.bodies,
             &samples,

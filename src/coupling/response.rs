@@ -1,0 +1,163 @@
+//! The preconditioner of the implicit coupling: how one fluid step moves a body's own points
+//! when forces act at its own points, measured once per point set.
+//!
+//! The direct-forcing update lambda += (U + omega x r + u_a - u)/dt assumes that a force
+//! density lambda at a point changes the velocity there by dt lambda within the step. At a
+//! viscous number dt/(Re dx^2) of order one or more that is far from true: a force diffuses into
+//! the fluid around the body within the step and the pressure removes its normal part, so the
+//! point keeps a third or less of it, and the modes that carry the surface traction keep about
+//! a thousandth (docs/validation.md, "Particle-fluid coupling").
+//!
+//! The response is linear: u at the points = K W lambda, with W the points' volumes and K =
+//! J R J^T, J the interpolation at the points, R the fluid step's response to a body force
+//! (`FluidSolver::respond`; Helmholtz and projection are symmetric, so K is). K is measured
+//! column by column on a small periodic box of the run's cell size, Reynolds number and time
+//! step, with the body at its centre in its reference orientation, and factorized (Cholesky).
+//! The images of the small box, the other bodies, the walls and the body's position within a
+//! cell are neglected, which is what a preconditioner may neglect: with Roma's kernel and points
+//! 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1 has eigenvalues
+//! within 0.4-2.5, where the trilinear kernel's lie within 0.01-80 (the trilinear sum of the
+//! squared weights depends on the sub-cell position; Roma's does not). A turned body uses the
+//! matrix turned with it (the fluid is isotropic).
+//!
+//! Kallemov, Bhalla, Griffith & Donev (CAMCoS 11, 79, 2016) precondition the same saddle-point
+//! problem with a dense mobility of each body; it is measured here with the solver's own step.
+
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+
+use crate::config::{Boundary, InitialFlow};
+use crate::fluid::{FluidParameters, FluidSolver, FluidState};
+use crate::geometry::{Vector, cross, rotate, rotate_inverse, scale};
+use crate::grid::{Grid, VectorField};
+use crate::particles::{Body, Mobility, PointSet, delta};
+
+/// Cells of free fluid between the body and the small box's faces, on each side.
+const MARGIN_CELLS: usize = 8;
+
+/// Point sets larger than this are not measured (3 N fluid responses and an N^3 factorization;
+/// 2000 points take about a minute): their bodies take the plain direct-forcing step.
+pub const MAX_POINTS: usize = 2000;
+
+/// The factorized response of one point set, in the body frame.
+#[derive(Debug, Clone)]
+pub struct PointResponse {
+    /// K = L L^T.
+    factor: Cholesky<f64, Dyn>,
+    /// K^-1 Pi, Pi the rigid motions (U, omega) -> U + omega x r at the points.
+    inverse_rigid: DMatrix<f64>,
+    /// Pi^T K^-1 Pi: the body's resistance within one step.
+    resistance: DMatrix<f64>,
+}
+
+/// What one Newton step changes: lambda at every point and (U, omega) of the body, lab frame.
+pub struct NewtonStep {
+    pub lambda: Vec<Vector>,
+    pub velocity: Vector,
+    pub angular_velocity: Vector,
+}
+
+impl PointResponse {
+    /// Measure the response of `points` (body frame, centred) to unit forces at themselves over
+    /// one fluid step of `parameters` on cells of `dx`: three fluid responses per point. None if
+    /// K is not positive definite (it always is in exact arithmetic).
+    pub fn measure(points: &PointSet, kernel: delta::Kernel, dx: f64, parameters: &FluidParameters) -> Option<Self> {
+        let reach = points.offsets.iter().flatten().fold(0.0, |max: f64, c| max.max(c.abs()));
+        let cells = 2 * ((reach / dx).ceil() as usize + MARGIN_CELLS);
+        let length = cells as f64 * dx;
+        let grid = Grid::new([cells; 3], [length; 3], Boundary::Periodic);
+        let mut solver = FluidSolver::new(&grid, FluidParameters { body_force: [0.0; 3], ..parameters.clone() });
+        let centre = 0.5 * length;
+        let positions: Vec<Vector> = points.offsets.iter().map(|r| r.map(|c| centre + c)).collect();
+        let n = 3 * positions.len();
+        let mut response = DMatrix::<f64>::zeros(n, n);
+        let mut forcing = VectorField::zeros(&grid);
+        for (j, position) in positions.iter().enumerate() {
+            for c in 0..3 {
+                let mut state = FluidState::initial(&grid, InitialFlow::Rest);
+                for component in &mut forcing.components {
+                    component.fill(0.0);
+                }
+                let mut unit = [0.0; 3];
+                unit[c] = 1.0;
+                delta::spread(&grid, kernel, &mut forcing, *position, unit);
+                solver.respond(&mut state, &mut forcing);
+                for (i, at) in positions.iter().enumerate() {
+                    let moved = delta::interpolate(&grid, kernel, &state.velocity, *at);
+                    for (d, value) in moved.iter().enumerate() {
+                        response[(3 * i + d, 3 * j + c)] = *value;
+                    }
+                }
+            }
+        }
+        // K is symmetric up to round-off; factorize its symmetric part.
+        let factor = Cholesky::new((&response + response.transpose()) * 0.5)?;
+        let rigid = DMatrix::from_fn(n, 6, |row, column| {
+            let (l, d) = (row / 3, row % 3);
+            if column < 3 {
+                if d == column { 1.0 } else { 0.0 }
+            } else {
+                let mut omega = [0.0; 3];
+                omega[column - 3] = 1.0;
+                cross(omega, points.offsets[l])[d]
+            }
+        });
+        let inverse_rigid = factor.solve(&rigid);
+        let resistance = rigid.transpose() * &inverse_rigid;
+        Some(Self { factor, inverse_rigid, resistance })
+    }
+
+    /// The Newton step of the coupled problem of one body, were it alone with the response of
+    /// this set: the lambda and (U, omega) changes that cancel the point mismatches `mismatch`
+    /// (U + omega x r + u_a - u, lab frame) and the force and torque balance residuals
+    /// `unbalanced` (Eqs. 23-24 as Sigma lambda dV + inertia, lab frame). With Y = (U, omega):
+    /// (Pi^T K^-1 Pi + G) dY = -unbalanced - Pi^T K^-1 mismatch, G the inertia of the body less
+    /// the fluid it displaces, per dt; then lambda dV = K^-1 (mismatch + Pi dY).
+    pub fn newton_step(&self, body: &Body, mismatch: &[Vector], unbalanced: (Vector, Vector), dt: f64) -> NewtonStep {
+        let q = body.rigid.quaternion;
+        let turned = DVector::from_iterator(3 * mismatch.len(), mismatch.iter().flat_map(|m| rotate_inverse(q, *m)));
+        let forces = self.factor.solve(&turned);
+        let rigid_part = self.inverse_rigid.transpose() * &turned;
+        let excess = (body.density_ratio - 1.0) / dt;
+        let mut system = self.resistance.clone();
+        let geometric = &body.points.inertia;
+        for a in 0..3 {
+            system[(a, a)] += excess * body.points.volume;
+            for b in 0..3 {
+                system[(3 + a, 3 + b)] += excess * geometric[a][b];
+            }
+        }
+        let (force, torque) = (rotate_inverse(q, unbalanced.0), rotate_inverse(q, unbalanced.1));
+        let rhs = DVector::from_fn(6, |i, _| -(if i < 3 { force[i] } else { torque[i - 3] }) - rigid_part[i]);
+        // Held degrees of freedom (lab frame) keep their values: c . dY = 0 by a penalty far
+        // stiffer than the system.
+        let (held, held_angular): (&[Vector], &[Vector]) = match body.mobility {
+            Mobility::Free => (&[], &[]),
+            Mobility::InPlane => (&[[0.0, 0.0, 1.0]], &[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+            Mobility::Fixed => (&AXES, &AXES),
+        };
+        let stiff = 1e8 * (0..6).map(|i| system[(i, i)].abs()).fold(0.0, f64::max);
+        for (axis, offset) in held.iter().map(|a| (a, 0)).chain(held_angular.iter().map(|a| (a, 3))) {
+            let c = rotate_inverse(q, *axis);
+            for a in 0..3 {
+                for b in 0..3 {
+                    system[(offset + a, offset + b)] += stiff * c[a] * c[b];
+                }
+            }
+        }
+        let change = system.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(6));
+        let lambda_turned = forces + &self.inverse_rigid * &change;
+        let lambda = (0..mismatch.len())
+            .map(|l| {
+                let value = [lambda_turned[3 * l], lambda_turned[3 * l + 1], lambda_turned[3 * l + 2]];
+                scale(rotate(q, value), 1.0 / body.points.volumes[l])
+            })
+            .collect();
+        NewtonStep {
+            lambda,
+            velocity: rotate(q, [change[0], change[1], change[2]]),
+            angular_velocity: rotate(q, [change[3], change[4], change[5]]),
+        }
+    }
+}
+
+const AXES: [Vector; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
