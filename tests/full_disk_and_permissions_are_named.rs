@@ -59,10 +59,11 @@ fn run_on_a_full_disk(dir: &Path, size: &str) -> Output {
 fn a_full_disk_names_the_file_and_the_os_error() {
     let dir = common::Scratch::new("full-disk", "log");
     std::fs::create_dir_all(&*dir).unwrap();
-    // 16 kB fill up while the log is written; 200 kB hold the log but not the first checkpoint.
+    // 16 kB fill up while the log is written; 128 kB hold the log (31 kB) but not the first
+    // checkpoint (120 kB).
     let output = run_on_a_full_disk(&dir, "16k");
     assert_named(&output, "disk/run/log/segment-0000.mcap", "No space left on device (os error 28)");
-    let output = run_on_a_full_disk(&dir, "200k");
+    let output = run_on_a_full_disk(&dir, "128k");
     assert_named(&output, "disk/run/checkpoints/.step-00000010.ckpt.tmp", "No space left on device (os error 28)");
 }
 

@@ -16,13 +16,14 @@ use common::{load_case, repo_path, run_and_hash};
 use squirm::log::{PayloadHash, read_run_log};
 use squirm::simulation::Simulation;
 
-/// (golden name, case file in runs/regression, overrides): the three cases, and the dense
-/// monolayer with the implicit coupling.
-const CASES: [(&str, &str, &[&str]); 4] = [
-    ("monolayer_wedge", "monolayer_wedge", &[]),
-    ("free_3d_far_field", "free_3d_far_field", &[]),
+/// (golden name, case file in runs/regression, overrides): the three cases with the paper's
+/// explicit coupling, and the two with bodies in the implicit coupling (the default).
+const CASES: [(&str, &str, &[&str]); 5] = [
+    ("monolayer_wedge", "monolayer_wedge", &["forcing.coupling=\"explicit\""]),
+    ("free_3d_far_field", "free_3d_far_field", &["forcing.coupling=\"explicit\""]),
     ("taylor_green_periodic", "taylor_green_periodic", &[]),
-    ("monolayer_wedge_implicit", "monolayer_wedge", &["forcing.coupling=\"implicit\"", "forcing.max_iterations=3"]),
+    ("monolayer_wedge_implicit", "monolayer_wedge", &[]),
+    ("free_3d_far_field_implicit", "free_3d_far_field", &[]),
 ];
 
 fn golden() -> BTreeMap<String, BTreeMap<String, String>> {

@@ -34,19 +34,26 @@ const PHI: f64 = 4.0 / 3.0 * std::f64::consts::PI / 64.0;
 
 #[test]
 fn rotating_sphere_torque_at_a_over_dx_8() {
-    let (k, change) = torque_coefficient(&[]);
+    // The kernel smooths the surface by about a cell: 2% at a/dx = 8 in the paper's explicit
+    // scheme (measured -0.7%). The implicit scheme's retraction (0.44 dx) was calibrated on the
+    // drag of a translating sphere (+-0.2%); the torque of a turning one comes out 2.9% low
+    // (measured K = 1.0397), so its bound is 4% (docs/validation.md).
     let reference = hofmann(PHI);
-    eprintln!("a/dx 8: K = {k}, reference {reference}, change over the last window {change:e}");
-    assert!(change.abs() < 2e-3, "not steady: change {change}");
-    // The kernel smooths the surface by about a cell: 2% at a/dx = 8 (measured -0.7%).
-    assert!((k / reference - 1.0).abs() < 0.02, "K = {k}, Hofmann {reference}");
+    for (coupling, bound) in [("explicit", 0.02), ("implicit", 0.04)] {
+        let (k, change) = torque_coefficient(&[&format!("forcing.coupling=\"{coupling}\"")]);
+        eprintln!("{coupling}, a/dx 8: K = {k}, reference {reference}, change over the last window {change:e}");
+        assert!(change.abs() < 2e-3, "{coupling}: not steady: change {change}");
+        assert!((k / reference - 1.0).abs() < bound, "{coupling}: K = {k}, Hofmann {reference}");
+    }
 }
 
 #[test]
 #[ignore = "long: about 3 minutes; cargo test --release --test rotating_sphere_matches_hofmann -- --ignored"]
 fn rotating_sphere_torque_converges_with_resolution() {
-    let coarse = torque_coefficient(&["domain.cells=[16,16,16]", "time.dt=0.0025", "time.steps=1000"]).0;
-    let fine = torque_coefficient(&["domain.cells=[64,64,64]", "time.dt=0.00015625", "time.steps=3000"]).0;
+    // The explicit scheme's convergence (the implicit one is calibrated at a/dx 5-8 only).
+    let explicit = "forcing.coupling=\"explicit\"";
+    let coarse = torque_coefficient(&["domain.cells=[16,16,16]", "time.dt=0.0025", "time.steps=1000", explicit]).0;
+    let fine = torque_coefficient(&["domain.cells=[64,64,64]", "time.dt=0.00015625", "time.steps=3000", explicit]).0;
     let reference = hofmann(PHI);
     let (coarse_error, fine_error) = ((coarse / reference - 1.0).abs(), (fine / reference - 1.0).abs());
     assert!(fine_error < coarse_error, "error must fall with resolution: {coarse_error} -> {fine_error}");

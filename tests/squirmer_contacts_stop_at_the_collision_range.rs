@@ -35,6 +35,10 @@ dt = 0.005
 [collision]
 stiffness = {STIFFNESS}
 range = {RANGE_CELLS}
+[forcing]
+# a/dx 2 is below the implicit coupling's calibrated range (there a swimmer facing a wall 1.5
+# radii away turns back); the contact force does not depend on the coupling.
+coupling = "explicit"
 [[squirmers.list]]
 position = {position:?}
 orientation = {orientation:?}

@@ -30,7 +30,7 @@
 mod common;
 
 use squirm::geometry::{add, dot, scale};
-use squirm::particles::delta;
+use squirm::particles::delta::{self, Kernel};
 
 const RADIUS_OF_PROBE: f64 = 2.0;
 
@@ -62,7 +62,7 @@ fn stresslet_ratio(beta: f64) -> f64 {
             let (x, e) = (body.rigid.position, body.orientation());
             let along = |offset: f64| {
                 let point = add(x, scale(e, offset * radius));
-                dot(delta::interpolate(&simulation.grid, &simulation.state.fluid.velocity, point), e)
+                dot(delta::interpolate(&simulation.grid, Kernel::Trilinear, &simulation.state.fluid.velocity, point), e)
             };
             samples.push(along(RADIUS_OF_PROBE) - along(-RADIUS_OF_PROBE));
         }

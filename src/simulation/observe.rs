@@ -20,6 +20,8 @@ pub fn diagnostics(simulation: &Simulation) -> DiagnosticsRecord {
         cfl: flow.cfl,
         contacts: simulation.state.contacts,
         mean_velocity: flow.mean_velocity,
+        coupling_iterations: simulation.coupling.iterations,
+        coupling_residual: simulation.coupling.residual,
     }
 }
 

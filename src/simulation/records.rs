@@ -38,6 +38,14 @@ pub struct DiagnosticsRecord {
     pub contacts: u64,
     /// Box-averaged velocity.
     pub mean_velocity: [f64; 3],
+    /// Implicit coupling: fluid responses computed in the step (0 in the explicit scheme; absent
+    /// in logs written before it was logged).
+    #[serde(default)]
+    pub coupling_iterations: u32,
+    /// Implicit coupling: largest point mismatch |U + omega x r + u_a - u| left at the end of
+    /// the iteration, before Eqs. (27)-(28) correct it.
+    #[serde(default)]
+    pub coupling_residual: f64,
 }
 
 /// One squirmer in a `/particles` message.

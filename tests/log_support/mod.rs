@@ -108,6 +108,8 @@ pub fn diagnostics(step: u64, random: &mut Random) -> DiagnosticsRecord {
         cfl: random.unit().abs(),
         contacts: random.next_u64() % 20,
         mean_velocity: random.vector(),
+        coupling_iterations: (random.next_u64() % 30) as u32,
+        coupling_residual: random.tricky().abs(),
     }
 }
 

@@ -241,6 +241,8 @@ pub fn synthetic_input(
             cfl: 0.1,
             contacts: 0,
             mean_velocity: [0.0; 3],
+            coupling_iterations: 0,
+            coupling_residual: 0.0,
         });
     }
     input.fields.insert("mid_z".into(), planes);
