@@ -221,7 +221,7 @@ fn trajectory_unwraps_periodic_crossings() {
             particles_frame(f, 0.1 * f as f64, vec![particle(0, [x, 7.0, 4.0], [31.0, 0.0, 0.0])])
         })
         .collect();
-    let tracks = trajectory::compute(&frames, &[], &planar_box([32.0, 32.0]));
+    let tracks = trajectory::compute(&frames, &[], &[], &planar_box([32.0, 32.0]), true).tracks;
     assert_eq!(tracks.len(), 1);
     assert_eq!((tracks[0].body, tracks[0].id), ("squirmer", 0));
     for (f, position) in tracks[0].positions.iter().enumerate() {

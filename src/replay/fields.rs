@@ -81,3 +81,100 @@ pub fn check_plane(record: &FieldPlaneRecord) -> Result<PlaneSample<'_>, ReplayE
     check("solid", &record.solid)?;
     Ok(PlaneSample { size, spacing: record.spacing, u: &record.u, v: &record.v, solid: &record.solid })
 }
+
+/// Any logged plane, checked: its in-plane axes and the velocity along every axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneView<'a> {
+    /// The first and second in-plane axes (x,y for a z plane; x,z for a y plane; y,z for x).
+    pub axes: [usize; 2],
+    /// The normal axis.
+    pub normal: usize,
+    /// Where the plane was sampled along its normal.
+    pub coordinate: f64,
+    /// Samples along the two in-plane axes.
+    pub size: [usize; 2],
+    /// In-plane coordinates of sample (0, 0).
+    pub origin: [f64; 2],
+    /// Sample spacing.
+    pub spacing: f64,
+    /// u, v, w, first in-plane axis fastest.
+    pub velocity: [&'a [f64]; 3],
+    /// Solid mask, same layout.
+    pub solid: &'a [f64],
+}
+
+impl PlaneView<'_> {
+    /// In-plane coordinates of sample `index`.
+    pub fn position(&self, index: usize) -> [f64; 2] {
+        let (i, j) = (index % self.size[0], index / self.size[0]);
+        [self.origin[0] + self.spacing * i as f64, self.origin[1] + self.spacing * j as f64]
+    }
+
+    /// The velocity of sample `index`.
+    pub fn velocity_at(&self, index: usize) -> [f64; 3] {
+        [self.velocity[0][index], self.velocity[1][index], self.velocity[2][index]]
+    }
+
+    /// Whether sample `index` lies in the fluid.
+    pub fn is_fluid(&self, index: usize) -> bool {
+        self.solid[index] < 0.5
+    }
+}
+
+/// Any plane record's arrays, checking their layout.
+pub fn view(record: &FieldPlaneRecord) -> Result<PlaneView<'_>, ReplayError> {
+    let bad = |what: String| ReplayError::BadData {
+        what: format!("/fields/{} at step {}: {what}", record.name, record.step),
+    };
+    let size = [record.size[0] as usize, record.size[1] as usize];
+    let count = size[0] * size[1];
+    if count == 0 {
+        return Err(bad("empty plane".into()));
+    }
+    if !(record.spacing.is_finite() && record.spacing > 0.0) {
+        return Err(bad(format!("spacing {} is not a positive number", record.spacing)));
+    }
+    for (name, values) in [("u", &record.u), ("v", &record.v), ("w", &record.w), ("solid", &record.solid)] {
+        if values.len() != count {
+            return Err(bad(format!("`{name}` has {} values, size says {count}", values.len())));
+        }
+    }
+    let axes = record.normal.in_plane();
+    Ok(PlaneView {
+        axes,
+        normal: record.normal.index(),
+        coordinate: record.coordinate,
+        size,
+        origin: [record.origin[axes[0]], record.origin[axes[1]]],
+        spacing: record.spacing,
+        velocity: [&record.u, &record.v, &record.w],
+        solid: &record.solid,
+    })
+}
+
+/// Samples every `stride` along both axes, about `across` of them along the longer side.
+pub fn arrow_stride(size: [usize; 2], across: usize) -> usize {
+    (size[0].max(size[1]) / across.max(1)).max(1)
+}
+
+/// The vertical plane of a monolayer (Fig. 4d, h): among planes normal to x or y, the one closest
+/// to the middle of its axis, ties broken by name. `None` when there is none.
+pub fn vertical_plane<'a>(
+    config: &Config,
+    fields: &'a BTreeMap<String, Vec<FieldPlaneRecord>>,
+) -> Option<(&'a str, &'a [FieldPlaneRecord])> {
+    let mut best: Option<(&str, &[FieldPlaneRecord], f64)> = None;
+    for (name, records) in fields {
+        let Some(first) = records.first() else {
+            continue;
+        };
+        if first.normal == Axis::Z {
+            continue;
+        }
+        let distance = (first.coordinate - 0.5 * config.domain.length[first.normal.index()]).abs();
+        if best.is_none_or(|(_, _, best_distance)| distance < best_distance) {
+            best = Some((name.as_str(), records.as_slice(), distance));
+        }
+    }
+    best.map(|(name, records, _)| (name, records))
+}

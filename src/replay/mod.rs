@@ -16,24 +16,29 @@
 
 pub mod body_frame;
 pub mod c_uu;
+pub mod comoving_flow;
 pub mod density;
 pub mod fields;
 pub mod g_r;
 pub mod histogram;
 pub mod i_p;
 pub mod mean_speeds;
+pub mod migration;
+pub mod monolayer_flow;
 pub mod msd;
 pub mod p_theta;
 pub mod pdf_speed;
 pub mod pdf_u;
 pub mod plot;
 pub mod q6;
+pub mod scene;
 pub mod separation;
 pub mod speed;
 mod statistics;
 pub mod summary;
 pub mod table;
 pub mod trajectory;
+pub mod vertical_flow;
 
 use crate::config::{Config, Confinement};
 use crate::geometry::BodyShape;
@@ -95,11 +100,21 @@ pub enum StatName {
     DirectionDistribution,
     /// `density`: squirmer density around the obstacle (Fig. 13).
     Density,
+    /// `comoving_flow`: the flow around a swimmer in its frame (Fig. 1b-d).
+    ComovingFlow,
+    /// `monolayer_flow`: in-plane velocity and squirmers by |q6|^2 (Fig. 4a-c, e-g).
+    MonolayerFlow,
+    /// `vertical_flow`: the vertical plane through a monolayer (Fig. 4d, h).
+    VerticalFlow,
+    /// `speed_decay`: fluid |u| against distance from the monolayer (Fig. 4h inset).
+    SpeedDecay,
+    /// `migration`: obstacle speed and MSD slope against the opening angle (Fig. 11b inset).
+    Migration,
 }
 
 impl StatName {
     /// Every statistic, in the contract's order.
-    pub const ALL: [StatName; 13] = [
+    pub const ALL: [StatName; 18] = [
         StatName::Trajectory,
         StatName::Speed,
         StatName::Separation,
@@ -113,6 +128,11 @@ impl StatName {
         StatName::MeanSquareDisplacement,
         StatName::DirectionDistribution,
         StatName::Density,
+        StatName::ComovingFlow,
+        StatName::MonolayerFlow,
+        StatName::VerticalFlow,
+        StatName::SpeedDecay,
+        StatName::Migration,
     ];
 
     /// The contract's name, also the file stem of its outputs.
@@ -178,7 +198,7 @@ impl TimeWindow {
 pub enum ReplayError {
     /// A name that is not one of the contract's statistics.
     #[error(
-        "unknown statistic `{name}`; known: trajectory, speed, separation, c_uu, g_r, i_p, q6, pdf_u, pdf_speed, mean_speeds, msd, p_theta, density"
+        "unknown statistic `{name}`; known: trajectory, speed, separation, c_uu, g_r, i_p, q6, pdf_u, pdf_speed, mean_speeds, msd, p_theta, density, comoving_flow, monolayer_flow, vertical_flow, speed_decay, migration"
     )]
     UnknownStat {
         /// The bad name.
@@ -235,6 +255,10 @@ struct Selection<'a> {
     obstacles: &'a [ObstaclesRecord],
     plane: &'a [FieldPlaneRecord],
     plane_name: Option<&'a str>,
+    /// The vertical plane through a monolayer (`fields::vertical_plane`).
+    vertical: &'a [FieldPlaneRecord],
+    /// Every logged plane by name.
+    planes: Vec<(&'a str, &'a [FieldPlaneRecord])>,
 }
 
 fn squirmer_count(input: &ReplayInput) -> usize {
@@ -252,6 +276,9 @@ fn missing(stat: StatName, input: &ReplayInput) -> Option<String> {
         obstacles: obstacle_count(input),
         obstacle_frames: input.obstacles.len(),
         plane: fields::monolayer_plane(&input.config, &input.fields).is_some_and(|(_, records)| !records.is_empty()),
+        planar: input.config.squirmers.confine == Confinement::Monolayer,
+        vertical_plane: fields::vertical_plane(&input.config, &input.fields).is_some(),
+        axis_plane: comoving_flow::find(&all_planes(input, TimeWindow::default()), &input.particles).is_some(),
     };
     (statistic(stat).requirement)(&content).map(String::from)
 }
@@ -379,7 +406,26 @@ fn select<'a>(input: &'a ReplayInput, window: TimeWindow) -> Selection<'a> {
         obstacles: window.select(&input.obstacles, |r| r.time),
         plane: plane.map_or(&[][..], |(_, records)| window.select(records, |r| r.time)),
         plane_name: plane.map(|(name, _)| name),
+        vertical: fields::vertical_plane(&input.config, &input.fields)
+            .map_or(&[][..], |(_, records)| window.select(records, |r| r.time)),
+        planes: all_planes(input, window),
     }
+}
+
+/// Every logged plane's records inside `window`, by name.
+fn all_planes(input: &ReplayInput, window: TimeWindow) -> Vec<(&str, &[FieldPlaneRecord])> {
+    input.fields.iter().map(|(name, records)| (name.as_str(), window.select(records, |r| r.time))).collect()
+}
+
+/// The /particles frame nearest to `time` (the earlier on a tie); `None` without frames.
+fn nearest_frame(particles: &[ParticlesRecord], time: f64) -> Option<&ParticlesRecord> {
+    let after = particles.partition_point(|frame| frame.time < time);
+    let candidates = [after.checked_sub(1), Some(after)];
+    candidates
+        .into_iter()
+        .flatten()
+        .filter_map(|index| particles.get(index))
+        .min_by(|a, b| (a.time - time).abs().total_cmp(&(b.time - time).abs()))
 }
 
 /// The statistics to compute: `stats`, or every available one when empty; each checked.

@@ -1,11 +1,12 @@
 //! Figures as plain data, and their drawing into PNG files with plotters. A statistic describes
 //! its figure (panels of line series, or density maps) and this module draws it the way the
 //! paper's panels look: labelled axes, a legend when there is more than one series, log axes for
-//! the MSD, and a colour bar beside every map. Text uses the DejaVu Sans font embedded from
+//! the MSD, and a colour bar beside every map; planes drawn to scale are `scene`'s. Text uses the DejaVu Sans font embedded from
 //! `assets/fonts/` (Bitstream Vera licence, `assets/fonts/DejaVuSans-LICENSE.txt`), so drawing
 //! needs no system font or library and gives the same bytes on every machine.
 
 use super::ReplayError;
+use super::scene::{ScenePanel, draw_scenes};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -13,7 +14,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
 
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// How a series is drawn.
@@ -90,6 +91,8 @@ pub enum Figure {
     Lines(Vec<LinePanel>),
     /// Maps side by side, sharing one colour scale.
     Maps(Vec<MapPanel>),
+    /// Planes drawn to scale side by side, each with its own colour bar or legend.
+    Scenes(Vec<ScenePanel>),
 }
 
 impl Figure {
@@ -146,6 +149,17 @@ impl Figure {
                 }
                 Figure::Maps(maps)
             }
+            Figure::Scenes(_) => {
+                let mut scenes = Vec::new();
+                for (case, figure) in cases {
+                    if let Figure::Scenes(panels) = figure {
+                        for panel in panels {
+                            scenes.push(ScenePanel { title: format!("{case}: {}", panel.title), ..panel.clone() });
+                        }
+                    }
+                }
+                Figure::Scenes(scenes)
+            }
         }
     }
 
@@ -155,6 +169,7 @@ impl Figure {
         let result = match self {
             Figure::Lines(panels) => draw_line_figure(path, panels),
             Figure::Maps(panels) => draw_map_figure(path, panels),
+            Figure::Scenes(panels) => draw_scenes(path, panels),
         };
         result.map_err(|message| ReplayError::Plot { path: path.to_path_buf(), message })
     }
@@ -175,7 +190,7 @@ fn register_font() -> Result<(), ReplayError> {
 }
 
 /// Colours of successive series (a colour-blind-safe qualitative palette).
-const PALETTE: [RGBColor; 8] = [
+pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -186,7 +201,7 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(240, 228, 66),
 ];
 
-fn text_error<E: std::fmt::Debug>(error: E) -> String {
+pub(super) fn text_error<E: std::fmt::Debug>(error: E) -> String {
     format!("{error:?}")
 }
 
@@ -318,7 +333,7 @@ where
 }
 
 /// A perceptually ordered colour scale from dark blue through green to yellow.
-fn colour_scale(fraction: f64) -> RGBColor {
+pub(super) fn colour_scale(fraction: f64) -> RGBColor {
     const ANCHORS: [(f64, f64, f64); 5] =
         [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
     let position = fraction.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;

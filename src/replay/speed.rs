@@ -4,9 +4,11 @@
 use super::StatOutput;
 use super::plot::{Figure, LinePanel, Series, SeriesStyle};
 use super::table::Table;
-use super::trajectory::SQUIRMER_LIMIT;
 use crate::geometry::norm;
 use crate::simulation::records::ParticlesRecord;
+
+/// At most this many squirmers (the lowest ids) get their own speed curve; the mean is over all.
+pub const SQUIRMER_LIMIT: usize = 10;
 
 /// Speeds per frame.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,9 +3,11 @@
 //! figure come from the records (the computation itself is in the statistic's own module).
 
 use super::{
-    ReplayError, Selection, StatName, StatOutput, c_uu, concentration, density, first_obstacle_shape, g_r, i_p,
-    mean_speeds, msd, p_theta, pdf_speed, pdf_u, q6, separation, speed, trajectory,
+    ReplayError, Selection, StatName, StatOutput, c_uu, comoving_flow, concentration, density, first_obstacle_shape,
+    g_r, i_p, mean_speeds, migration, monolayer_flow, msd, p_theta, pdf_speed, pdf_u, q6, separation, speed,
+    trajectory, vertical_flow,
 };
+use crate::config::ObstacleShape;
 
 /// What the run holds, for the statistics' requirements.
 pub(super) struct Content {
@@ -14,6 +16,12 @@ pub(super) struct Content {
     pub(super) obstacle_frames: usize,
     /// A field plane normal to z with records.
     pub(super) plane: bool,
+    /// Squirmers confined to a monolayer.
+    pub(super) planar: bool,
+    /// A field plane normal to x or y with records.
+    pub(super) vertical_plane: bool,
+    /// A plane record through the first squirmer's swimming axis (`comoving_flow::find`).
+    pub(super) axis_plane: bool,
 }
 
 /// The channels a statistic reads inside the time window: one of them empty is an error.
@@ -28,6 +36,7 @@ const PARTICLES: Reads = Reads { particles: true, obstacles: false, plane: false
 const PLANE: Reads = Reads { particles: false, obstacles: false, plane: true };
 const OBSTACLES: Reads = Reads { particles: false, obstacles: true, plane: false };
 const PARTICLES_AND_OBSTACLES: Reads = Reads { particles: true, obstacles: true, plane: false };
+const PARTICLES_AND_PLANE: Reads = Reads { particles: true, obstacles: false, plane: true };
 /// Trajectories read squirmers, obstacles or both, and check that themselves.
 const EITHER: Reads = Reads { particles: false, obstacles: false, plane: false };
 
@@ -44,7 +53,7 @@ pub(super) struct Statistic {
     pub(super) compute: fn(&Selection) -> Result<StatOutput, ReplayError>,
 }
 
-const STATISTICS: [Statistic; 13] = [
+const STATISTICS: [Statistic; 18] = [
     Statistic {
         stat: StatName::Trajectory,
         name: "trajectory",
@@ -54,7 +63,15 @@ const STATISTICS: [Statistic; 13] = [
             if selection.particles.is_empty() && selection.obstacles.is_empty() {
                 return Err(no_frames(StatName::Trajectory, "/particles or /obstacles"));
             }
-            Ok(trajectory::output(&trajectory::compute(selection.particles, selection.obstacles, &selection.periodic)))
+            let shapes: Vec<_> = selection.config.obstacles.iter().map(|o| Some(o.shape.body_shape())).collect();
+            let tracks = trajectory::compute(
+                selection.particles,
+                selection.obstacles,
+                &shapes,
+                &selection.periodic,
+                selection.planar,
+            );
+            Ok(trajectory::output(&tracks))
         },
     },
     Statistic {
@@ -188,6 +205,87 @@ const STATISTICS: [Statistic; 13] = [
                 0.5 * radius,
                 half_width,
             )))
+        },
+    },
+    Statistic {
+        stat: StatName::ComovingFlow,
+        name: "comoving_flow",
+        requirement: |run| {
+            (!run.axis_plane).then_some("no logged field plane passes through the first squirmer's swimming axis")
+        },
+        reads: PARTICLES,
+        compute: |selection| {
+            let (record, swimmer) = comoving_flow::find(&selection.planes, selection.particles).ok_or_else(|| {
+                ReplayError::Unavailable {
+                    stat: StatName::ComovingFlow,
+                    reason: "no field plane record through the first squirmer's axis in the time window".into(),
+                }
+            })?;
+            let radius = selection.config.squirmers.radius;
+            Ok(comoving_flow::output(&comoving_flow::compute(record, swimmer, &selection.periodic, radius)?))
+        },
+    },
+    Statistic {
+        stat: StatName::MonolayerFlow,
+        name: "monolayer_flow",
+        requirement: |run| {
+            (!(run.planar && run.plane && run.squirmers > q6::NEIGHBOURS))
+                .then_some("it needs a monolayer of at least seven squirmers and a field plane normal to z")
+        },
+        reads: PARTICLES_AND_PLANE,
+        compute: |selection| {
+            let radius = selection.config.squirmers.radius;
+            let flow = monolayer_flow::compute(selection.plane, selection.particles, &selection.periodic, radius)?;
+            Ok(monolayer_flow::output(&flow))
+        },
+    },
+    Statistic {
+        stat: StatName::VerticalFlow,
+        name: "vertical_flow",
+        requirement: |run| {
+            (!(run.planar && run.vertical_plane)).then_some("it needs a monolayer and a field plane normal to x or y")
+        },
+        reads: PARTICLES,
+        compute: |selection| {
+            if selection.vertical.is_empty() {
+                return Err(no_frames(StatName::VerticalFlow, "vertical /fields"));
+            }
+            let radius = selection.config.squirmers.radius;
+            let monolayer = 0.5 * selection.config.domain.length[2];
+            vertical_flow::snapshot(selection.vertical, selection.particles, radius, monolayer)
+        },
+    },
+    Statistic {
+        stat: StatName::SpeedDecay,
+        name: "speed_decay",
+        requirement: |run| {
+            (!(run.planar && run.vertical_plane)).then_some("it needs a monolayer and a field plane normal to x or y")
+        },
+        reads: EITHER,
+        compute: |selection| {
+            if selection.vertical.is_empty() {
+                return Err(no_frames(StatName::SpeedDecay, "vertical /fields"));
+            }
+            let monolayer = 0.5 * selection.config.domain.length[2];
+            Ok(vertical_flow::decay_output(&vertical_flow::decay(selection.vertical, monolayer)?))
+        },
+    },
+    Statistic {
+        stat: StatName::Migration,
+        name: "migration",
+        requirement: |run| {
+            (run.obstacles == 0 || run.obstacle_frames < 2)
+                .then_some("it needs an obstacle logged in at least two frames")
+        },
+        reads: OBSTACLES,
+        compute: |selection| {
+            let id = selection.obstacles[0].obstacles.first().map_or(0, |body| body.id as usize);
+            let opening_angle = match selection.config.obstacles.get(id).map(|o| &o.shape) {
+                Some(ObstacleShape::Wedge(wedge)) => wedge.opening_angle,
+                _ => f64::NAN,
+            };
+            let result = migration::compute(selection.obstacles, &selection.periodic, selection.planar, opening_angle);
+            Ok(migration::output(&result))
         },
     },
 ];
