@@ -6,53 +6,25 @@
 //! and through `replay::replay` / `replay::compare`, reading the CSV files back.
 //!
 //! Checked against hand mutations of src/replay (each reverted; each made the named test fail):
-//! see the report of the commit that added this file.
+//! - trajectory.rs: the end pose drawn with the start quaternion:
+//!   `trajectory_draws_every_body_and_the_obstacle_at_both_poses`;
+//! - trajectory.rs: x-y always (`if true { return [0, 1] }`): `trajectory_is_drawn_in_the_plane_of_motion`;
+//! - trajectory.rs: the last frame not kept: `long_trajectories_are_thinned_to_the_row_budget`;
+//! - comoving_flow.rs: U not subtracted from u, or the plain difference instead of the minimum
+//!   image: `comoving_flow_subtracts_the_swimmer_velocity_on_its_axis_plane`;
+//! - vertical_flow.rs: solid samples counted: `speed_decay_is_the_mean_fluid_speed_at_each_distance`;
+//! - migration.rs: |u| instead of |(u, v)|: `migration_of_a_gliding_wedge_is_ballistic_at_its_speed`;
+//! - monolayer_flow.rs (now fields.rs `PlaneView::arrows`): (v, u) instead of (u, v):
+//!   `monolayer_flow_draws_the_lattice_at_q6_one_and_the_plane_velocity`.
 
 use squirm::geometry::{Axis, BodyShape, PeriodicBox, quaternion_about_z};
 use squirm::replay::plot::Figure;
 use squirm::replay::scene::{Item, Paint};
 use squirm::replay::{self, ReplayInput, StatName, TimeWindow, comoving_flow, migration, trajectory, vertical_flow};
 use squirm::simulation::records::{FieldPlaneRecord, ParticlesRecord};
-use std::path::{Path, PathBuf};
 
 mod replay_support;
 use replay_support::*;
-
-/// A scratch folder under the system temp directory, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("squirm-figure-products-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        Scratch(path)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines.next().expect("header").split(',').map(str::to_string).collect();
-    (header, lines.map(|line| line.split(',').map(str::to_string).collect()).collect())
-}
-
-fn column(header: &[String], name: &str) -> usize {
-    header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
-}
-
-fn value(cell: &str) -> f64 {
-    cell.parse().unwrap_or_else(|_| panic!("not a number: {cell}"))
-}
-
-fn close(a: f64, b: f64, what: &str) {
-    assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{what}: {a} against {b}");
-}
 
 fn periodic_box(length: [f64; 3]) -> PeriodicBox {
     PeriodicBox { length, periodic: [true, true, true] }

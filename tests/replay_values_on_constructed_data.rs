@@ -25,47 +25,9 @@ use squirm::replay::{
 };
 use squirm::simulation::records::ParticlesRecord;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
 
 mod replay_support;
 use replay_support::*;
-
-/// A scratch folder under the system temp directory, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("squirm-replay-values-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        Scratch(path)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// A CSV file as a header and rows of text cells.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header = lines.next().expect("header").split(',').map(str::to_string).collect();
-    (header, lines.map(|line| line.split(',').map(str::to_string).collect()).collect())
-}
-
-fn column(header: &[String], name: &str) -> usize {
-    header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
-}
-
-fn value(cell: &str) -> f64 {
-    cell.parse().unwrap_or_else(|_| panic!("not a number: {cell}"))
-}
-
-fn close(a: f64, b: f64, what: &str) {
-    assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{what}: {a} against {b}");
-}
 
 fn planar_box(length: [f64; 2]) -> PeriodicBox {
     PeriodicBox { length: [length[0], length[1], 10.0], periodic: [true, true, false] }

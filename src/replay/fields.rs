@@ -119,6 +119,21 @@ impl PlaneView<'_> {
     pub fn is_fluid(&self, index: usize) -> bool {
         self.solid[index] < 0.5
     }
+
+    /// Every `stride`-th sample along both axes: its in-plane position and the velocity
+    /// components along the two in-plane axes (arrows to draw).
+    pub fn arrows(&self, stride: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let (mut tails, mut vectors) = (Vec::new(), Vec::new());
+        for j in (0..self.size[1]).step_by(stride.max(1)) {
+            for i in (0..self.size[0]).step_by(stride.max(1)) {
+                let index = i + self.size[0] * j;
+                let velocity = self.velocity_at(index);
+                tails.push(self.position(index));
+                vectors.push([velocity[self.axes[0]], velocity[self.axes[1]]]);
+            }
+        }
+        (tails, vectors)
+    }
 }
 
 /// Any plane record's arrays, checking their layout.

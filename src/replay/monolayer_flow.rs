@@ -56,15 +56,7 @@ pub fn compute(
     let record = planes.last().ok_or_else(|| ReplayError::BadData { what: "no monolayer plane record".into() })?;
     let plane: PlaneView = view(record)?;
     let stride = arrow_stride(plane.size, ARROWS_ACROSS);
-    let (mut tails, mut vectors) = (Vec::new(), Vec::new());
-    for j in (0..plane.size[1]).step_by(stride) {
-        for i in (0..plane.size[0]).step_by(stride) {
-            let index = i + plane.size[0] * j;
-            let velocity = plane.velocity_at(index);
-            tails.push(plane.position(index));
-            vectors.push([velocity[plane.axes[0]], velocity[plane.axes[1]]]);
-        }
-    }
+    let (tails, vectors) = plane.arrows(stride);
     let frame = nearest_frame(particles, record.time)
         .ok_or_else(|| ReplayError::BadData { what: "no /particles frame for the monolayer flow".into() })?;
     let positions: Vec<[f64; 3]> = frame.particles.iter().map(|p| p.position).collect();

@@ -40,15 +40,7 @@ pub fn snapshot(
         magnitude.push(if plane.is_fluid(index) { speed } else { f64::NAN });
     }
     let stride = arrow_stride(plane.size, ARROWS_ACROSS);
-    let (mut tails, mut vectors) = (Vec::new(), Vec::new());
-    for j in (0..plane.size[1]).step_by(stride) {
-        for i in (0..plane.size[0]).step_by(stride) {
-            let index = i + plane.size[0] * j;
-            let velocity = plane.velocity_at(index);
-            tails.push(plane.position(index));
-            vectors.push([velocity[a], velocity[b]]);
-        }
-    }
+    let (tails, vectors) = plane.arrows(stride);
     let high = magnitude.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max);
     let low_corner = [plane.origin[0] - 0.5 * plane.spacing, plane.origin[1] - 0.5 * plane.spacing];
     let high_corner =

@@ -7,6 +7,46 @@ use squirm::simulation::records::{FieldPlaneRecord, ObstacleRecord, ObstaclesRec
 
 pub use squirm::random::SplitMix64;
 
+/// A scratch folder under the system temp directory, removed when dropped.
+pub struct Scratch(pub std::path::PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("squirm-replay-values-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        Scratch(path)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A CSV file as a header and rows of text cells.
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines.next().expect("header").split(',').map(str::to_string).collect();
+    (header, lines.map(|line| line.split(',').map(str::to_string).collect()).collect())
+}
+
+/// The index of the column called `name`.
+pub fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+/// A cell as a number.
+pub fn value(cell: &str) -> f64 {
+    cell.parse().unwrap_or_else(|_| panic!("not a number: {cell}"))
+}
+
+/// Equal to 1e-9 relative (absolute near zero).
+pub fn close(a: f64, b: f64, what: &str) {
+    assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{what}: {a} against {b}");
+}
+
 /// Standard normal numbers from the crate's generator, by Box-Muller.
 pub trait Normal {
     fn normal(&mut self) -> f64;

@@ -2,10 +2,12 @@
 # Paper Fig. 1a, reduced: U_p(t) of a pusher, a neutral squirmer and a puller at Re = 1 (a/dx 8,
 # dt 0.002), in periodic boxes of 8 and 12, replayed from the logs, plotted against the steady
 # speeds the paper compares with, and the box-extrapolated steady speeds in steady_speeds.csv.
-# Usage: sh runs/paper/fig01/make.sh [OUTDIR]   (from the repository root, after
-# `cargo build --release`; Python 3 standard library only)
+# Usage: sh runs/paper/fig01/make.sh [OUTDIR] [ARGS...]   (from the repository root, after
+# `cargo build --release`; Python 3 standard library only; ARGS go to every `squirm run`,
+# e.g. --steps 4 for a smoke test)
 set -e
 O=${1:-out/paper/fig01}
+[ $# -gt 0 ] && shift
 B=${SQUIRM:-target/release/squirm}
 PY=${PYTHON:-python3}
 HERE=$(dirname "$0")
@@ -18,8 +20,9 @@ for L in 8 12; do
       --set squirmers.beta=$beta \
       --set "domain.length=[$L.0,$L.0,$L.0]" --set "domain.cells=[$N,$N,$N]" \
       --set "squirmers.list.0.position=[$C,$C,$C]" \
-      --set "output.planes.0.coordinate=$C"
-    $B replay $R --stats speed --quiet
+      --set "output.planes.0.coordinate=$C" "$@"
+    # Panels (b-d): the co-moving flow on the plane y = L/2 through the swimmer's axis.
+    $B replay $R --stats speed,comoving_flow --quiet
   done
   # Panel (a) for this box: the three speeds against time in one plot.
   $B replay $O/box$L/beta-3 --stats speed --quiet --out $O/panel_a_box$L \
