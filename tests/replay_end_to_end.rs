@@ -26,7 +26,7 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     entries
 }
 
-const HEADERS: [(&str, &str); 13] = [
+const HEADERS: [(&str, &str); 18] = [
     ("trajectory", "body,id,time,x,y,z"),
     ("speed", "time,mean_speed,speed_0"),
     ("separation", "time,separation,force_hydro_y_0,force_hydro_y_1"),
@@ -40,11 +40,34 @@ const HEADERS: [(&str, &str); 13] = [
     ("msd", "obstacle,lag_time,msd,local_slope"),
     ("p_theta", "theta,p_velocity,p_force_hydro,p_force_collision,p_force_surface"),
     ("density", "x,y,density,inside"),
+    ("comoving_flow", "r_x,r_y,u_x_rel,u_y_rel,solid"),
+    ("monolayer_flow", "kind,id,x,y,u,v,q6_squared"),
+    ("vertical_flow", "x,z,u_x,u_z,speed"),
+    ("speed_decay", "distance,mean_speed,samples"),
+    ("migration", "opening_angle,mean_speed,msd_slope"),
 ];
+
+/// The synthetic monolayer with a vertical plane y = 16 beside its mid-plane (the mid-plane's
+/// samples relabelled), so that every statistic is available.
+fn with_vertical_plane(mut input: replay::ReplayInput) -> replay::ReplayInput {
+    let vertical: Vec<_> = input.fields["mid_z"]
+        .iter()
+        .map(|record| {
+            let mut record = record.clone();
+            record.name = "xz".into();
+            record.normal = squirm::geometry::Axis::Y;
+            record.coordinate = 16.0;
+            record.origin = [record.origin[0], 16.0, record.origin[1]];
+            record
+        })
+        .collect();
+    input.fields.insert("xz".into(), vertical);
+    input
+}
 
 #[test]
 fn every_statistic_is_written_and_twice_gives_identical_bytes() {
-    let input = synthetic_input(400, 40, 20, 32, 7);
+    let input = with_vertical_plane(synthetic_input(400, 40, 20, 32, 7));
     assert_eq!(replay::available_stats(&input), StatName::ALL.to_vec());
     let (first, second) = (scratch("first"), scratch("second"));
     let mut calls = Vec::new();
@@ -52,8 +75,8 @@ fn every_statistic_is_written_and_twice_gives_identical_bytes() {
         calls.push((done, total))
     })
     .unwrap();
-    assert_eq!(calls.first(), Some(&(0, 13)));
-    assert_eq!(calls.last(), Some(&(13, 13)));
+    assert_eq!(calls.first(), Some(&(0, 18)));
+    assert_eq!(calls.last(), Some(&(18, 18)));
     assert_eq!(summary.frames.particles, 350, "frames from t = 1.0 on");
     assert_eq!(summary.obstacles.len(), 1);
     assert!((summary.obstacles[0].mean_migration_speed - 1.5).abs() < 1e-9);
@@ -67,10 +90,10 @@ fn every_statistic_is_written_and_twice_gives_identical_bytes() {
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(json["stats"].as_array().unwrap().len(), 13);
+    assert_eq!(json["stats"].as_array().unwrap().len(), 18);
     replay::replay(&input, &second, &[], TimeWindow { from: Some(1.0), to: None }, &mut |_, _| {}).unwrap();
     let (a, b) = (files(&first), files(&second));
-    assert_eq!(a.len(), 27);
+    assert_eq!(a.len(), 37);
     for ((name_a, bytes_a), (name_b, bytes_b)) in a.iter().zip(&b) {
         assert_eq!(name_a, name_b);
         assert!(bytes_a == bytes_b, "{name_a} differs between two replays");

@@ -13,8 +13,11 @@ for re in 0.01 1.0; do
     for phi in 0.06 0.12 0.24 0.48; do
       R=$O/re$re/beta$beta/phi$phi
       [ -f $R/.complete ] && continue
-      $B run $HERE/reduced.toml --out $R --force --quiet \
-        --set fluid.re=$re --set squirmers.beta=$beta --set squirmers.random.area_fraction=$phi "$@"
+      # Random placement of 48% jams with the default surface gap of 2 cells.
+      GAP=2.0
+      [ $phi = 0.48 ] && GAP=0.5
+      $B run $HERE/reduced.toml --out $R --force --quiet --set fluid.re=$re --set squirmers.beta=$beta \
+        --set squirmers.random.area_fraction=$phi --set squirmers.random.min_gap=$GAP "$@"
       touch $R/.complete
     done
   done
