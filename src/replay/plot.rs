@@ -364,13 +364,19 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
         draw_map_panel(area, panel, low, high)?;
     }
     let label = panels.first().map(|p| p.value_label.as_str()).unwrap_or("");
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(60)
-        .margin_bottom(62)
-        .margin_right(30)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..1.0, low..high)
-        .map_err(text_error)?;
+    draw_colour_bar(&bar_area.margin(60, 62, 0, 30), label, low, high)?;
+    root.present().map_err(text_error)
+}
+
+/// A vertical colour bar of `colour_scale` from `low` to `high`, labelled, filling `area`.
+pub(super) fn draw_colour_bar(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    label: &str,
+    low: f64,
+    high: f64,
+) -> Result<(), String> {
+    let mut bar =
+        ChartBuilder::on(area).y_label_area_size(80).build_cartesian_2d(0.0..1.0, low..high).map_err(text_error)?;
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_y_mesh()
@@ -387,7 +393,31 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
         Rectangle::new([(0.0, v0), (1.0, v1)], colour_scale((k as f64 + 0.5) / steps as f64).filled())
     }))
     .map_err(text_error)?;
-    root.present().map_err(text_error)
+    Ok(())
+}
+
+/// Cells of `size` from `origin` (first axis fastest), each filled with `colour(value)` or grey
+/// where the value is not finite (solid).
+pub(super) fn draw_cells<DB: DrawingBackend>(
+    chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    origin: [f64; 2],
+    cell: f64,
+    size: [usize; 2],
+    values: &[f64],
+    colour: impl Fn(f64) -> RGBColor,
+) -> Result<(), String> {
+    let [columns, rows] = size;
+    let grey = RGBColor(190, 190, 190);
+    chart
+        .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
+            let value = values.get(i + columns * j).copied().unwrap_or(f64::NAN);
+            let fill = if value.is_finite() { colour(value) } else { grey };
+            let x0 = origin[0] + cell * i as f64;
+            let y0 = origin[1] + cell * j as f64;
+            Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], fill.filled())
+        }))
+        .map_err(text_error)?;
+    Ok(())
 }
 
 fn draw_map_panel(
@@ -415,16 +445,9 @@ fn draw_map_panel(
         .label_style((FONT, 14))
         .draw()
         .map_err(text_error)?;
-    let grey = RGBColor(190, 190, 190);
-    chart
-        .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
-            let value = panel.values.get(i + columns * j).copied().unwrap_or(f64::NAN);
-            let colour = if value.is_finite() { colour_scale((value - low) / (high - low)) } else { grey };
-            let x0 = panel.origin[0] + panel.cell * i as f64;
-            let y0 = panel.origin[1] + panel.cell * j as f64;
-            Rectangle::new([(x0, y0), (x0 + panel.cell, y0 + panel.cell)], colour.filled())
-        }))
-        .map_err(text_error)?;
+    draw_cells(&mut chart, panel.origin, panel.cell, panel.size, &panel.values, |value| {
+        colour_scale((value - low) / (high - low))
+    })?;
     if !panel.outline.is_empty() {
         let mut closed: Vec<(f64, f64)> = panel.outline.iter().map(|p| (p[0], p[1])).collect();
         closed.push(closed[0]);

@@ -4,7 +4,7 @@
 //! items (few bodies) get a legend there instead, so nothing covers the drawing. Used by the
 //! trajectory plot, the co-moving flow of Fig. 1(b-d) and the monolayer flows of Fig. 4.
 
-use super::plot::{FONT, PALETTE, colour_scale, text_error};
+use super::plot::{FONT, PALETTE, colour_scale, draw_cells, draw_colour_bar, text_error};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -185,17 +185,9 @@ fn draw_scene(area: &DrawingArea<BitMapBackend, Shift>, scene: &ScenePanel) -> R
         .draw()
         .map_err(text_error)?;
     if let Some(background) = &scene.background {
-        let [columns, rows] = background.size;
-        let grey = RGBColor(190, 190, 190);
-        chart
-            .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
-                let value = background.values.get(i + columns * j).copied().unwrap_or(f64::NAN);
-                let colour = if value.is_finite() { rgb(Paint::Scale(value), bar) } else { grey };
-                let x0 = background.origin[0] + background.cell * i as f64;
-                let y0 = background.origin[1] + background.cell * j as f64;
-                Rectangle::new([(x0, y0), (x0 + background.cell, y0 + background.cell)], colour.filled())
-            }))
-            .map_err(text_error)?;
+        draw_cells(&mut chart, background.origin, background.cell, background.size, &background.values, |value| {
+            rgb(Paint::Scale(value), bar)
+        })?;
     }
     let longest = scene.arrows.vectors.iter().map(|v| v[0].hypot(v[1])).filter(|l| l.is_finite()).fold(0.0, f64::max);
     if longest > 0.0 {
@@ -276,31 +268,7 @@ fn draw_side(area: &DrawingArea<BitMapBackend, Shift>, scene: &ScenePanel) -> Re
     let (bar_area, legend_area) = area.split_vertically(height - legend_height);
     if let Some(bar) = &scene.colour_bar {
         let (low, high) = if bar.high > bar.low { (bar.low, bar.high) } else { (bar.low, bar.low + 1.0) };
-        let mut chart = ChartBuilder::on(&bar_area)
-            .margin_top(50)
-            .margin_bottom(20)
-            .margin_right(120)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..1.0, low..high)
-            .map_err(text_error)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .disable_y_mesh()
-            .disable_x_axis()
-            .y_desc(bar.label.as_str())
-            .axis_desc_style((FONT, 16))
-            .label_style((FONT, 13))
-            .draw()
-            .map_err(text_error)?;
-        let steps = 128;
-        chart
-            .draw_series((0..steps).map(|k| {
-                let v0 = low + (high - low) * k as f64 / steps as f64;
-                let v1 = low + (high - low) * (k + 1) as f64 / steps as f64;
-                Rectangle::new([(0.0, v0), (1.0, v1)], colour_scale((k as f64 + 0.5) / steps as f64).filled())
-            }))
-            .map_err(text_error)?;
+        draw_colour_bar(&bar_area.margin(50, 20, 0, 60), &bar.label, low, high)?;
     }
     let bar = scene.colour_bar.as_ref();
     let mut row = 10;
