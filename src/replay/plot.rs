@@ -1,11 +1,12 @@
 //! Figures as plain data, and their drawing into PNG files with plotters. A statistic describes
 //! its figure (panels of line series, or density maps) and this module draws it the way the
 //! paper's panels look: labelled axes, a legend when there is more than one series, log axes for
-//! the MSD, and a colour bar beside every map. Text uses the DejaVu Sans font embedded from
+//! the MSD, and a colour bar beside every map; planes drawn to scale are `scene`'s. Text uses the DejaVu Sans font embedded from
 //! `assets/fonts/` (Bitstream Vera licence, `assets/fonts/DejaVuSans-LICENSE.txt`), so drawing
 //! needs no system font or library and gives the same bytes on every machine.
 
 use super::ReplayError;
+use super::scene::{ScenePanel, draw_scenes};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -13,7 +14,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
 
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// How a series is drawn.
@@ -90,6 +91,8 @@ pub enum Figure {
     Lines(Vec<LinePanel>),
     /// Maps side by side, sharing one colour scale.
     Maps(Vec<MapPanel>),
+    /// Planes drawn to scale side by side, each with its own colour bar or legend.
+    Scenes(Vec<ScenePanel>),
 }
 
 impl Figure {
@@ -146,6 +149,17 @@ impl Figure {
                 }
                 Figure::Maps(maps)
             }
+            Figure::Scenes(_) => {
+                let mut scenes = Vec::new();
+                for (case, figure) in cases {
+                    if let Figure::Scenes(panels) = figure {
+                        for panel in panels {
+                            scenes.push(ScenePanel { title: format!("{case}: {}", panel.title), ..panel.clone() });
+                        }
+                    }
+                }
+                Figure::Scenes(scenes)
+            }
         }
     }
 
@@ -155,6 +169,7 @@ impl Figure {
         let result = match self {
             Figure::Lines(panels) => draw_line_figure(path, panels),
             Figure::Maps(panels) => draw_map_figure(path, panels),
+            Figure::Scenes(panels) => draw_scenes(path, panels),
         };
         result.map_err(|message| ReplayError::Plot { path: path.to_path_buf(), message })
     }
@@ -175,7 +190,7 @@ fn register_font() -> Result<(), ReplayError> {
 }
 
 /// Colours of successive series (a colour-blind-safe qualitative palette).
-const PALETTE: [RGBColor; 8] = [
+pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -186,7 +201,7 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(240, 228, 66),
 ];
 
-fn text_error<E: std::fmt::Debug>(error: E) -> String {
+pub(super) fn text_error<E: std::fmt::Debug>(error: E) -> String {
     format!("{error:?}")
 }
 
@@ -318,7 +333,7 @@ where
 }
 
 /// A perceptually ordered colour scale from dark blue through green to yellow.
-fn colour_scale(fraction: f64) -> RGBColor {
+pub(super) fn colour_scale(fraction: f64) -> RGBColor {
     const ANCHORS: [(f64, f64, f64); 5] =
         [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
     let position = fraction.clamp(0.0, 1.0) * (ANCHORS.len() - 1) as f64;
@@ -349,13 +364,19 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
         draw_map_panel(area, panel, low, high)?;
     }
     let label = panels.first().map(|p| p.value_label.as_str()).unwrap_or("");
-    let mut bar = ChartBuilder::on(&bar_area)
-        .margin_top(60)
-        .margin_bottom(62)
-        .margin_right(30)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..1.0, low..high)
-        .map_err(text_error)?;
+    draw_colour_bar(&bar_area.margin(60, 62, 0, 30), label, low, high)?;
+    root.present().map_err(text_error)
+}
+
+/// A vertical colour bar of `colour_scale` from `low` to `high`, labelled, filling `area`.
+pub(super) fn draw_colour_bar(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    label: &str,
+    low: f64,
+    high: f64,
+) -> Result<(), String> {
+    let mut bar =
+        ChartBuilder::on(area).y_label_area_size(80).build_cartesian_2d(0.0..1.0, low..high).map_err(text_error)?;
     bar.configure_mesh()
         .disable_x_mesh()
         .disable_y_mesh()
@@ -372,7 +393,31 @@ fn draw_map_figure(path: &Path, panels: &[MapPanel]) -> Result<(), String> {
         Rectangle::new([(0.0, v0), (1.0, v1)], colour_scale((k as f64 + 0.5) / steps as f64).filled())
     }))
     .map_err(text_error)?;
-    root.present().map_err(text_error)
+    Ok(())
+}
+
+/// Cells of `size` from `origin` (first axis fastest), each filled with `colour(value)` or grey
+/// where the value is not finite (solid).
+pub(super) fn draw_cells<DB: DrawingBackend>(
+    chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    origin: [f64; 2],
+    cell: f64,
+    size: [usize; 2],
+    values: &[f64],
+    colour: impl Fn(f64) -> RGBColor,
+) -> Result<(), String> {
+    let [columns, rows] = size;
+    let grey = RGBColor(190, 190, 190);
+    chart
+        .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
+            let value = values.get(i + columns * j).copied().unwrap_or(f64::NAN);
+            let fill = if value.is_finite() { colour(value) } else { grey };
+            let x0 = origin[0] + cell * i as f64;
+            let y0 = origin[1] + cell * j as f64;
+            Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], fill.filled())
+        }))
+        .map_err(text_error)?;
+    Ok(())
 }
 
 fn draw_map_panel(
@@ -400,16 +445,9 @@ fn draw_map_panel(
         .label_style((FONT, 14))
         .draw()
         .map_err(text_error)?;
-    let grey = RGBColor(190, 190, 190);
-    chart
-        .draw_series((0..rows).flat_map(|j| (0..columns).map(move |i| (i, j))).map(|(i, j)| {
-            let value = panel.values.get(i + columns * j).copied().unwrap_or(f64::NAN);
-            let colour = if value.is_finite() { colour_scale((value - low) / (high - low)) } else { grey };
-            let x0 = panel.origin[0] + panel.cell * i as f64;
-            let y0 = panel.origin[1] + panel.cell * j as f64;
-            Rectangle::new([(x0, y0), (x0 + panel.cell, y0 + panel.cell)], colour.filled())
-        }))
-        .map_err(text_error)?;
+    draw_cells(&mut chart, panel.origin, panel.cell, panel.size, &panel.values, |value| {
+        colour_scale((value - low) / (high - low))
+    })?;
     if !panel.outline.is_empty() {
         let mut closed: Vec<(f64, f64)> = panel.outline.iter().map(|p| (p[0], p[1])).collect();
         closed.push(closed[0]);
