@@ -16,11 +16,10 @@ fn main() {
     std::panic::set_hook(Box::new(|info| {
         let location = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("error: internal error{location}; please report it with the command that caused it");
+        squirm::ranks::end_job_after_panic();
     }));
     if let Err(error) = squirm::cli::execute(cli) {
-        if let Some(message) = error.message() {
-            eprintln!("error: {message}");
-        }
+        error.report();
         std::process::exit(error.exit_code());
     }
 }

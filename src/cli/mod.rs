@@ -18,7 +18,10 @@ use std::sync::atomic::AtomicBool;
 use crate::checkpoint;
 use crate::config::{Config, QUICKSTART_TOML};
 use crate::log::{ChannelSequences, segment_paths};
+use crate::ranks::Ranks;
+use crate::simulation::outputs::OutputSchedule;
 use crate::simulation::serialize::restore;
+use crate::simulation::split::{Gathered, local_part};
 use crate::simulation::{RunEnd, RunFailure, Simulation, run_loop};
 
 use crate::checkpoint::LOG_SEQUENCES_PART;
@@ -38,6 +41,11 @@ pub enum CliError {
     /// `squirm diff` found a difference: exit 1, the findings are on stdout and there is no
     /// error message.
     Differs,
+    /// A rank other than 0 of a split run failed with this exit code; rank 0 reports why.
+    ReportedByRoot(i32),
+    /// A failure every rank of a split run meets at the same point (the configuration, the
+    /// split, a blow-up or a stop at the same step), so none waits for another.
+    OnEveryRank(Box<CliError>),
 }
 
 impl CliError {
@@ -46,14 +54,28 @@ impl CliError {
             CliError::Usage(_) => 2,
             CliError::Failure(_) | CliError::Differs => 1,
             CliError::Interrupted(_) => INTERRUPTED_EXIT,
+            CliError::ReportedByRoot(code) => *code,
+            CliError::OnEveryRank(error) => error.exit_code(),
         }
+    }
+
+    fn on_every_rank(self) -> Self {
+        CliError::OnEveryRank(Box::new(self))
     }
 
     /// The `error:` line's text; `None` when there is nothing to report on stderr.
     pub fn message(&self) -> Option<&str> {
         match self {
             CliError::Usage(m) | CliError::Failure(m) | CliError::Interrupted(m) => Some(m),
-            CliError::Differs => None,
+            CliError::Differs | CliError::ReportedByRoot(_) => None,
+            CliError::OnEveryRank(error) => error.message(),
+        }
+    }
+
+    /// The `error:` line on stderr, if there is one.
+    pub fn report(&self) {
+        if let Some(message) = self.message() {
+            eprintln!("error: {message}");
         }
     }
 }
@@ -61,8 +83,8 @@ impl CliError {
 /// Run one parsed command.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
-        Command::Run(args) => run(args),
-        Command::Resume(args) => resume(args),
+        Command::Run(args) => on_ranks(|ranks| run(args, ranks)),
+        Command::Resume(args) => on_ranks(|ranks| resume(args, ranks)),
         Command::Verify { path } => inspect::verify(&path),
         Command::Hash { path } => inspect::hash(&path),
         Command::Info { path, json } => inspect::info(&path, json),
@@ -70,6 +92,36 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Diff(args) => diff::diff(args),
         Command::Export(args) => export::export(args),
     }
+}
+
+/// Run `command` on the ranks of this process: one, or with the feature `mpi` those `mpirun`
+/// started. Only rank 0 reports a failure. One that every rank meets at the same point (the
+/// configuration, the split, a blow-up, a stop) ends the other ranks with exit code 0, so that
+/// `mpirun` ends with rank 0's code and after its `error:` line. One of rank 0's own (its run
+/// folder, its I/O), which would leave the others waiting for it, ends every rank through
+/// `MPI_Abort` with its exit code (`mpirun` adds its own lines about the abort).
+#[cfg(feature = "mpi")]
+fn on_ranks(command: impl FnOnce(Ranks) -> Result<(), CliError>) -> Result<(), CliError> {
+    use mpi::topology::Communicator;
+    let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled)
+        .ok_or_else(|| CliError::Failure("cannot initialize MPI (it was initialized already)".into()))?;
+    let ranks = Ranks::world();
+    match command(ranks) {
+        Ok(()) => Ok(()),
+        Err(CliError::OnEveryRank(_)) if !ranks.is_root() => Ok(()),
+        Err(error) if !ranks.is_root() => Err(CliError::ReportedByRoot(error.exit_code())),
+        Err(error @ CliError::OnEveryRank(_)) => Err(error),
+        Err(error) if ranks.size() > 1 => {
+            error.report();
+            universe.world().abort(error.exit_code())
+        }
+        Err(error) => Err(error),
+    }
+}
+
+#[cfg(not(feature = "mpi"))]
+fn on_ranks(command: impl FnOnce(Ranks) -> Result<(), CliError>) -> Result<(), CliError> {
+    command(Ranks::SINGLE)
 }
 
 /// Most worker threads accepted: more never changes a result and only costs memory.
@@ -173,10 +225,15 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     Ok((config, source))
 }
 
-fn run(args: RunArgs) -> Result<(), CliError> {
+fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     let stop = stop_flag()?;
     set_threads(args.threads)?;
-    let (config, _) = load_config(&args)?;
+    let (config, _) = load_config(&args).map_err(CliError::on_every_rank)?;
+    if !ranks.is_root() {
+        let built = Simulation::on_ranks(&config, ranks);
+        let mut simulation = built.map_err(|e| CliError::Usage(e.to_string()).on_every_rank())?;
+        return follow(&mut simulation, config.time.steps, &stop);
+    }
     let stem = args
         .config
         .as_ref()
@@ -196,10 +253,11 @@ fn run(args: RunArgs) -> Result<(), CliError> {
     }
     // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
-    let built = Simulation::new(&config);
+    let built = Simulation::on_ranks(&config, ranks);
     // A signal during a long placement is answered as a stop, whatever the placement found.
     stop_if_interrupted(&stop, "nothing was written")?;
-    let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")).on_every_rank())?;
+    let whole = whole_view(&config, ranks)?;
     std::fs::create_dir_all(&run_dir)
         .map_err(|e| CliError::Failure(format!("{}: cannot create ({e})", run_dir.display())))?;
     let mut claim = Claim::new(&run_dir)?;
@@ -222,20 +280,51 @@ fn run(args: RunArgs) -> Result<(), CliError> {
         live: args.live,
     };
     let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
-    drive(&mut simulation, session, config.time.steps, &stop, args.quiet)
+    drive(&mut simulation, whole, session, config.time.steps, &stop, args.quiet)
+}
+
+/// Rank 0's whole copy of a run split over ranks, which its outputs are made from (`None` on
+/// one rank).
+fn whole_view(config: &Config, ranks: Ranks) -> Result<Option<Simulation>, CliError> {
+    (ranks.size() > 1)
+        .then(|| Simulation::new(config).map_err(|e| CliError::Usage(format!("configuration: {e}"))))
+        .transpose()
+}
+
+/// A rank other than 0 of a split run: it steps its slab and takes part in the exchanges and
+/// gathers, and writes nothing.
+fn follow(simulation: &mut Simulation, end_step: u64, stop: &AtomicBool) -> Result<(), CliError> {
+    let mut outputs = Gathered::<Session>::follower(OutputSchedule::new(&simulation.config));
+    let outcome = run_loop(simulation, end_step, &mut outputs, stop);
+    outputs.finish(simulation);
+    match outcome {
+        Ok(RunEnd::Completed) => Ok(()),
+        Ok(RunEnd::Interrupted) => Err(CliError::Interrupted(String::new()).on_every_rank()),
+        Err(RunFailure::BlowUp(blow_up)) => Err(CliError::Failure(blow_up.to_string()).on_every_rank()),
+        Err(RunFailure::Output(error)) => Err(error),
+    }
 }
 
 fn drive(
     simulation: &mut Simulation,
-    mut session: Session,
+    whole: Option<Simulation>,
+    session: Session,
     end_step: u64,
     stop: &AtomicBool,
     quiet: bool,
 ) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let start_step = simulation.state.step;
-    let outcome = run_loop(simulation, end_step, &mut session, stop);
     let run_dir = session.run_dir.clone();
+    let mut outputs = Gathered::root(OutputSchedule::new(&simulation.config), whole, session);
+    let outcome = match run_loop(simulation, end_step, &mut outputs, stop) {
+        // A failed output is rank 0's alone: the other ranks are not gathering now.
+        Err(RunFailure::Output(error)) => return Err(error),
+        Err(RunFailure::BlowUp(blow_up)) => Err(blow_up),
+        Ok(end) => Ok(end),
+    };
+    let (whole, session) = outputs.finish(simulation).expect("rank 0 holds the outputs");
+    let simulation = whole.as_ref().unwrap_or(simulation);
     match outcome {
         Ok(end) => {
             session.finish(simulation)?;
@@ -250,24 +339,24 @@ fn drive(
                 );
             }
             if end == RunEnd::Interrupted {
-                return Err(CliError::Interrupted(format!(
+                let message = format!(
                     "interrupted at step {}; checkpoint written, continue with `squirm resume {}`",
                     simulation.state.step,
                     run_dir.display()
-                )));
+                );
+                return Err(CliError::Interrupted(message).on_every_rank());
             }
             Ok(())
         }
-        Err(RunFailure::BlowUp(blow_up)) => {
+        Err(blow_up) => {
             // Keep everything written so far: close the log cleanly, no checkpoint of a bad state.
             let mut message = format!("{}: {blow_up}; reduce time.dt or check the configuration", run_dir.display());
             if let Some(aside) = session.replaced_run() {
                 message.push_str(&format!(" (the run --force replaced is kept in {})", aside.display()));
             }
             drop(session);
-            Err(CliError::Failure(message))
+            Err(CliError::Failure(message).on_every_rank())
         }
-        Err(RunFailure::Output(error)) => Err(error),
     }
 }
 
@@ -302,12 +391,54 @@ pub(crate) fn newest_valid_checkpoint(run_dir: &Path, quarantine: bool) -> Resul
     Err(CliError::Failure(format!("{}: no checkpoint verifies", directory.display())))
 }
 
-fn resume(args: ResumeArgs) -> Result<(), CliError> {
+/// The step `resume` ends at: `--steps` more, or `time.steps`.
+fn resume_end(steps: Option<u64>, start: u64, config: &Config) -> Result<u64, CliError> {
+    match steps {
+        Some(steps) => start.checked_add(steps).ok_or_else(|| {
+            CliError::Usage(format!("--steps: {steps} more steps after step {start} is past the largest step count"))
+        }),
+        None => Ok(config.time.steps.max(start)),
+    }
+}
+
+/// The simulation of a checkpoint's state parts on `ranks`: this rank's part, and on rank 0 of
+/// a split run also the whole (every rank reads the checkpoint and keeps its planes).
+fn restore_on_ranks(
+    config: &Config,
+    state_parts: &[(String, Vec<u8>)],
+    ranks: Ranks,
+) -> Result<(Simulation, Option<Simulation>), CliError> {
+    let whole = restore(config, state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    if ranks.size() == 1 {
+        return Ok((whole, None));
+    }
+    let mut local = Simulation::on_ranks(config, ranks).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    local.state = local_part(&whole.state, &local);
+    Ok((local, ranks.is_root().then_some(whole)))
+}
+
+/// A rank other than 0 resuming a split run: it reads the checkpoint rank 0 chose (its step
+/// arrives in the first exchange) and follows.
+fn follow_resume(args: &ResumeArgs, config_text: &str, ranks: Ranks, stop: &AtomicBool) -> Result<(), CliError> {
+    let config = Config::from_toml_with_overrides(config_text, &[]).map_err(|e| CliError::Usage(e.to_string()))?;
+    let step = ranks.all_gather(0.0)[0] as u64;
+    let loaded =
+        checkpoint::read(&checkpoint::path_of(&args.dir, step)).map_err(|e| CliError::Failure(e.to_string()))?;
+    let state_parts: Vec<_> = loaded.parts.into_iter().filter(|(name, _)| name != LOG_SEQUENCES_PART).collect();
+    let (mut simulation, _) = restore_on_ranks(&config, &state_parts, ranks)?;
+    let end_step = resume_end(args.steps, simulation.state.step, &config)?;
+    follow(&mut simulation, end_step, stop)
+}
+
+fn resume(args: ResumeArgs, ranks: Ranks) -> Result<(), CliError> {
     let stop = stop_flag()?;
     set_threads(args.threads)?;
     let run_toml = args.dir.join("run.toml");
     let config_text = std::fs::read_to_string(&run_toml)
         .map_err(|e| CliError::Usage(format!("{}: cannot read ({e}); is this a run folder?", run_toml.display())))?;
+    if !ranks.is_root() {
+        return follow_resume(&args, &config_text, ranks, &stop);
+    }
     // Locked once the folder is known to be a run's (no lock file is left anywhere else), and
     // before anything in it is read for use or repaired.
     let claim = Claim::new(&args.dir)?;
@@ -322,20 +453,17 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
             run_toml.display()
         )));
     }
+    // The other ranks read the checkpoint of this step.
+    ranks.all_gather(loaded.header.step as f64);
     let (state_parts, sequence_part): (Vec<_>, Vec<_>) =
         loaded.parts.into_iter().partition(|(name, _)| name != LOG_SEQUENCES_PART);
     let sequences = match sequence_part.first() {
         Some((_, bytes)) => ChannelSequences::from_bytes(bytes).map_err(|e| CliError::Failure(e.to_string()))?,
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
-    let mut simulation = restore(&config, &state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let (mut simulation, whole) = restore_on_ranks(&config, &state_parts, ranks)?;
     let start = simulation.state.step;
-    let end_step = match args.steps {
-        Some(steps) => start.checked_add(steps).ok_or_else(|| {
-            CliError::Usage(format!("--steps: {steps} more steps after step {start} is past the largest step count"))
-        })?,
-        None => config.time.steps.max(start),
-    };
+    let end_step = resume_end(args.steps, start, &config)?;
     stop_if_interrupted(&stop, "nothing new was written")?;
     let segments = segment_paths(&args.dir).map_err(|e| CliError::Failure(e.to_string()))?;
     // Only the newest segment can be torn: every earlier one was closed before a later run began.
@@ -365,5 +493,5 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         live: args.live,
     };
     let session = Session::open(&args.dir, &config, &config_text, &segment_start, claim)?;
-    drive(&mut simulation, session, end_step, &stop, args.quiet)
+    drive(&mut simulation, whole, session, end_step, &stop, args.quiet)
 }

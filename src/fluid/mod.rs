@@ -28,7 +28,7 @@ pub mod diagnostics;
 mod operators;
 
 use crate::config::{Config, InitialFlow};
-use crate::grid::{Field, Grid, Location, Padded, VELOCITY_LOCATIONS, VectorField, fill_padded};
+use crate::grid::{Field, Grid, Location, Padded, Side, VELOCITY_LOCATIONS, VectorField, fill_padded, neighbour_plane};
 use crate::spectral::{Projection, Store};
 use rayon::prelude::*;
 
@@ -51,8 +51,10 @@ impl FluidState {
             for (component, location) in [(0, Location::FaceX), (1, Location::FaceY)] {
                 let field = &mut velocity.components[component];
                 let [nx, ny, _] = field.shape;
+                let first_plane = grid.slabs.own().start;
                 // Plane by plane in parallel: 256^3 takes 67 M sines and cosines.
-                field.data.par_chunks_mut(nx * ny).enumerate().for_each(|(k, plane)| {
+                field.data.par_chunks_mut(nx * ny).enumerate().for_each(|(local_k, plane)| {
+                    let k = first_plane + local_k;
                     for j in 0..ny {
                         for i in 0..nx {
                             let [x, y, _] = grid.node_position(location, [i, j, k]);
@@ -143,12 +145,14 @@ impl FluidSolver {
         for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
             fill_padded(grid, &state.velocity.components[component], *location, &mut self.padded[component]);
         }
+        let pressure_below = neighbour_plane(grid, &state.pressure, Side::Below);
         let first_step = state.previous_convection.is_none();
         let convection = state.previous_convection.get_or_insert_with(|| VectorField::zeros(grid));
         for component in 0..3 {
             let terms = operators::ExplicitTerms {
                 padded: &self.padded,
                 pressure: &state.pressure,
+                pressure_below: &pressure_below,
                 forcing: &forcing.components[component],
                 uniform_force: body_force[component],
                 half_viscosity: 0.5 / reynolds,
@@ -166,13 +170,18 @@ impl FluidSolver {
         self.hold_wall_faces(&mut state.velocity.components[2]);
     }
 
-    /// w stays zero on wall faces (the fixed rows of the w solver).
+    /// w stays zero on wall faces (the fixed rows of the w solver), held by the ranks that own
+    /// them.
     fn hold_wall_faces(&self, w: &mut Field) {
         if self.grid.boundary_z == crate::config::Boundary::Wall {
             let plane = w.plane_len();
             let last = w.shape[2] - 1;
-            w.data[..plane].fill(0.0);
-            w.data[last * plane..].fill(0.0);
+            if self.grid.slabs.is_first() {
+                w.data[..plane].fill(0.0);
+            }
+            if self.grid.slabs.is_last() {
+                w.data[last * plane..].fill(0.0);
+            }
         }
     }
 }

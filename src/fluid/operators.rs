@@ -37,6 +37,8 @@ fn unit(axis: usize) -> [isize; 3] {
 pub struct ExplicitTerms<'a> {
     pub padded: &'a [Padded; 3],
     pub pressure: &'a Field,
+    /// The pressure plane below this rank's first (`grid::neighbour_plane`).
+    pub pressure_below: &'a [f64],
     pub forcing: &'a Field,
     pub uniform_force: f64,
     pub half_viscosity: f64,
@@ -103,7 +105,7 @@ pub fn momentum_right_hand_side<'a>(
                 if terms.first_step {
                     convection_row.copy_from_slice(&now);
                 }
-                pressure_gradient_row(grid, terms.pressure, c, j, k, &mut gradient);
+                pressure_gradient_row(grid, terms, c, j, k, &mut gradient);
                 let (west, east) = (row(&own.data, own_start - sx as isize), row(&own.data, own_start + sx as isize));
                 let (south, north) = (row(&own.data, own_start - sy as isize), row(&own.data, own_start + sy as isize));
                 let (below, above) = (row(&own.data, own_start - sz as isize), row(&own.data, own_start + sz as isize));
@@ -128,11 +130,12 @@ fn field_row(field: &Field, j: usize, k: usize) -> &[f64] {
     &field.data[field.index(0, j, k)..][..field.shape[0]]
 }
 
-/// Component `c` of grad(p) on the faces of row (j, k) of that component. On a far-field z
-/// boundary p is zero on the boundary face (ghost = -value); on a wall the boundary faces of w
-/// are prescribed, so their gradient is never used (zero here).
-fn pressure_gradient_row(grid: &Grid, pressure: &Field, c: usize, j: usize, k: usize, out: &mut [f64]) {
+/// Component `c` of grad(p) on the faces of row (j, k) (k local to this rank's slab) of that
+/// component. On a far-field z boundary p is zero on the boundary face (ghost = -value); on a
+/// wall the boundary faces of w are prescribed, so their gradient is never used (zero here).
+fn pressure_gradient_row(grid: &Grid, terms: &ExplicitTerms, c: usize, j: usize, k: usize, out: &mut [f64]) {
     let [nx, ny, nz] = grid.cells;
+    let pressure = terms.pressure;
     let inverse_dx = 1.0 / grid.spacing;
     let centre = |k: usize| field_row(pressure, j, k);
     match c {
@@ -151,12 +154,14 @@ fn pressure_gradient_row(grid: &Grid, pressure: &Field, c: usize, j: usize, k: u
         }
         _ => {
             let periodic = grid.boundary_z == Boundary::Periodic;
-            let (above, below) = match k {
-                0 if periodic => (Some(centre(0)), Some(centre(nz - 1))),
-                0 => (Some(centre(0)), None),
-                _ if k == nz => (None, Some(centre(nz - 1))),
-                _ => (Some(centre(k)), Some(centre(k - 1))),
+            let global_k = grid.slabs.own().start + k;
+            // Below the slab's first face: the neighbour's plane (periodic z, or an inner rank).
+            let below = match k {
+                0 if periodic || global_k > 0 => Some(&terms.pressure_below[j * nx..][..nx]),
+                0 => None,
+                _ => Some(centre(k - 1)),
             };
+            let above = (global_k < nz).then(|| centre(k));
             let far_field = grid.boundary_z == Boundary::FarField;
             for i in 0..nx {
                 out[i] = match (above, below) {

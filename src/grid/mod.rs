@@ -1,5 +1,6 @@
 //! The uniform staggered (MAC) grid, its fields and their indexing, and the one place where
-//! boundary ghost values are filled (the halo exchange point a domain split would replace).
+//! ghost values are filled: from the boundary conditions, and from the neighbouring ranks when
+//! the grid is split into z slabs (`decomposition`).
 //!
 //! Arrangement: pressure and the solid fraction at cell centres; u on x-faces, v on y-faces, w
 //! on z-faces (Harlow & Welch's marker-and-cell grid). We use the MAC grid rather than the
@@ -12,10 +13,18 @@
 //! a periodic axis stores `nz` planes of every component; a `wall` or `far-field` axis stores
 //! `nz + 1` planes of w (faces k = 0..=nz, the two boundary faces included) and `nz` of the rest.
 //! Cell (i, j, k) spans [i dx, (i+1) dx) x [j dx, (j+1) dx) x [k dx, (k+1) dx).
+//!
+//! A grid split over ranks is this rank's slab: its fields hold the rank's planes only (local
+//! index k is global plane `slabs.own().start + k`), `cells` stays the whole grid's.
+
+pub mod decomposition;
 
 use rayon::prelude::*;
 
+pub use decomposition::Slabs;
+
 use crate::config::Boundary;
+use crate::ranks::Ranks;
 
 /// Where a component lives on the staggered grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,11 +47,23 @@ pub struct Grid {
     pub spacing: f64,
     /// Boundary kind of the z axis (x and y are periodic).
     pub boundary_z: Boundary,
+    /// The z planes this rank holds (all of them on one rank).
+    pub slabs: Slabs,
 }
 
 impl Grid {
     pub fn new(cells: [usize; 3], length: [f64; 3], boundary_z: Boundary) -> Self {
-        Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z }
+        Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z, slabs: Slabs::whole(cells[2]) }
+    }
+
+    /// This rank's slab of the whole grid `self`; refused when the planes do not go round.
+    pub fn split(&self, ranks: Ranks) -> Result<Self, crate::config::ConfigError> {
+        Ok(Self { slabs: Slabs::split(self.cells[2], ranks)?, ..self.clone() })
+    }
+
+    /// The whole grid of which `self` may be a slab.
+    pub fn whole(&self) -> Self {
+        Self { slabs: Slabs::whole(self.cells[2]), ..self.clone() }
     }
 
     pub fn cell_count(&self) -> usize {
@@ -57,8 +78,15 @@ impl Grid {
         self.boundary_z == Boundary::Periodic
     }
 
-    /// Array shape of a field at `location`.
+    /// Array shape of a field at `location` on this rank.
     pub fn shape(&self, location: Location) -> [usize; 3] {
+        let [nx, ny, _] = self.cells;
+        let planes = self.slabs.field_planes(self.slabs.ranks.rank(), self.whole_shape(location)[2]);
+        [nx, ny, planes.len()]
+    }
+
+    /// Array shape of a field at `location` on the whole grid.
+    pub fn whole_shape(&self, location: Location) -> [usize; 3] {
         let [nx, ny, nz] = self.cells;
         match location {
             Location::FaceZ if !self.z_periodic() => [nx, ny, nz + 1],
@@ -160,36 +188,65 @@ fn z_ghost_sign(boundary: Boundary) -> f64 {
     }
 }
 
-/// Fill `padded` from `field` with ghosts: periodic wrap in x and y (and z when periodic), the
-/// boundary reflection of `z_ghost_sign` otherwise. This is the halo exchange point: with the
-/// grid split over ranks, the wraps become messages.
+/// Fill `padded` from `field` with ghosts: periodic wrap in x and y; along z the neighbouring
+/// ranks' planes (`neighbour_plane`; on one rank the periodic wrap), and at a non-periodic
+/// boundary the reflection of `z_ghost_sign`.
 pub fn fill_padded(grid: &Grid, field: &Field, location: Location, padded: &mut Padded) {
     let [nx, ny, nz] = field.shape;
     debug_assert_eq!(padded.shape, [nx + 2, ny + 2, nz + 2]);
     let [_, sy, sz] = padded.strides();
-    // Which stored plane each padded plane copies, and with which sign. Along a bounded z, w lives
-    // on the boundary faces themselves, so its ghosts mirror about them (k = -1 <- 1).
-    let sign = if grid.z_periodic() { 1.0 } else { z_ghost_sign(grid.boundary_z) };
-    let (below, above) = match (grid.z_periodic(), location) {
-        (true, _) => (nz - 1, 0),
-        (false, Location::FaceZ) => (1, nz - 2),
-        (false, _) => (0, nz - 1),
-    };
-    padded.data.par_chunks_mut(sz).enumerate().for_each(|(kp, plane)| {
-        let (source_k, plane_sign) = match kp {
-            0 => (below, sign),
-            _ if kp == nz + 1 => (above, sign),
-            _ => (kp - 1, 1.0),
+    let (from_below, from_above) =
+        (neighbour_plane(grid, field, Side::Below), neighbour_plane(grid, field, Side::Above));
+    // Along a bounded z, w lives on the boundary faces themselves, so its ghosts mirror about
+    // them (k = -1 <- 1).
+    let sign = z_ghost_sign(grid.boundary_z);
+    let plane = |k: usize| &field.data[k * field.plane_len()..][..field.plane_len()];
+    let bounded = !grid.z_periodic();
+    let mirror_offset = usize::from(location == Location::FaceZ);
+    let below = if bounded && grid.slabs.is_first() { (plane(mirror_offset), sign) } else { (&from_below[..], 1.0) };
+    let above =
+        if bounded && grid.slabs.is_last() { (plane(nz - 1 - mirror_offset), sign) } else { (&from_above[..], 1.0) };
+    padded.data.par_chunks_mut(sz).enumerate().for_each(|(kp, padded_plane)| {
+        let (source, plane_sign) = match kp {
+            0 => below,
+            _ if kp == nz + 1 => above,
+            _ => (plane(kp - 1), 1.0),
         };
         for j in 0..ny {
-            let row = &field.data[field.index(0, j, source_k)..][..nx];
-            let out = &mut plane[(j + 1) * sy..][..nx + 2];
+            let row = &source[j * nx..][..nx];
+            let out = &mut padded_plane[(j + 1) * sy..][..nx + 2];
             out[1..=nx].iter_mut().zip(row).for_each(|(o, v)| *o = plane_sign * v);
             out[0] = plane_sign * row[nx - 1];
             out[nx + 1] = plane_sign * row[0];
         }
         // y ghost rows: periodic copies of the padded rows.
-        plane.copy_within(ny * sy..ny * sy + nx + 2, 0);
-        plane.copy_within(sy..sy + nx + 2, (ny + 1) * sy);
+        padded_plane.copy_within(ny * sy..ny * sy + nx + 2, 0);
+        padded_plane.copy_within(sy..sy + nx + 2, (ny + 1) * sy);
     });
+}
+
+/// Which neighbour a halo plane comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Below,
+    Above,
+}
+
+/// The halo exchange: the plane of `field` just below this rank's first plane (the last plane of
+/// the rank below) or just above its last (the first plane of the rank above), the ranks taken
+/// cyclically, as a periodic z needs. At a bounded z's ends the plane that arrives is not the
+/// neighbour of anything and the caller uses the boundary condition instead. Every rank calls
+/// it with the same `side` (it is one collective exchange).
+pub fn neighbour_plane(grid: &Grid, field: &Field, side: Side) -> Vec<f64> {
+    let ranks = grid.slabs.ranks;
+    let (rank, size) = (ranks.rank(), ranks.size());
+    let (up, down) = ((rank + 1) % size, (rank + size - 1) % size);
+    let plane = field.plane_len();
+    let planes = field.shape[2];
+    let mut incoming = vec![0.0; plane];
+    match side {
+        Side::Below => ranks.exchange(up, &field.data[(planes - 1) * plane..], down, &mut incoming),
+        Side::Above => ranks.exchange(down, &field.data[..plane], up, &mut incoming),
+    }
+    incoming
 }

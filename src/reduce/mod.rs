@@ -6,6 +6,8 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+use crate::ranks::Ranks;
+
 /// Values per chunk: large enough to amortize the task, small enough to balance.
 pub const CHUNK: usize = 1 << 14;
 
@@ -32,6 +34,12 @@ pub fn sum_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
 pub fn max_by(count: usize, term: impl Fn(usize) -> f64 + Sync) -> f64 {
     let partial = per_chunk(count, |range| range.fold(f64::NEG_INFINITY, |max, i| max_or_nan(max, term(i))));
     partial.iter().fold(f64::NEG_INFINITY, |max, part| max_or_nan(max, *part))
+}
+
+/// The maximum of every rank's `value`, combined in rank order (NaN if any is NaN). A maximum
+/// is exact, so it equals the maximum over the whole grid on one rank.
+pub fn max_across(ranks: Ranks, value: f64) -> f64 {
+    ranks.all_gather(value).into_iter().fold(f64::NEG_INFINITY, max_or_nan)
 }
 
 /// Plain left-to-right sum of a short sequence (per-particle integrals over collocation points).

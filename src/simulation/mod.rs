@@ -18,6 +18,7 @@ pub mod observe;
 pub mod outputs;
 pub mod records;
 pub mod serialize;
+pub mod split;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -30,7 +31,8 @@ use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
 use crate::particles::{Body, BodyKind};
-use crate::reduce::max_by;
+use crate::ranks::Ranks;
+use crate::reduce::{max_across, max_by};
 use crate::rigid_motion;
 
 /// The complete solver state: fields, history terms, bodies with their Lagrangian forcing,
@@ -97,8 +99,25 @@ pub struct Simulation {
 impl Simulation {
     /// The state at t = 0 of a validated configuration.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
-        let grid = grid_of(config);
+        Self::on_ranks(config, Ranks::SINGLE)
+    }
+
+    /// This rank's part of the state at t = 0: its slab of the fields (`grid::decomposition`;
+    /// all of them on one rank) and every body. Refused when the z planes do not go round the
+    /// ranks, and, in this first landing of the split, for bodies over more than one rank.
+    pub fn on_ranks(config: &Config, ranks: Ranks) -> Result<Self, ConfigError> {
+        let grid = if ranks.size() == 1 { grid_of(config) } else { grid_of(config).split(ranks)? };
         let initial = initial_bodies(config)?;
+        if ranks.size() > 1 && !initial.bodies.is_empty() {
+            return Err(ConfigError::new(
+                "squirmers",
+                format!(
+                    "a run over {} ranks cannot hold squirmers or obstacles yet (the split covers the \
+                     fluid only); run it on one rank",
+                    ranks.size()
+                ),
+            ));
+        }
         let state = State {
             step: 0,
             time: 0.0,
@@ -209,7 +228,7 @@ impl Simulation {
         let step = self.state.step;
         let mut speed_sum = 0.0;
         for (name, component) in ["u", "v", "w"].iter().zip(&self.state.fluid.velocity.components) {
-            let max = max_by(component.data.len(), |n| component.data[n].abs());
+            let max = max_across(self.grid.slabs.ranks, max_by(component.data.len(), |n| component.data[n].abs()));
             if !max.is_finite() {
                 return Err(BlowUp { step, quantity: format!("max |{name}|"), value: max });
             }
@@ -241,8 +260,8 @@ impl Simulation {
     }
 }
 
-/// Advance until `end_step` or until `stop` is raised (checked between steps), calling the
-/// observer after every step.
+/// Advance until `end_step` or until `stop` is raised (checked between steps, and agreed by
+/// every rank, so that all stop after the same step), calling the observer after every step.
 pub fn run_loop<O: Observer>(
     simulation: &mut Simulation,
     end_step: u64,
@@ -250,7 +269,7 @@ pub fn run_loop<O: Observer>(
     stop: &AtomicBool,
 ) -> Result<RunEnd, RunFailure<O::Error>> {
     while simulation.state.step < end_step {
-        if stop.load(Ordering::Relaxed) {
+        if simulation.grid.slabs.ranks.any(stop.load(Ordering::Relaxed)) {
             return Ok(RunEnd::Interrupted);
         }
         simulation.step().map_err(RunFailure::BlowUp)?;

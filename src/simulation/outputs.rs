@@ -61,6 +61,12 @@ impl OutputSchedule {
         Ok(())
     }
 
+    /// Whether anything is written from the state after `step` (records, field planes or a
+    /// checkpoint): a split run gathers it then.
+    pub fn reads_state(&self, step: u64) -> bool {
+        step.is_multiple_of(self.log_every) || step.is_multiple_of(self.field_every) || self.checkpoint_due(step)
+    }
+
     /// Whether the state after `step` is checkpointed (the session also checkpoints the last).
     pub fn checkpoint_due(&self, step: u64) -> bool {
         step.is_multiple_of(self.checkpoint_every)

@@ -31,7 +31,7 @@ use std::sync::Arc;
 
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
-use transforms::{Spectrum, Transforms};
+use transforms::{LineSpectrum, Spectrum, Transforms};
 
 /// The one FFT planner of squirm: rustfft's scalar kernels, on every machine. Never the
 /// auto-detecting `FftPlanner`, whose AVX and SSE kernels give different bits and are chosen by
@@ -196,6 +196,8 @@ pub struct SpectralSolver {
     transforms: Transforms,
     operator: ZOperator,
     spectrum: Spectrum,
+    lines: LineSpectrum,
+    transpose_buffer: Vec<Complex64>,
 }
 
 impl SpectralSolver {
@@ -206,17 +208,19 @@ impl SpectralSolver {
         };
         let transforms = Transforms::new(grid);
         let spectrum = transforms.spectrum(grid.shape(location)[2]);
-        Self { operator: z_operator(grid, unknown), transforms, spectrum }
+        let lines = transforms.line_spectrum(grid.whole_shape(location)[2]);
+        Self { operator: z_operator(grid, unknown), transforms, spectrum, lines, transpose_buffer: Vec::new() }
     }
 
     /// Overwrite `field` (the right-hand side) with the solution.
     pub fn solve(&mut self, field: &mut Field, shift: f64, coefficient: f64) {
         let transforms = &self.transforms;
-        let planes = self.spectrum.planes;
+        let planes = self.lines.planes;
         let scale = transforms.normalization(planes);
         let operator = &self.operator;
         transforms.forward_xy(field, &mut self.spectrum);
-        transforms.for_each_line_block([&mut self.spectrum], |first, [lines], fft_scratch| {
+        transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffer);
+        transforms.for_each_line_block([&mut self.lines], |first, [lines], fft_scratch| {
             with_real_buffer(planes, |modified_upper| {
                 if let Some((forward, _)) = &transforms.fft_z {
                     forward.process_with_scratch(lines, fft_scratch);
@@ -232,6 +236,7 @@ impl SpectralSolver {
                 }
             })
         });
+        transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffer);
         transforms.inverse_xy(&mut self.spectrum, field, Store::Overwrite);
     }
 }

@@ -12,18 +12,23 @@
 
 use rustfft::num_complex::Complex64;
 
-use super::transforms::{Spectrum, Store, Transforms};
+use super::transforms::{LineSpectrum, Spectrum, Store, Transforms};
 use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location, VELOCITY_LOCATIONS};
 
-/// Plans, line operators and the spectra of u, v, w and phi (never saved).
+/// Plans, line operators and the spectra of u, v, w and phi (never saved): in plane order for
+/// the x/y transforms of this rank's planes, and this rank's z-lines for the z stage.
 pub struct Projection {
     transforms: Transforms,
     velocity_operators: [ZOperator; 3],
     pressure_operator: ZOperator,
     velocity_spectra: [Spectrum; 3],
     pressure_spectrum: Spectrum,
+    velocity_lines: [LineSpectrum; 3],
+    pressure_lines: LineSpectrum,
+    /// Scratch of the transposes (empty on one rank).
+    transpose_buffer: Vec<Complex64>,
     boundary_z: Boundary,
     spacing: f64,
 }
@@ -33,7 +38,12 @@ impl Projection {
         let transforms = Transforms::new(grid);
         let velocity_spectra = VELOCITY_LOCATIONS.map(|location| transforms.spectrum(grid.shape(location)[2]));
         let pressure_spectrum = transforms.spectrum(grid.shape(Location::Centre)[2]);
+        let velocity_lines = VELOCITY_LOCATIONS.map(|location| transforms.line_spectrum(grid.whole_shape(location)[2]));
+        let pressure_lines = transforms.line_spectrum(grid.cells[2]);
         Self {
+            velocity_lines,
+            pressure_lines,
+            transpose_buffer: Vec::new(),
             velocity_operators: VELOCITY_LOCATIONS.map(|location| z_operator(grid, Unknown::Velocity(location))),
             pressure_operator: z_operator(grid, Unknown::PressureIncrement),
             velocity_spectra,
@@ -44,10 +54,12 @@ impl Projection {
         }
     }
 
-    /// Bytes held by the four spectra.
+    /// Bytes held by the four spectra (and, over ranks, their line copies and the transposes'
+    /// scratch).
     pub fn workspace_bytes(&self) -> usize {
         let values: usize = self.velocity_spectra.iter().chain([&self.pressure_spectrum]).map(|s| s.data.len()).sum();
-        values * std::mem::size_of::<Complex64>()
+        let lines: usize = self.velocity_lines.iter().chain([&self.pressure_lines]).map(|s| s.len()).sum();
+        (values + lines + self.transpose_buffer.capacity()) * std::mem::size_of::<Complex64>()
     }
 
     /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations
@@ -55,17 +67,21 @@ impl Projection {
     /// form for [`Self::write_velocity`] and [`Self::add_pressure_increment`].
     pub fn solve(&mut self, right_hand_side: &[Field; 3], coefficient: f64, dt: f64) {
         let transforms = &self.transforms;
-        for (field, spectrum) in right_hand_side.iter().zip(&mut self.velocity_spectra) {
+        for ((field, spectrum), lines) in
+            right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
+        {
             transforms.forward_xy(field, spectrum);
+            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffer);
         }
-        let nz = self.pressure_spectrum.planes;
-        let [u, v, w] = &mut self.velocity_spectra;
+        transforms.lines_for_output(&mut self.pressure_spectrum, &mut self.pressure_lines);
+        let nz = self.pressure_lines.planes;
+        let [u, v, w] = &mut self.velocity_lines;
         let w_planes = w.planes;
         let helmholtz_scale = transforms.normalization(nz);
         let (velocity_operators, pressure_operator) = (&self.velocity_operators, &self.pressure_operator);
         let (inverse_dt, gradient_factor) = (1.0 / dt, dt / self.spacing);
         let (inverse_spacing, far_field) = (1.0 / self.spacing, self.boundary_z == Boundary::FarField);
-        let spectra = [u, v, w, &mut self.pressure_spectrum];
+        let spectra = [u, v, w, &mut self.pressure_lines];
         transforms.for_each_line_block(spectra, |first, [u, v, w, phi], fft_scratch| {
             with_real_buffer(w_planes, |modified_upper| {
                 if let Some((forward, _)) = &transforms.fft_z {
@@ -133,13 +149,16 @@ impl Projection {
 
     /// u* of the last [`Self::solve`] stored into (or added to) `velocity`.
     pub fn write_velocity(&mut self, velocity: &mut [Field; 3], how: Store) {
-        for (spectrum, field) in self.velocity_spectra.iter_mut().zip(velocity) {
+        for ((lines, spectrum), field) in self.velocity_lines.iter_mut().zip(&mut self.velocity_spectra).zip(velocity) {
+            self.transforms.lines_to_planes(lines, spectrum, &mut self.transpose_buffer);
             self.transforms.inverse_xy(spectrum, field, how);
         }
     }
 
     /// p += phi of the last [`Self::solve`].
     pub fn add_pressure_increment(&mut self, pressure: &mut Field) {
-        self.transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add);
+        let transforms = &self.transforms;
+        transforms.lines_to_planes(&mut self.pressure_lines, &mut self.pressure_spectrum, &mut self.transpose_buffer);
+        transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add);
     }
 }

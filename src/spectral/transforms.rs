@@ -1,8 +1,15 @@
 //! The data movement of the spectral solvers: real FFTs along x (two real rows per complex FFT)
 //! and complex FFTs along y, plane by plane, into a spectrum kept in plane order; and the z stage,
 //! which gathers blocks of consecutive z-lines of every plane into contiguous lines, works on
-//! them and scatters them back. The gather and scatter are the points a pencil decomposition
-//! over ranks would turn into all-to-all exchanges.
+//! them and scatters them back.
+//!
+//! Over ranks (z slabs, `grid::decomposition`), the x/y transforms work on a rank's own planes,
+//! and the z stage on its own z-lines: whole blocks of `LINES_PER_BLOCK` lines, the blocks split
+//! over the ranks as evenly as they go. [`Transforms::planes_to_lines`] and [`Transforms::lines_to_planes`]
+//! are the global transposes between the two (one all-to-all each); on one rank they hand the
+//! same storage over without copying. Every line is transformed and solved by the same kernel
+//! with the same arithmetic whichever rank and block hold it, so results do not depend on the
+//! rank count.
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
@@ -10,7 +17,7 @@ use rustfft::{Fft, FftDirection};
 use std::sync::Arc;
 
 use super::{difference_multiplier, periodic_eigenvalue, plan};
-use crate::grid::{Field, Grid};
+use crate::grid::{Field, Grid, Slabs};
 
 /// z-lines per block of the z stage (also the batch of one z-FFT call). Per thread the blocks
 /// of the four unknowns of the projection take 4 x 64 lines x 257 planes x 16 bytes = 1 MB at
@@ -39,6 +46,8 @@ pub(super) struct Transforms {
     pub difference_x: Vec<Complex64>,
     pub difference_y: Vec<Complex64>,
     pub difference_z: Vec<Complex64>,
+    /// The planes of each rank.
+    slabs: Slabs,
 }
 
 impl Transforms {
@@ -65,6 +74,87 @@ impl Transforms {
             } else {
                 Vec::new()
             },
+            slabs: grid.slabs,
+        }
+    }
+
+    /// The z-lines (indices into a plane, `ky + ny * q`) whose z stage `rank` computes: whole
+    /// blocks, split evenly.
+    fn lines_of(&self, rank: usize) -> std::ops::Range<usize> {
+        let lines = self.plane_len();
+        let blocks = lines.div_ceil(LINES_PER_BLOCK);
+        let size = self.slabs.ranks.size();
+        let first_block = |rank: usize| rank * (blocks / size) + rank.min(blocks % size);
+        (first_block(rank) * LINES_PER_BLOCK).min(lines)..(first_block(rank + 1) * LINES_PER_BLOCK).min(lines)
+    }
+
+    /// The z-lines of this rank, every plane of an unknown of `planes` planes, empty until
+    /// [`Self::planes_to_lines`] fills it.
+    pub fn line_spectrum(&self, planes: usize) -> LineSpectrum {
+        let own = self.lines_of(self.slabs.ranks.rank());
+        LineSpectrum { planes, first_line: own.start, lines: own.len(), data: Vec::new() }
+    }
+
+    /// The pieces of one transpose between `spectrum` (this rank's planes) and `lines` (this
+    /// rank's z-lines): per rank, its z-lines, the f64 values of this rank's planes of them, and
+    /// of its planes of this rank's lines.
+    fn pieces(&self, spectrum: &Spectrum, lines: &LineSpectrum) -> TransposePieces {
+        let ranks = 0..self.slabs.ranks.size();
+        let lines_of: Vec<_> = ranks.clone().map(|rank| self.lines_of(rank)).collect();
+        let of_own_planes = lines_of.iter().map(|range| 2 * range.len() * spectrum.planes).collect();
+        let of_own_lines =
+            ranks.map(|rank| 2 * lines.lines * self.slabs.field_planes(rank, lines.planes).len()).collect();
+        TransposePieces { lines_of, of_own_planes, of_own_lines }
+    }
+
+    /// The global transpose from planes to lines: `lines` receives this rank's z-lines of every
+    /// plane from every rank's `spectrum` (one all-to-all; on one rank the storage moves over).
+    /// `spectrum` is left as scratch.
+    pub fn planes_to_lines(&self, spectrum: &mut Spectrum, lines: &mut LineSpectrum, buffer: &mut Vec<Complex64>) {
+        if self.slabs.ranks.size() == 1 {
+            std::mem::swap(&mut spectrum.data, &mut lines.data);
+            return;
+        }
+        let pieces = self.pieces(spectrum, lines);
+        buffer.clear();
+        for range in &pieces.lines_of {
+            for plane in spectrum.data.chunks(self.plane_len()) {
+                buffer.extend_from_slice(&plane[range.clone()]);
+            }
+        }
+        lines.data.resize(lines.lines * lines.planes, Complex64::default());
+        let (send, receive) = (&pieces.of_own_planes, &pieces.of_own_lines);
+        self.slabs.ranks.all_to_all(as_reals(buffer), send, as_reals_mut(&mut lines.data), receive);
+    }
+
+    /// Storage for `lines` of an unknown the z stage computes rather than reads (phi): on one
+    /// rank `spectrum`'s, lent as [`Self::planes_to_lines`] lends it, without its values.
+    pub fn lines_for_output(&self, spectrum: &mut Spectrum, lines: &mut LineSpectrum) {
+        if self.slabs.ranks.size() == 1 {
+            std::mem::swap(&mut spectrum.data, &mut lines.data);
+        } else {
+            lines.data.resize(lines.lines * lines.planes, Complex64::default());
+        }
+    }
+
+    /// The inverse of [`Self::planes_to_lines`]: `spectrum` gets back this rank's planes of every
+    /// rank's lines. `lines` is left as scratch.
+    pub fn lines_to_planes(&self, lines: &mut LineSpectrum, spectrum: &mut Spectrum, buffer: &mut Vec<Complex64>) {
+        if self.slabs.ranks.size() == 1 {
+            std::mem::swap(&mut spectrum.data, &mut lines.data);
+            return;
+        }
+        let pieces = self.pieces(spectrum, lines);
+        buffer.resize(self.plane_len() * spectrum.planes, Complex64::default());
+        let (send, receive) = (&pieces.of_own_lines, &pieces.of_own_planes);
+        self.slabs.ranks.all_to_all(as_reals(&lines.data), send, as_reals_mut(buffer), receive);
+        let mut values = buffer.as_slice();
+        for range in &pieces.lines_of {
+            for plane in spectrum.data.chunks_mut(self.plane_len()) {
+                let (piece, rest) = values.split_at(range.len());
+                plane[range.clone()].copy_from_slice(piece);
+                values = rest;
+            }
         }
     }
 
@@ -176,18 +266,21 @@ impl Transforms {
         );
     }
 
-    /// The z stage over `spectra` (each of any number of planes): blocks of up to
-    /// `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
-    /// line after the other), handed to `work` with the index of the block's first line, and
-    /// scattered back. `work` gets an FFT scratch buffer as long as the z transforms need.
+    /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
+    /// to `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
+    /// line after the other), handed to `work` with the plane index of the block's first line,
+    /// and scattered back. `work` gets an FFT scratch buffer as long as the z transforms need.
     /// Each line is handled by one thread with the same arithmetic whatever the block, so the
     /// thread count never changes a bit.
     pub fn for_each_line_block<const N: usize>(
         &self,
-        spectra: [&mut Spectrum; N],
+        spectra: [&mut LineSpectrum; N],
         work: impl Fn(usize, [&mut [Complex64]; N], &mut [Complex64]) + Sync,
     ) {
-        let plane_len = self.plane_len();
+        let (plane_len, first_line) = (spectra[0].lines, spectra[0].first_line);
+        if plane_len == 0 {
+            return;
+        }
         let planes = spectra.each_ref().map(|spectrum| spectrum.planes);
         let fft_scratch = self.fft_z.as_ref().map_or(0, |(forward, inverse)| scratch_len(&[forward, inverse]));
         let mut per_spectrum = spectra.map(|spectrum| line_blocks(&mut spectrum.data, plane_len).into_iter());
@@ -212,7 +305,7 @@ impl Transforms {
                     rest = tail;
                 }
                 let mut gathered: [&mut [Complex64]; N] = gathered.try_into().expect("N spectra");
-                work(block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines), scratch);
+                work(first_line + block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines), scratch);
                 for (pieces, (lines_of, &planes)) in pieces.iter_mut().zip(gathered.iter().zip(&planes)) {
                     for (plane, piece) in pieces.iter_mut().enumerate() {
                         for (line, value) in piece.iter_mut().enumerate() {
@@ -229,6 +322,31 @@ impl Transforms {
 pub(super) struct Spectrum {
     pub planes: usize,
     pub data: Vec<Complex64>,
+}
+
+/// Per rank of a transpose: its z-lines, and the values exchanged with it (f64 counts).
+struct TransposePieces {
+    lines_of: Vec<std::ops::Range<usize>>,
+    /// This rank's planes of that rank's lines.
+    of_own_planes: Vec<usize>,
+    /// That rank's planes of this rank's lines.
+    of_own_lines: Vec<usize>,
+}
+
+/// This rank's z-lines of one unknown, every plane: `line + lines * plane`, line counted from
+/// `first_line`.
+pub(super) struct LineSpectrum {
+    pub planes: usize,
+    first_line: usize,
+    lines: usize,
+    data: Vec<Complex64>,
+}
+
+impl LineSpectrum {
+    /// Values held (none on one rank, where the plane-order storage is lent between transposes).
+    pub fn len(&self) -> usize {
+        self.data.len()
+    }
 }
 
 /// Whether an inverse transform replaces its target or adds to it.
@@ -255,6 +373,18 @@ fn line_blocks(data: &mut [Complex64], plane_len: usize) -> Vec<Vec<&mut [Comple
 /// round-off imaginary part there is what a complex-to-real transform does.
 fn hermitian_real_edge(value: Complex64, q: usize, n: usize) -> Complex64 {
     if q == 0 || 2 * q == n { Complex64::new(value.re, 0.0) } else { value }
+}
+
+/// The real and imaginary parts of `values`, in order.
+fn as_reals(values: &[Complex64]) -> &[f64] {
+    // SAFETY: `Complex64` is `#[repr(C)]` with fields `re` and `im` of type f64, so a slice of
+    // n of them is 2n f64 of the same alignment.
+    unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<f64>(), 2 * values.len()) }
+}
+
+fn as_reals_mut(values: &mut [Complex64]) -> &mut [f64] {
+    // SAFETY: as in `as_reals`; the borrow is exclusive.
+    unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast::<f64>(), 2 * values.len()) }
 }
 
 fn scratch_len(ffts: &[&Arc<dyn Fft<f64>>]) -> usize {

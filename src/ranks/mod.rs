@@ -1,0 +1,172 @@
+//! The processes (ranks) one run is spread over, and the few exchanges the domain split needs:
+//! a neighbour exchange (the halo planes of `grid`), an all-to-all (the transposes of
+//! `spectral`), a gather to rank 0 (outputs) and the agreement on exact values (maxima, flags).
+//!
+//! The threaded build has one rank and every exchange is a copy; with the cargo feature `mpi`
+//! and `mpirun -n P`, each is one MPI call on `MPI_COMM_WORLD`. No floating-point sum ever
+//! crosses ranks here: MPI's reduction order is unspecified, so sums are formed from values
+//! gathered in a fixed order by the caller (`reduce`), and only exact operations (max, or) are
+//! combined across ranks.
+
+/// This process's place among the ranks of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ranks {
+    rank: usize,
+    size: usize,
+}
+
+impl Ranks {
+    /// One process owning everything: the threaded build, and a run started without `mpirun`.
+    pub const SINGLE: Ranks = Ranks { rank: 0, size: 1 };
+
+    /// The ranks of `MPI_COMM_WORLD`; MPI must be initialized (`cli` holds the universe).
+    #[cfg(feature = "mpi")]
+    pub fn world() -> Self {
+        use mpi::topology::Communicator;
+        let world = mpi::topology::SimpleCommunicator::world();
+        Ranks { rank: world.rank() as usize, size: world.size() as usize }
+    }
+
+    /// Rank `rank` of `size`, for tests of the split that need no MPI.
+    #[cfg(test)]
+    pub(crate) fn for_test(rank: usize, size: usize) -> Self {
+        Ranks { rank, size }
+    }
+
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Rank 0 writes the run folder.
+    pub fn is_root(&self) -> bool {
+        self.rank == 0
+    }
+
+    /// Send `outgoing` to rank `to` while receiving `incoming` from rank `from` (a halo plane).
+    pub fn exchange(&self, to: usize, outgoing: &[f64], from: usize, incoming: &mut [f64]) {
+        if to == self.rank && from == self.rank {
+            incoming.copy_from_slice(outgoing);
+        } else {
+            backend::exchange(to, outgoing, from, incoming);
+        }
+    }
+
+    /// Every rank sends the consecutive pieces of `outgoing`, `send_counts[r]` values for rank
+    /// r, and receives rank r's piece for it into `incoming`, consecutively, `receive_counts[r]`
+    /// values each.
+    pub fn all_to_all(&self, outgoing: &[f64], send_counts: &[usize], incoming: &mut [f64], receive_counts: &[usize]) {
+        if self.size == 1 {
+            incoming.copy_from_slice(&outgoing[..send_counts[0]]);
+        } else {
+            backend::all_to_all(outgoing, send_counts, incoming, receive_counts);
+        }
+    }
+
+    /// Rank 0 receives every rank's `outgoing`, in rank order, into `incoming` (`counts[r]`
+    /// values from rank r); other ranks' `incoming` is untouched.
+    pub fn gather_to_root(&self, outgoing: &[f64], counts: &[usize], incoming: &mut [f64]) {
+        if self.size == 1 {
+            incoming.copy_from_slice(outgoing);
+        } else {
+            backend::gather_to_root(self.is_root(), outgoing, counts, incoming);
+        }
+    }
+
+    /// Every rank's `value`, in rank order, on every rank (for reductions combined in a fixed
+    /// order by the caller).
+    pub fn all_gather(&self, value: f64) -> Vec<f64> {
+        let mut values = vec![value; self.size];
+        if self.size > 1 {
+            backend::all_gather(value, &mut values);
+        }
+        values
+    }
+
+    /// Whether any rank says yes (the agreement on a stop).
+    pub fn any(&self, flag: bool) -> bool {
+        self.all_gather(if flag { 1.0 } else { 0.0 }).iter().any(|&f| f != 0.0)
+    }
+}
+
+/// End every rank of the job after a panic on this one (`MPI_Abort`), which the others would
+/// otherwise wait for at their next exchange; nothing without MPI.
+pub fn end_job_after_panic() {
+    #[cfg(feature = "mpi")]
+    if mpi::environment::is_initialized() && !mpi::environment::is_finalized() {
+        use mpi::topology::Communicator;
+        mpi::topology::SimpleCommunicator::world().abort(101);
+    }
+}
+
+/// The exchanges between processes, over `MPI_COMM_WORLD`.
+#[cfg(feature = "mpi")]
+mod backend {
+    use mpi::collective::{CommunicatorCollectives, Root};
+    use mpi::datatype::{Partition, PartitionMut};
+    use mpi::topology::{Communicator, SimpleCommunicator};
+
+    pub fn exchange(to: usize, outgoing: &[f64], from: usize, incoming: &mut [f64]) {
+        let world = SimpleCommunicator::world();
+        let (to, from) = (world.process_at_rank(to as i32), world.process_at_rank(from as i32));
+        mpi::point_to_point::send_receive_into(outgoing, &to, incoming, &from);
+    }
+
+    pub fn all_to_all(outgoing: &[f64], send_counts: &[usize], incoming: &mut [f64], receive_counts: &[usize]) {
+        let (send_counts, send_displacements) = counts_and_displacements(send_counts);
+        let (receive_counts, receive_displacements) = counts_and_displacements(receive_counts);
+        let send = Partition::new(outgoing, send_counts, send_displacements);
+        let mut receive = PartitionMut::new(incoming, receive_counts, receive_displacements);
+        SimpleCommunicator::world().all_to_all_varcount_into(&send, &mut receive);
+    }
+
+    pub fn gather_to_root(is_root: bool, outgoing: &[f64], counts: &[usize], incoming: &mut [f64]) {
+        let world = SimpleCommunicator::world();
+        let root = world.process_at_rank(0);
+        if is_root {
+            let (counts, displacements) = counts_and_displacements(counts);
+            let mut receive = PartitionMut::new(incoming, counts, displacements);
+            root.gather_varcount_into_root(outgoing, &mut receive);
+        } else {
+            root.gather_varcount_into(outgoing);
+        }
+    }
+
+    pub fn all_gather(value: f64, values: &mut [f64]) {
+        SimpleCommunicator::world().all_gather_into(&value, values);
+    }
+
+    /// MPI's counts and displacements of consecutive pieces of `counts` values each.
+    fn counts_and_displacements(counts: &[usize]) -> (Vec<i32>, Vec<i32>) {
+        let counts: Vec<i32> = counts.iter().map(|&c| i32::try_from(c).expect("a piece fits MPI's count")).collect();
+        let displacements = counts
+            .iter()
+            .scan(0i32, |offset, &count| {
+                let start = *offset;
+                *offset += count;
+                Some(start)
+            })
+            .collect();
+        (counts, displacements)
+    }
+}
+
+/// Without MPI there is one rank, which never exchanges with another.
+#[cfg(not(feature = "mpi"))]
+mod backend {
+    pub fn exchange(_: usize, _: &[f64], _: usize, _: &mut [f64]) {
+        unreachable!("one rank exchanges with itself only")
+    }
+    pub fn all_to_all(_: &[f64], _: &[usize], _: &mut [f64], _: &[usize]) {
+        unreachable!("one rank exchanges with itself only")
+    }
+    pub fn gather_to_root(_: bool, _: &[f64], _: &[usize], _: &mut [f64]) {
+        unreachable!("one rank exchanges with itself only")
+    }
+    pub fn all_gather(_: f64, _: &mut [f64]) {
+        unreachable!("one rank exchanges with itself only")
+    }
+}

@@ -1,0 +1,148 @@
+//! Issue 14: a fluid run split into z slabs over MPI ranks (`mpirun -n P squirm run`) is the
+//! run of one process bit for bit. For periodic, wall and far-field z and P = 1 to 4, the last
+//! checkpoint's state hash (as `squirm hash` prints it) and the log's payload hash are those of
+//! the library's one-rank simulation, the threaded code path of the binary without MPI (for the
+//! periodic case also the golden hashes of `runs/regression/golden.json`); a checkpoint written
+//! on 3 ranks resumes on 2, and on one process, to the straight run's state; a split that does
+//! not fit is refused with one `error:` line and exit 2.
+//!
+//! Built only with `--features mpi` (`.ci/run`); runs the real `mpirun` (Open MPI),
+//! oversubscribed, with one worker thread per rank.
+#![cfg(feature = "mpi")]
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::sync::Mutex;
+
+use common::cli::{scratch, squirm, stderr};
+use common::{load_case, run_and_hash};
+use squirm::log::{PayloadHash, read_run_log};
+use squirm::simulation::Simulation;
+
+const CASE: &str = "runs/regression/taylor_green_periodic.toml";
+
+/// The three z boundaries, with a body force so that every component and the pressure move.
+const CASES: [(&str, &[&str]); 3] = [
+    ("periodic", &[]),
+    ("wall", &["domain.boundary=[\"periodic\",\"periodic\",\"wall\"]", "fluid.body_force=[0.3,0.1,0.2]"]),
+    ("far_field", &["domain.boundary=[\"periodic\",\"periodic\",\"far-field\"]", "fluid.body_force=[0.3,0.1,0.2]"]),
+];
+
+/// One `mpirun` at a time: concurrent ones race to create Open MPI's session folder in /tmp,
+/// and the 2 cores are oversubscribed by one already.
+static MPIRUN: Mutex<()> = Mutex::new(());
+
+/// `squirm ARGS` on `ranks` ranks; a job still running after two minutes (ranks waiting for
+/// each other) is killed, and fails.
+fn mpirun(ranks: usize, args: &[&str]) -> Output {
+    let _one_at_a_time = MPIRUN.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let ranks = ranks.to_string();
+    Command::new("mpirun")
+        .args([
+            "--oversubscribe",
+            "--allow-run-as-root",
+            "--timeout",
+            "120",
+            "-n",
+            &ranks,
+            env!("CARGO_BIN_EXE_squirm"),
+        ])
+        .args(args)
+        .args(["--threads", "1", "--quiet"])
+        .output()
+        .expect("mpirun runs (Open MPI installed)")
+}
+
+fn with_overrides<'a>(mut args: Vec<&'a str>, overrides: &[&'a str]) -> Vec<&'a str> {
+    for assignment in overrides {
+        args.extend(["--set", assignment]);
+    }
+    args
+}
+
+/// The state hash of the newest checkpoint of `run`, as `squirm hash` prints it.
+fn state_hash(run: &Path) -> String {
+    let output = squirm(&["hash", run.to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    String::from_utf8(output.stdout).unwrap().split_whitespace().next().unwrap().to_string()
+}
+
+fn payload_hash(run: &Path) -> String {
+    PayloadHash::of_log(&read_run_log(run).expect("the log reads back")).to_hex().to_string()
+}
+
+#[test]
+fn fluid_runs_on_1_to_4_ranks_match_one_process() {
+    for (name, overrides) in CASES {
+        let config = load_case(CASE, overrides);
+        let mut simulation = Simulation::new(&config).unwrap();
+        let mut payloads = PayloadHash::new();
+        let expected_state = run_and_hash(&mut simulation, config.time.steps, &mut payloads);
+        let expected_payload = payloads.finalize().to_hex().to_string();
+        if name == "periodic" {
+            let golden = std::fs::read_to_string(common::repo_path("runs/regression/golden.json")).unwrap();
+            assert!(golden.contains(&expected_state) && golden.contains(&expected_payload), "golden hashes");
+        }
+        for ranks in 1..=4 {
+            let out = scratch("split_runs", &format!("{name}-{ranks}"));
+            let case = common::repo_path(CASE);
+            let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides);
+            let run = mpirun(ranks, &args);
+            assert!(run.status.success(), "{name} on {ranks} ranks: {}", stderr(&run));
+            assert_eq!(state_hash(&out), expected_state, "{name} on {ranks} ranks: state hash");
+            assert_eq!(payload_hash(&out), expected_payload, "{name} on {ranks} ranks: log payload hash");
+        }
+    }
+}
+
+#[test]
+fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
+    let (_, overrides) = CASES[1];
+    let config = load_case(CASE, overrides);
+    let mut simulation = Simulation::new(&config).unwrap();
+    let straight = run_and_hash(&mut simulation, config.time.steps, &mut PayloadHash::new());
+    let remaining = (config.time.steps - 11).to_string();
+    let case = common::repo_path(CASE);
+    for (name, resume_on) in [("on-2-ranks", Some(2)), ("on-one-process", None)] {
+        let out = scratch("split_runs", &format!("resume-{name}"));
+        let out_text = out.to_str().unwrap();
+        let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out_text, "--steps", "11"], overrides);
+        let first = mpirun(3, &args);
+        assert!(first.status.success(), "first half on 3 ranks: {}", stderr(&first));
+        let resume_args = ["resume", out_text, "--steps", &remaining];
+        let second = match resume_on {
+            Some(ranks) => mpirun(ranks, &resume_args),
+            None => squirm(&[&resume_args[..], &["--quiet"]].concat()),
+        };
+        assert!(second.status.success(), "resume {name}: {}", stderr(&second));
+        assert_eq!(state_hash(&out), straight, "resumed {name}: state hash");
+    }
+}
+
+#[test]
+fn a_split_thinner_than_the_halo_is_refused() {
+    let out = scratch("split_runs", "refused");
+    let case = common::repo_path(CASE);
+    let run = mpirun(
+        4,
+        &[
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "domain.cells=[32,32,6]",
+            "--set",
+            "domain.length=[6.283185307179586,6.283185307179586,1.1780972450961724]",
+        ],
+    );
+    let text = stderr(&run);
+    assert_eq!(run.status.code(), Some(2), "{text}");
+    let errors: Vec<&str> = text.lines().filter(|line| line.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "one error line, from rank 0: {text}");
+    assert!(errors[0].contains("domain.cells") && errors[0].contains("6 z planes"), "{text}");
+    assert!(!text.contains("panicked") && !text.contains("internal error"), "{text}");
+    assert!(!out.join("run.toml").exists(), "nothing written");
+}
