@@ -3,8 +3,10 @@
 //! checkpoint's state hash (as `squirm hash` prints it) and the log's payload hash are those of
 //! the library's one-rank simulation, the threaded code path of the binary without MPI (for the
 //! periodic case also the golden hashes of `runs/regression/golden.json`); a checkpoint written
-//! on 3 ranks resumes on 2, and on one process, to the straight run's state; a split that does
-//! not fit is refused with one `error:` line and exit 2.
+//! on 3 ranks resumes on 2, and on one process, to the straight run's state; SIGTERM to
+//! `mpirun` stops every rank after the same step with a checkpoint that verifies and resumes (on
+//! 3 ranks) to the straight run's state; a split that does not fit is refused with one `error:`
+//! line and exit 2.
 //!
 //! Built only with `--features mpi` (`.ci/run`); runs the real `mpirun` (Open MPI),
 //! oversubscribed, with one worker thread per rank.
@@ -37,22 +39,21 @@ static MPIRUN: Mutex<()> = Mutex::new(());
 /// `squirm ARGS` on `ranks` ranks; a job still running after two minutes (ranks waiting for
 /// each other) is killed, and fails.
 fn mpirun(ranks: usize, args: &[&str]) -> Output {
-    let _one_at_a_time = MPIRUN.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let _one_at_a_time = one_mpirun_at_a_time();
+    mpirun_command(ranks, args).output().expect("mpirun runs (Open MPI installed)")
+}
+
+fn one_mpirun_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    MPIRUN.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// `mpirun ... squirm ARGS --threads 1 --quiet`, not started.
+fn mpirun_command(ranks: usize, args: &[&str]) -> Command {
+    let mut command = Command::new("mpirun");
     let ranks = ranks.to_string();
-    Command::new("mpirun")
-        .args([
-            "--oversubscribe",
-            "--allow-run-as-root",
-            "--timeout",
-            "120",
-            "-n",
-            &ranks,
-            env!("CARGO_BIN_EXE_squirm"),
-        ])
-        .args(args)
-        .args(["--threads", "1", "--quiet"])
-        .output()
-        .expect("mpirun runs (Open MPI installed)")
+    let launcher = ["--oversubscribe", "--allow-run-as-root", "--timeout", "120", "-n", &ranks];
+    command.args(launcher).arg(env!("CARGO_BIN_EXE_squirm")).args(args).args(["--threads", "1", "--quiet"]);
+    command
 }
 
 fn with_overrides<'a>(mut args: Vec<&'a str>, overrides: &[&'a str]) -> Vec<&'a str> {
@@ -64,9 +65,16 @@ fn with_overrides<'a>(mut args: Vec<&'a str>, overrides: &[&'a str]) -> Vec<&'a 
 
 /// The state hash of the newest checkpoint of `run`, as `squirm hash` prints it.
 fn state_hash(run: &Path) -> String {
+    newest_checkpoint(run).0
+}
+
+/// `squirm hash RUN`: the newest checkpoint's state hash and step.
+fn newest_checkpoint(run: &Path) -> (String, u64) {
     let output = squirm(&["hash", run.to_str().unwrap()]);
     assert!(output.status.success(), "{}", stderr(&output));
-    String::from_utf8(output.stdout).unwrap().split_whitespace().next().unwrap().to_string()
+    let text = String::from_utf8(output.stdout).unwrap();
+    let step = text.split_whitespace().find_map(|word| word.strip_prefix("step=")).unwrap().parse().unwrap();
+    (text.split_whitespace().next().unwrap().to_string(), step)
 }
 
 fn payload_hash(run: &Path) -> String {
@@ -119,6 +127,43 @@ fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
         assert!(second.status.success(), "resume {name}: {}", stderr(&second));
         assert_eq!(state_hash(&out), straight, "resumed {name}: state hash");
     }
+}
+
+#[test]
+fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_resumable_checkpoint() {
+    // A longer run (64^2 x 16 cells) so that the signal arrives while it steps.
+    let (_, wall) = CASES[1];
+    let larger = ["domain.cells=[64,64,16]", "domain.length=[6.283185307179586,6.283185307179586,1.5707963267948966]"];
+    let overrides: Vec<&str> = wall.iter().copied().chain(larger).collect();
+    let out = scratch("split_runs", "sigterm");
+    let case = common::repo_path(CASE);
+    let args = with_overrides(
+        vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "100000"],
+        &overrides,
+    );
+    let one_at_a_time = one_mpirun_at_a_time();
+    let mut job = mpirun_command(2, &args).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let first_checkpoint = out.join("checkpoints/step-00000025.ckpt");
+    let started = std::time::Instant::now();
+    while !first_checkpoint.exists() {
+        assert!(started.elapsed().as_secs() < 120, "no checkpoint after two minutes");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let kill = Command::new("kill").args(["-TERM", &job.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let stopped = job.wait_with_output().unwrap();
+    drop(one_at_a_time);
+    let verify = squirm(&["verify", out.to_str().unwrap()]);
+    assert!(verify.status.success(), "the stopped folder verifies: {} / {}", stderr(&verify), stderr(&stopped));
+    let (_, stop_step) = newest_checkpoint(&out);
+    assert!(stop_step > 25 && stop_step < 100000, "stopped at step {stop_step}");
+    let resumed = mpirun(3, &["resume", out.to_str().unwrap(), "--steps", "5"]);
+    assert!(resumed.status.success(), "resume on 3 ranks: {}", stderr(&resumed));
+    let mut config = load_case(CASE, &overrides);
+    config.time.steps = stop_step + 5;
+    let mut simulation = Simulation::new(&config).unwrap();
+    let straight = run_and_hash(&mut simulation, config.time.steps, &mut PayloadHash::new());
+    assert_eq!(state_hash(&out), straight, "stopped at {stop_step} on 2 ranks, resumed on 3: the straight run's state");
 }
 
 #[test]
