@@ -4,7 +4,7 @@
 //! the library's one-rank simulation, the threaded code path of the binary without MPI (for the
 //! periodic case also the golden hashes of `runs/regression/golden.json`); a checkpoint written
 //! on 3 ranks resumes on 2, and on one process, to the straight run's state; SIGTERM to
-//! `mpirun` stops every rank after the same step with a checkpoint that verifies and resumes (on
+//! `mpirun`, or to one rank alone, stops every rank after the same step with a checkpoint that verifies and resumes (on
 //! 3 ranks) to the straight run's state; a split that does not fit is refused with one `error:`
 //! line and exit 2.
 //!
@@ -129,18 +129,35 @@ fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
     }
 }
 
+/// Who gets the SIGTERM.
+#[derive(Clone, Copy, PartialEq)]
+enum Signalled {
+    Mpirun,
+    /// One rank alone (the first child of mpirun): the others learn of it only by agreeing.
+    OneRank,
+}
+
 #[test]
 fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_resumable_checkpoint() {
+    stop_and_resume(Signalled::Mpirun);
+}
+
+#[test]
+fn sigterm_to_one_rank_stops_every_rank_at_one_step_with_a_resumable_checkpoint() {
+    stop_and_resume(Signalled::OneRank);
+}
+
+/// Stop a 2-rank run by SIGTERM to `whom` once it has checkpointed; the folder must verify and
+/// resume on 3 ranks to the straight run's state.
+fn stop_and_resume(whom: Signalled) {
     // A longer run (64^2 x 16 cells) so that the signal arrives while it steps.
     let (_, wall) = CASES[1];
     let larger = ["domain.cells=[64,64,16]", "domain.length=[6.283185307179586,6.283185307179586,1.5707963267948966]"];
     let overrides: Vec<&str> = wall.iter().copied().chain(larger).collect();
-    let out = scratch("split_runs", "sigterm");
+    let out = scratch("split_runs", if whom == Signalled::Mpirun { "sigterm-mpirun" } else { "sigterm-rank" });
     let case = common::repo_path(CASE);
-    let args = with_overrides(
-        vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "100000"],
-        &overrides,
-    );
+    let run = vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "100000"];
+    let args = with_overrides(run, &overrides);
     let one_at_a_time = one_mpirun_at_a_time();
     let mut job = mpirun_command(2, &args).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let first_checkpoint = out.join("checkpoints/step-00000025.ckpt");
@@ -149,14 +166,21 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_resumable_checkpoint() 
         assert!(started.elapsed().as_secs() < 120, "no checkpoint after two minutes");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    let kill = Command::new("kill").args(["-TERM", &job.id().to_string()]).status().unwrap();
+    let target = match whom {
+        Signalled::Mpirun => job.id().to_string(),
+        Signalled::OneRank => {
+            let children = std::fs::read_to_string(format!("/proc/{0}/task/{0}/children", job.id())).unwrap();
+            children.split_whitespace().next().expect("a rank").to_string()
+        }
+    };
+    let kill = Command::new("kill").args(["-TERM", &target]).status().unwrap();
     assert!(kill.success());
     let stopped = job.wait_with_output().unwrap();
     drop(one_at_a_time);
     let verify = squirm(&["verify", out.to_str().unwrap()]);
     assert!(verify.status.success(), "the stopped folder verifies: {} / {}", stderr(&verify), stderr(&stopped));
     let (_, stop_step) = newest_checkpoint(&out);
-    assert!(stop_step > 25 && stop_step < 100000, "stopped at step {stop_step}");
+    assert!(stop_step > 25 && stop_step < 100000, "stopped at step {stop_step}: {}", stderr(&stopped));
     let resumed = mpirun(3, &["resume", out.to_str().unwrap(), "--steps", "5"]);
     assert!(resumed.status.success(), "resume on 3 ranks: {}", stderr(&resumed));
     let mut config = load_case(CASE, &overrides);
