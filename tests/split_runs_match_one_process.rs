@@ -159,7 +159,7 @@ fn stop_and_resume(whom: Signalled) {
     let run = vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--steps", "100000"];
     let args = with_overrides(run, &overrides);
     let one_at_a_time = one_mpirun_at_a_time();
-    let mut job = mpirun_command(2, &args).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let job = mpirun_command(2, &args).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let first_checkpoint = out.join("checkpoints/step-00000025.ckpt");
     let started = std::time::Instant::now();
     while !first_checkpoint.exists() {
