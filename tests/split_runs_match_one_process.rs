@@ -192,26 +192,27 @@ fn stop_and_resume(whom: Signalled) {
 
 #[test]
 fn a_split_thinner_than_the_halo_is_refused() {
-    let out = scratch("split_runs", "refused");
-    let case = common::repo_path(CASE);
-    let run = mpirun(
-        4,
-        &[
-            "run",
-            case.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--set",
-            "domain.cells=[32,32,6]",
-            "--set",
-            "domain.length=[6.283185307179586,6.283185307179586,1.1780972450961724]",
-        ],
-    );
+    let thin = ["domain.cells=[32,32,6]", "domain.length=[6.283185307179586,6.283185307179586,1.1780972450961724]"];
+    assert_refused_on_4_ranks("thin", CASE, &thin, &["domain.cells", "6 z planes"]);
+}
+
+#[test]
+fn a_split_run_with_bodies_is_refused_in_this_first_landing() {
+    assert_refused_on_4_ranks("bodies", "runs/quickstart.toml", &[], &["squirmers", "4 ranks"]);
+}
+
+/// `squirm run CASE` with `overrides` on 4 ranks: exit 2, one `error:` line (rank 0's) naming
+/// every one of `needles`, nothing written.
+fn assert_refused_on_4_ranks(name: &str, case: &str, overrides: &[&str], needles: &[&str]) {
+    let out = scratch("split_runs", &format!("refused-{name}"));
+    let case = common::repo_path(case);
+    let run =
+        mpirun(4, &with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides));
     let text = stderr(&run);
     assert_eq!(run.status.code(), Some(2), "{text}");
     let errors: Vec<&str> = text.lines().filter(|line| line.starts_with("error:")).collect();
     assert_eq!(errors.len(), 1, "one error line, from rank 0: {text}");
-    assert!(errors[0].contains("domain.cells") && errors[0].contains("6 z planes"), "{text}");
+    assert!(needles.iter().all(|needle| errors[0].contains(needle)), "{needles:?} named: {text}");
     assert!(!text.contains("panicked") && !text.contains("internal error"), "{text}");
     assert!(!out.join("run.toml").exists(), "nothing written");
 }
