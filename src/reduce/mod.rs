@@ -6,6 +6,8 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+use crate::ranks::Ranks;
+
 /// Values per chunk: large enough to amortize the task, small enough to balance.
 pub const CHUNK: usize = 1 << 14;
 
@@ -64,6 +66,12 @@ pub fn max_abs(values: &[f64]) -> f64 {
 
 /// Lanes of [`max_abs`]: two SSE2 or one AVX register of f64, twice over.
 const LANES: usize = 8;
+
+/// The maximum of every rank's `value`, combined in rank order (NaN if any is NaN). A maximum
+/// is exact, so it equals the maximum over the whole grid on one rank.
+pub fn max_across(ranks: Ranks, value: f64) -> f64 {
+    ranks.all_gather(value).into_iter().fold(f64::NEG_INFINITY, max_or_nan)
+}
 
 /// Plain left-to-right sum of a short sequence (per-particle integrals over collocation points).
 pub fn ordered_sum(values: impl IntoIterator<Item = f64>) -> f64 {
