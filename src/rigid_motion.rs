@@ -32,7 +32,8 @@ pub fn rigid_velocities(
     // ((u - u_a)/dt - lambda) dV at each point; its sum and moment.
     let densities: Vec<Vector> = (0..sample.arms.len())
         .map(|l| {
-            let relative = sub(delta::interpolate(grid, parameters.kernel, velocity, sample.positions[l]), sample.active[l]);
+            let relative =
+                sub(delta::interpolate(grid, parameters.kernel, velocity, sample.positions[l]), sample.active[l]);
             sub(scale(relative, 1.0 / dt), body.lambda[l])
         })
         .collect();

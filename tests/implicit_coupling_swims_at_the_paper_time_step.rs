@@ -1,5 +1,5 @@
 //! Issue 9: at the paper's own resolution and time step (a/dx 5, Re 0.01, dt 0.002: viscous
-//! number 5) the implicit coupling (the default) holds the rigid-body constraint within every
+//! number 5) the implicit coupling holds the rigid-body constraint within every
 //! step, so a squirmer starting from rest reaches its speed in a few steps (the physical time
 //! scale a^2 Re is 5 steps), where the paper's explicit scheme is still 25% slow after hundreds.
 //! Configuration: runs/validation/paper_regime_speed.toml in a box of 6.4 (32^3 cells), whose

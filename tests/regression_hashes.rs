@@ -17,13 +17,13 @@ use squirm::log::{PayloadHash, read_run_log};
 use squirm::simulation::Simulation;
 
 /// (golden name, case file in runs/regression, overrides): the three cases with the paper's
-/// explicit coupling, and the two with bodies in the implicit coupling (the default).
+/// explicit coupling (the default), and the two with bodies in the implicit coupling.
 const CASES: [(&str, &str, &[&str]); 5] = [
-    ("monolayer_wedge", "monolayer_wedge", &["forcing.coupling=\"explicit\""]),
-    ("free_3d_far_field", "free_3d_far_field", &["forcing.coupling=\"explicit\""]),
+    ("monolayer_wedge", "monolayer_wedge", &[]),
+    ("free_3d_far_field", "free_3d_far_field", &[]),
     ("taylor_green_periodic", "taylor_green_periodic", &[]),
-    ("monolayer_wedge_implicit", "monolayer_wedge", &[]),
-    ("free_3d_far_field_implicit", "free_3d_far_field", &[]),
+    ("monolayer_wedge_implicit", "monolayer_wedge", &["forcing.coupling=\"implicit\""]),
+    ("free_3d_far_field_implicit", "free_3d_far_field", &["forcing.coupling=\"implicit\""]),
 ];
 
 fn golden() -> BTreeMap<String, BTreeMap<String, String>> {

@@ -13,9 +13,9 @@
 //!   U = (rho_r - 1) V g Re / (6 pi a K) / (1 + (rho_r - 1) V / L^3).
 //!
 //! Configuration as the coarse drag test: a/dx 4, L = 4 (phi = 0.065), Re 0.1, t = 3. Measured
-//! (2026-12-15, implicit coupling, 2 s): U = 1.030 of the value with the Sangani & Acrivos K
-//! (the drag test's K is -1.8% at this resolution), steady to 1e-4, no drift across g, box
-//! momentum 1.5e-14. (Explicit scheme, before: 0.962, its K +2.9%.)
+//! (2026-12-15, 1.3 s): U = 0.962 of the value with the Sangani & Acrivos K (the drag test's K
+//! is +2.9% high at this resolution), steady to 7e-4, no drift across g, box momentum 4e-14.
+//! (With the implicit coupling: 1.030, its K -1.8% at this resolution.)
 //! Tolerance 10%: a factor 2 in gravity or in rho_r - 1 doubles U.
 //!
 //! Checked against hand mutations of Eq. (25) in src/particles/forcing.rs (each reverted):

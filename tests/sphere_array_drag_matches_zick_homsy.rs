@@ -44,9 +44,9 @@ fn sphere_array_drag_coarse() {
     // a/dx = 4, phi = 0.065 (L = 4), 1500 steps (t = 3; the start-up time of the flow through
     // the array is L^3 Re / (6 pi K) = 0.12): a cheap run that would catch a wrong viscosity, a
     // missing factor of the force or of the volume (errors of 2x), or a sphere that lets fluid
-    // through. Measured with the implicit coupling K = 2.791 against 2.842 (-1.8%; its retraction
-    // was calibrated at a/dx 5 and 8, +0.2% / -0.1% there), changing by 0.002% over the last
-    // window (explicit scheme: 2.925, +2.9%). Tolerance 10%, steady to 1%.
+    // through. Measured K = 2.925 against 2.842 (+2.9%; the smoothed delta function makes the
+    // sphere look larger), changing by 0.05% over the last window (the implicit coupling: 2.791,
+    // -1.8%; its retraction was calibrated at a/dx 5 and 8). Tolerance 10%, steady to 1%.
     let (k, change, reference, held) = drag_coefficient(4.0, 16, 0.002, 1500);
     assert!(change.abs() < 0.01 * k, "not steady: K changed by {change}");
     assert!((k / reference - 1.0).abs() < 0.10, "K = {k}, reference {reference}");

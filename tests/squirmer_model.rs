@@ -149,7 +149,9 @@ fn collocation_volumes_sum_to_the_sphere_and_spacing_is_as_requested() {
     for (layout, resolution, (spacing_ratio, retraction_ratio)) in [ShellLayout::Fibonacci, ShellLayout::Mirrored]
         .into_iter()
         .flat_map(|layout| [4.0, 8.0, 16.0].map(|resolution| (layout, resolution)))
-        .flat_map(|(layout, resolution)| [(1.0, 0.3), (1.0, 0.2), (1.2, 0.5), (1.5, 0.44)].map(|pair| (layout, resolution, pair)))
+        .flat_map(|(layout, resolution)| {
+            [(1.0, 0.3), (1.0, 0.2), (1.2, 0.5), (1.5, 0.44)].map(|pair| (layout, resolution, pair))
+        })
     {
         {
             let dx = 1.0 / resolution;
@@ -220,12 +222,11 @@ fn mirrored_shells_are_symmetric_under_the_three_mirrors() {
         let dx = 1.0 / resolution;
         for (layout, symmetric) in [(ShellLayout::Mirrored, true), (ShellLayout::Fibonacci, false)] {
             let points = sphere(1.0, 1.5 * dx, 0.44 * dx, layout);
-            let has = |target: Vector| {
-                points.offsets.iter().any(|r| (0..3).all(|a| (r[a] - target[a]).abs() < 1e-12))
-            };
-            let all_mirrored = points.offsets.iter().all(|r| {
-                has([-r[0], r[1], r[2]]) && has([r[0], -r[1], r[2]]) && has([r[0], r[1], -r[2]])
-            });
+            let has = |target: Vector| points.offsets.iter().any(|r| (0..3).all(|a| (r[a] - target[a]).abs() < 1e-12));
+            let all_mirrored = points
+                .offsets
+                .iter()
+                .all(|r| has([-r[0], r[1], r[2]]) && has([r[0], -r[1], r[2]]) && has([r[0], r[1], -r[2]]));
             assert_eq!(all_mirrored, symmetric, "{layout:?} at a/dx {resolution}");
         }
     }

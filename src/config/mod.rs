@@ -243,7 +243,7 @@ pub struct ForcingConfig {
 impl Default for ForcingConfig {
     fn default() -> Self {
         Self {
-            coupling: Coupling::Implicit,
+            coupling: Coupling::Explicit,
             point_spacing: None,
             retraction: None,
             sweeps: 1,

@@ -1,4 +1,4 @@
-//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`, the default):
+//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`, opt-in):
 //! lambda^{n+1}, U^{n+1} and omega^{n+1} found together with the fluid step, so that the fluid
 //! inside every body moves with U + omega x r + u_a at the end of the step whatever the viscous
 //! number dt/(Re dx^2).
@@ -175,7 +175,13 @@ pub fn solve_implicit(
             for (l, lambda) in body.lambda.iter_mut().enumerate() {
                 let at = offset + 3 * l;
                 let new = [next[at], next[at + 1], next[at + 2]];
-                delta::spread(grid, kernel, scratch, sample.positions[l], scale(sub(new, *lambda), body.points.volumes[l]));
+                delta::spread(
+                    grid,
+                    kernel,
+                    scratch,
+                    sample.positions[l],
+                    scale(sub(new, *lambda), body.points.volumes[l]),
+                );
                 *lambda = new;
             }
             offset += 3 * body.lambda.len();

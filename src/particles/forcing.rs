@@ -91,8 +91,12 @@ pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<Poi
             let active = match body.kind {
                 BodyKind::Squirmer => {
                     let orientation = body.orientation();
-                    let raw: Vec<Vector> =
-                        arms.iter().map(|arm| parameters.squirmer.active_velocity(scale(*arm, parameters.active_stretch), orientation)).collect();
+                    let raw: Vec<Vector> = arms
+                        .iter()
+                        .map(|arm| {
+                            parameters.squirmer.active_velocity(scale(*arm, parameters.active_stretch), orientation)
+                        })
+                        .collect();
                     without_rigid_part(body, &arms, raw)
                 }
                 BodyKind::Obstacle { .. } => vec![[0.0; 3]; arms.len()],
@@ -145,10 +149,7 @@ pub fn unbalanced_loads(
     let inertia = body.inertia_lab();
     let acceleration = sub(scale(sub(rigid.0, sample.velocity_before), 1.0 / dt), parameters.gravity);
     let omega = sample.angular_velocity_before;
-    let angular = add(
-        scale(multiply(inertia, sub(rigid.1, omega)), 1.0 / dt),
-        cross(omega, multiply(inertia, omega)),
-    );
+    let angular = add(scale(multiply(inertia, sub(rigid.1, omega)), 1.0 / dt), cross(omega, multiply(inertia, omega)));
     (add(total, scale(acceleration, excess * body.points.volume)), add(moment, scale(angular, excess)))
 }
 
@@ -193,7 +194,14 @@ pub fn correct_velocity(
             .par_iter()
             .zip(samples)
             .map(|(body, sample)| {
-                constraint_increments(grid, kernel, velocity, sample, (body.rigid.velocity, body.rigid.angular_velocity), dt)
+                constraint_increments(
+                    grid,
+                    kernel,
+                    velocity,
+                    sample,
+                    (body.rigid.velocity, body.rigid.angular_velocity),
+                    dt,
+                )
             })
             .collect();
         // All increments were read from the same field; now Eq. (28), in fixed order.
