@@ -44,12 +44,14 @@ use crate::particles::{Body, PointSet, delta};
 use crate::rigid_motion;
 use response::PointResponse;
 
-/// Settings of the implicit coupling.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CouplingSettings {
+/// Settings of the implicit coupling, and every body's point response
+/// ([`measure_responses`]).
+#[derive(Debug, Clone, Copy)]
+pub struct CouplingSettings<'a> {
     /// Largest point mismatch that ends the iteration (a velocity).
     pub tolerance: f64,
     pub max_iterations: u32,
+    pub responses: &'a [Option<Arc<PointResponse>>],
 }
 
 /// What the iteration of one step did.
@@ -89,8 +91,8 @@ pub fn measure_responses(
 }
 
 /// Iterate u (in `fluid.velocity`, with p), and every body's lambda, to the coupled solution of
-/// the step, starting from the fluid step forced by lambda^n (on the solver's grid). `responses`
-/// are [`measure_responses`]'s; `scratch` is overwritten.
+/// the step, starting from the fluid step forced by lambda^n (on the solver's grid). `scratch`
+/// is overwritten.
 pub fn solve_implicit(
     fluid_solver: &mut FluidSolver,
     fluid: &mut FluidState,
@@ -98,7 +100,6 @@ pub fn solve_implicit(
     samples: &[PointSamples],
     parameters: &ForcingParameters,
     settings: &CouplingSettings,
-    responses: &[Option<Arc<PointResponse>>],
     scratch: &mut VectorField,
 ) -> CouplingReport {
     // A copy of the few numbers of the grid: the solver itself is borrowed mutably below.
@@ -144,7 +145,7 @@ pub fn solve_implicit(
             .zip(samples)
             .zip(&rigid)
             .zip(&mismatches)
-            .zip(responses)
+            .zip(settings.responses)
             .map(|((((body, sample), motion), mismatch), response)| match response {
                 Some(response) => {
                     let unbalanced = forcing::unbalanced_loads(body, sample, *motion, parameters);

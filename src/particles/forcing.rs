@@ -134,9 +134,9 @@ pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> 
 }
 
 /// What the force and torque balance of Eqs. (23)-(24) leaves over for the motion `rigid` =
-/// (U^{n+1}, omega^{n+1}) with the body's current lambda: Sigma lambda dV + (rho_r - 1) V ((U^{n+1}
-/// - U^n)/dt - Fr g/|g|) and Sigma r x lambda dV + (rho_r - 1) [J (omega^{n+1} - omega^n)/dt +
-/// omega^n x J omega^n]; both vanish for the coupled solution.
+/// (U^{n+1}, omega^{n+1}) with the body's current lambda: Sigma lambda dV + (rho_r - 1) V
+/// ((U^{n+1} - U^n)/dt - Fr g/|g|) and Sigma r x lambda dV + (rho_r - 1) [J (omega^{n+1} -
+/// omega^n)/dt + omega^n x J omega^n]; both vanish for the coupled solution.
 pub fn unbalanced_loads(
     body: &Body,
     sample: &PointSamples,

@@ -204,8 +204,11 @@ impl Simulation {
                 &mut state.bodies,
                 &samples,
                 &self.forcing_parameters,
-                &CouplingSettings { tolerance: settings.tolerance, max_iterations: settings.max_iterations },
-                &self.point_responses,
+                &CouplingSettings {
+                    tolerance: settings.tolerance,
+                    max_iterations: settings.max_iterations,
+                    responses: &self.point_responses,
+                },
                 &mut self.forcing_field,
             );
         }
