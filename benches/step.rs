@@ -105,7 +105,9 @@ fn monolayer_config() -> Config {
         "[domain]\nlength = [51.2, 51.2, {}]\ncells = [256, 256, {nz}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n[collision]\nrange = 1.0\n",
         0.2 * nz as f64
     );
-    config(&text)
+    // SQUIRM_BENCH_COUPLING=implicit: the implicit coupling (issue 9) instead of the default.
+    let coupling = std::env::var("SQUIRM_BENCH_COUPLING").unwrap_or_else(|_| "explicit".into());
+    config(&format!("{text}[forcing]\ncoupling = \"{coupling}\"\n"))
 }
 
 fn squirmers() {
@@ -120,6 +122,7 @@ fn squirmers() {
             time_steps(&mut simulation, 1);
             let points: usize = simulation.state.bodies.iter().map(|b| b.lambda.len()).sum();
             let (elapsed, stages) = time_steps(&mut simulation, 3);
+            eprintln!("coupling iterations in the last step: {}", simulation.coupling.iterations);
             (elapsed, stages, points)
         });
         let per = |d: Duration| d.as_secs_f64() * 1e3 / 3.0;
