@@ -6,6 +6,9 @@
 //!    Eq. (4) (`crate::collisions`) to the velocities and then moving every body with Eq. (29),
 //!    X += (dt/S) U and the orientation turned by (dt/S) omega.
 //!
+//! [`unbalanced_loads`] is the residual of the same force and torque balance for a given U,
+//! omega, which the implicit coupling (`crate::coupling`) drives to zero.
+//!
 //! A fixed body keeps its place and turns at its prescribed spin; an in-plane body keeps U_z = 0.
 
 use rayon::prelude::*;
@@ -53,6 +56,26 @@ pub fn rigid_velocities(
         new_velocity[2] = 0.0;
     }
     (new_velocity, new_angular_velocity)
+}
+
+/// What the force and torque balance of Eqs. (23)-(24) leaves over for the motion `rigid` =
+/// (U^{n+1}, omega^{n+1}) with the body's current lambda: Sigma lambda dV + (rho_r - 1) V
+/// ((U^{n+1} - U^n)/dt - Fr g/|g|) and Sigma r x lambda dV + (rho_r - 1) [J (omega^{n+1} -
+/// omega^n)/dt + omega^n x J omega^n]; both vanish for the coupled solution.
+pub fn unbalanced_loads(
+    body: &Body,
+    sample: &PointSamples,
+    rigid: (Vector, Vector),
+    parameters: &ForcingParameters,
+) -> (Vector, Vector) {
+    let (total, moment) = weighted_sums(body, &sample.arms, &body.lambda);
+    let excess = body.density_ratio - 1.0;
+    let dt = parameters.dt;
+    let inertia = body.inertia_lab();
+    let acceleration = sub(scale(sub(rigid.0, sample.velocity_before), 1.0 / dt), parameters.gravity);
+    let omega = sample.angular_velocity_before;
+    let angular = add(scale(multiply(inertia, sub(rigid.1, omega)), 1.0 / dt), cross(omega, multiply(inertia, omega)));
+    (add(total, scale(acceleration, excess * body.points.volume)), add(moment, scale(angular, excess)))
 }
 
 /// Eqs. (25)-(26): new U and omega of every body from the predicted velocity in `velocity`,

@@ -14,6 +14,7 @@
 mod common;
 
 use squirm::config::Coupling;
+use squirm::geometry::{dot, norm, scale, sub};
 
 const BOX: [&str; 3] = [
     "domain.length=[6.4,6.4,6.4]",
@@ -45,16 +46,15 @@ fn run(coupling: &str, steps: u64) -> (Vec<f64>, squirm::simulation::Simulation)
 
 #[test]
 fn a_squirmer_reaches_its_speed_within_thirty_steps() {
-    let image_correction = 1.0 - 1.1 * (4.0 / 3.0 * std::f64::consts::PI) / 6.4_f64.powi(3);
     let (speeds, simulation) = run("implicit", 30);
-    let speed = speeds[29] / image_correction;
+    let speed = common::unbounded(speeds[29], 6.4);
     let change = speeds[29] / speeds[19] - 1.0;
     let body = simulation.squirmers().next().unwrap();
     let e = body.orientation();
     let v = body.rigid.velocity;
-    let along: f64 = (0..3).map(|a| v[a] * e[a]).sum();
-    let lateral = (0..3).map(|a| (v[a] - along * e[a]).powi(2)).sum::<f64>().sqrt() / along;
-    let omega = body.rigid.angular_velocity.iter().map(|w| w * w).sum::<f64>().sqrt();
+    let along = dot(v, e);
+    let lateral = norm(sub(v, scale(e, along))) / along;
+    let omega = norm(body.rigid.angular_velocity);
     eprintln!(
         "implicit: U/U0 {:.4} at step 30 (box-corrected {speed:.4}), change over the last 10 steps {change:+.2e}, lateral/U {lateral:.1e}, |omega| {omega:.1e}",
         speeds[29]

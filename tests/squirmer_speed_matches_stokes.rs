@@ -39,17 +39,6 @@ fn steady_speed(length: f64, cells: usize, reynolds: f64, beta: f64, steps: u64,
     (steady.mean / u0, steady.change / u0)
 }
 
-/// Measured periodic-image correction of the swimming speed: U(L) = U_inf (1 - C V/L^3) with
-/// C = 1.21 at a/dx = 4 (boxes 4, 6, 8, 12: the fit from L = 4 and 8 predicts L = 6 and 12 to
-/// 0.05%) and 1.04-1.12 at a/dx = 8 (boxes 4 and 8, beta 3 to -3); V = 4 pi a^3 / 3. About 7%
-/// in a box of 4 radii.
-const IMAGE_COEFFICIENT: f64 = 1.1;
-
-/// U/U0 extrapolated to an infinite box from one box of side `length`.
-fn unbounded(speed: f64, length: f64) -> f64 {
-    speed / (1.0 - IMAGE_COEFFICIENT * 4.0 / 3.0 * std::f64::consts::PI / length.powi(3))
-}
-
 #[test]
 fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
     // Neutral squirmer at a/dx = 8 in a box of 4 radii, Re = 0.01, 2000 steps (t = 0.125),
@@ -57,7 +46,7 @@ fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
     // catches a reversed slip, a missing factor 2/3, a halved active field, or the old forcing
     // defaults (spacing 1.0, m = 4: 1.18 in this box and rising).
     let (neutral, _) = steady_speed(4.0, 32, 0.01, 0.0, 2000, &[]);
-    let neutral = unbounded(neutral, 4.0);
+    let neutral = common::unbounded(neutral, 4.0);
     assert!((neutral - 1.0).abs() < 0.05, "neutral: U/U0 = {neutral} (box-corrected)");
     // Pusher and puller at a/dx = 4, 1500 steps: only forward, at the right order of magnitude
     // (measured 0.928 and 0.844 box-corrected, with +-3% grid-locking fluctuations at this
@@ -66,7 +55,7 @@ fn squirmers_swim_forward_at_about_the_stokes_speed_coarse() {
     // B2 controls is tested in tests/squirmer_stresslet_matches_blake.rs.
     for beta in [-3.0, 3.0] {
         let (speed, _) = steady_speed(4.0, 16, 0.01, beta, 1500, &[]);
-        let speed = unbounded(speed, 4.0);
+        let speed = common::unbounded(speed, 4.0);
         assert!((speed - 1.0).abs() < 0.25, "beta {beta}: U/U0 = {speed} (box-corrected)");
     }
 }

@@ -148,7 +148,7 @@ pub fn solve_implicit(
             .zip(settings.responses)
             .map(|((((body, sample), motion), mismatch), response)| match response {
                 Some(response) => {
-                    let unbalanced = forcing::unbalanced_loads(body, sample, *motion, parameters);
+                    let unbalanced = rigid_motion::unbalanced_loads(body, sample, *motion, parameters);
                     response.newton_step(body, mismatch, unbalanced, dt)
                 }
                 None => {

@@ -133,26 +133,6 @@ pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> 
     (total, moment)
 }
 
-/// What the force and torque balance of Eqs. (23)-(24) leaves over for the motion `rigid` =
-/// (U^{n+1}, omega^{n+1}) with the body's current lambda: Sigma lambda dV + (rho_r - 1) V
-/// ((U^{n+1} - U^n)/dt - Fr g/|g|) and Sigma r x lambda dV + (rho_r - 1) [J (omega^{n+1} -
-/// omega^n)/dt + omega^n x J omega^n]; both vanish for the coupled solution.
-pub fn unbalanced_loads(
-    body: &Body,
-    sample: &PointSamples,
-    rigid: (Vector, Vector),
-    parameters: &ForcingParameters,
-) -> (Vector, Vector) {
-    let (total, moment) = weighted_sums(body, &sample.arms, &body.lambda);
-    let excess = body.density_ratio - 1.0;
-    let dt = parameters.dt;
-    let inertia = body.inertia_lab();
-    let acceleration = sub(scale(sub(rigid.0, sample.velocity_before), 1.0 / dt), parameters.gravity);
-    let omega = sample.angular_velocity_before;
-    let angular = add(scale(multiply(inertia, sub(rigid.1, omega)), 1.0 / dt), cross(omega, multiply(inertia, omega)));
-    (add(total, scale(acceleration, excess * body.points.volume)), add(moment, scale(angular, excess)))
-}
-
 /// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u
 /// interpolated from `velocity`.
 pub fn constraint_increments(

@@ -89,6 +89,17 @@ pub fn swimming_speed(simulation: &Simulation) -> f64 {
     u[0] * e[0] + u[1] * e[1] + u[2] * e[2]
 }
 
+/// Measured periodic-image correction of the swimming speed: U(L) = U_inf (1 - C V/L^3) with
+/// C = 1.21 at a/dx = 4 (boxes 4, 6, 8, 12: the fit from L = 4 and 8 predicts L = 6 and 12 to
+/// 0.05%) and 1.04-1.12 at a/dx = 8 (boxes 4 and 8, beta 3 to -3); V = 4 pi a^3 / 3. About 7%
+/// in a box of 4 radii.
+pub const IMAGE_COEFFICIENT: f64 = 1.1;
+
+/// U/U0 extrapolated to an infinite box from one box of side `length`.
+pub fn unbounded(speed: f64, length: f64) -> f64 {
+    speed / (1.0 - IMAGE_COEFFICIENT * 4.0 / 3.0 * std::f64::consts::PI / length.powi(3))
+}
+
 /// Sangani & Acrivos (1982) series for the drag of a simple-cubic array, K(chi), chi = 2a/L
 /// (REFERENCES.md; good to 0.1% up to phi = 0.216).
 pub fn sangani_acrivos(chi: f64) -> f64 {
