@@ -153,6 +153,16 @@ fn absurd_values_that_panicked_are_refused() {
     assert_refused_at_once(&dir, &config, &count, "squirmers.random");
 }
 
+/// Points 1.2 dx apart (the explicit scheme's default) made the implicit coupling diverge
+/// (docs/validation.md); the explicit scheme still takes them.
+#[test]
+fn an_implicit_coupling_with_points_too_close_is_refused() {
+    let (dir, config) = setup("close_points");
+    let close = ["forcing.coupling=\"implicit\"", "forcing.point_spacing=1.2"];
+    assert_refused_at_once(&dir, &config, &close, "forcing.point_spacing");
+    succeeded(run(&config, &dir.join("explicit"), &["--set", "forcing.point_spacing=1.2", "--steps", "1"]));
+}
+
 #[test]
 fn absurd_sizes_that_aborted_on_allocation_are_refused() {
     let (dir, config) = setup("aborts");

@@ -11,11 +11,16 @@
 //! puller (beta = 3). Taking the difference removes the uniform back-flow of the periodic box; the
 //! box's other image terms are a few percent at r = 2a in a box of 8 radii.
 //!
-//! Setup: runs/validation/squirmer_speed.toml, a/dx = 4, box 8, Re = 0.01, viscous number 0.4,
-//! D averaged over steps 400-800 (t = 0.1-0.2), sampled every 20 steps with the trilinear
-//! delta in the frame of the moving body. Measured (2026-12-15): D/D_Blake = 1.026 (pusher),
-//! 1.029 (puller); the instantaneous D over steps 400-800 stays within 1.00-1.04 (grid locking);
-//! about 10 s for both. The tolerance is 10%.
+//! Setup: runs/validation/squirmer_speed.toml, box 8, Re = 0.01, D sampled every 20 steps with
+//! the trilinear delta in the frame of the moving body, in two cases:
+//! - the paper's explicit scheme at a/dx = 4, viscous number 0.4, D averaged over steps 400-800
+//!   (t = 0.1-0.2): measured (2026-12-15) D/D_Blake = 1.028 (pusher), 1.025 (puller);
+//! - the implicit coupling at a/dx = 5 and the paper's viscous number 5 (dt = 0.002), steps
+//!   100-260 (t = 0.2-0.52): 0.996, 0.997. Its B2 stretch was calibrated on this flow
+//!   (`particles::Discretization::active_stretch`); with the B1 mode's stretch for both modes it
+//!   read 1.43, which this test fails.
+//!
+//! About 30 s for the four runs. The tolerance is 10%.
 //!
 //! Checked against hand mutations (each reverted):
 //! - `b2: 2.0 * squirmers.beta * squirmers.b1` in src/simulation/mod.rs (B2 doubled): D/D_Blake
@@ -34,11 +39,20 @@ use squirm::particles::delta::{self, Kernel};
 
 const RADIUS_OF_PROBE: f64 = 2.0;
 
-/// D / D_Blake averaged over steps 400-800.
-fn stresslet_ratio(beta: f64) -> f64 {
-    let (length, cells, reynolds) = (8.0, 32, 0.01);
+/// One case: the coupling, the cells across the box of 8 radii, the viscous number dt/(Re dx^2)
+/// and the steps over which D is averaged.
+struct Case {
+    coupling: &'static str,
+    cells: usize,
+    viscous_number: f64,
+    steps: std::ops::RangeInclusive<u64>,
+}
+
+/// D / D_Blake averaged over `case.steps`.
+fn stresslet_ratio(case: &Case, beta: f64) -> f64 {
+    let (length, cells, reynolds) = (8.0, case.cells, 0.01);
     let dx = length / cells as f64;
-    let dt = 0.4 * reynolds * dx * dx;
+    let dt = case.viscous_number * reynolds * dx * dx;
     let centre = 0.5 * length;
     let overrides = vec![
         format!("domain.length=[{length},{length},{length}]"),
@@ -47,6 +61,7 @@ fn stresslet_ratio(beta: f64) -> f64 {
         format!("fluid.re={reynolds}"),
         format!("time.dt={dt}"),
         format!("squirmers.beta={beta}"),
+        format!("forcing.coupling=\"{}\"", case.coupling),
     ];
     let mut simulation = common::simulation("squirmer_speed.toml", &overrides);
     let radius = simulation.config.squirmers.radius;
@@ -55,9 +70,9 @@ fn stresslet_ratio(beta: f64) -> f64 {
     let q = radius / (RADIUS_OF_PROBE * radius);
     let blake = 2.0 * (q.powi(4) - q.powi(2)) * b2;
     let mut samples = Vec::new();
-    while simulation.state.step < 800 {
+    while simulation.state.step < *case.steps.end() {
         simulation.step().expect("the run stays healthy");
-        if simulation.state.step >= 400 && simulation.state.step.is_multiple_of(20) {
+        if case.steps.contains(&simulation.state.step) && simulation.state.step.is_multiple_of(20) {
             let body = simulation.squirmers().next().expect("one squirmer");
             let (x, e) = (body.rigid.position, body.orientation());
             let along = |offset: f64| {
@@ -68,14 +83,20 @@ fn stresslet_ratio(beta: f64) -> f64 {
         }
     }
     let mean = samples.iter().sum::<f64>() / samples.len() as f64;
-    eprintln!("beta {beta:+}: D = {mean:.4}, Blake {blake:.4}, ratio {:.3}", mean / blake);
+    eprintln!("{} a/dx {}: beta {beta:+}: D = {mean:.4}, Blake {blake:.4}, ratio {:.3}", case.coupling, cells / 8, mean / blake);
     mean / blake
 }
 
 #[test]
 fn pusher_and_puller_stresslet_flows_match_blake() {
-    for beta in [-3.0, 3.0] {
-        let ratio = stresslet_ratio(beta);
-        assert!((ratio - 1.0).abs() < 0.10, "beta {beta}: D / D_Blake = {ratio}");
+    let cases = [
+        Case { coupling: "explicit", cells: 32, viscous_number: 0.4, steps: 400..=800 },
+        Case { coupling: "implicit", cells: 40, viscous_number: 5.0, steps: 100..=260 },
+    ];
+    for case in &cases {
+        for beta in [-3.0, 3.0] {
+            let ratio = stresslet_ratio(case, beta);
+            assert!((ratio - 1.0).abs() < 0.10, "{}, beta {beta}: D / D_Blake = {ratio}", case.coupling);
+        }
     }
 }

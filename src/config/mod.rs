@@ -289,6 +289,17 @@ impl Coupling {
         }
     }
 
+    /// The closest point spacing / dx the coupling is stable with. Implicit: 1.4; in a box of 4
+    /// radii at a/dx 8 and viscous number 0.4, points 1.2 dx apart diverged within 450 steps and
+    /// 1.3 needed ever more iterations (docs/validation.md, "The point spacing the implicit
+    /// coupling needs").
+    pub fn smallest_point_spacing(self) -> f64 {
+        match self {
+            Coupling::Explicit => 0.5,
+            Coupling::Implicit => 1.4,
+        }
+    }
+
     /// Calibrated retraction / dx. Explicit: 0.32 (squirmer speed within 1.2% of U0 at a/dx 8
     /// and 16 at small viscous numbers). Implicit: 0.44 (sphere-array drag within 0.2% of Zick
     /// & Homsy at a/dx 5 and 8).

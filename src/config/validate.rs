@@ -2,7 +2,7 @@
 //! the user sees one line saying what to change. Geometry that needs the bodies themselves
 //! (overlaps, obstacles thinner than a cell) is checked when the bodies are built.
 
-use super::{Boundary, Config, ConfigError, Confinement, ObstacleShape, WedgeSize};
+use super::{Boundary, Config, Coupling, ConfigError, Confinement, ObstacleShape, WedgeSize};
 
 /// Largest cell count per axis accepted (a typo guard: 4096^3 doubles would be 0.5 TB a field).
 pub const MAX_CELLS_PER_AXIS: usize = 4096;
@@ -271,10 +271,17 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
     positive("collision.range", config.collision.range)?;
     let forcing = &config.forcing;
     let spacing = forcing.spacing();
-    if !(spacing.is_finite() && (0.5..=2.0).contains(&spacing)) {
+    let smallest = forcing.coupling.smallest_point_spacing();
+    if !(spacing.is_finite() && (smallest..=2.0).contains(&spacing)) {
+        let why = match forcing.coupling {
+            Coupling::Explicit => "paper: 1.0-1.2",
+            Coupling::Implicit => {
+                "with forcing.coupling = \"implicit\": closer points make its point response ill-conditioned and the run diverges; the default is 1.5"
+            }
+        };
         return Err(ConfigError::new(
             "forcing.point_spacing",
-            format!("{spacing} must be between 0.5 and 2 (paper: 1.0-1.2)"),
+            format!("{spacing} must be between {smallest} and 2 ({why})"),
         ));
     }
     let retraction = forcing.retraction();

@@ -12,7 +12,8 @@
 //! J R J^T, J the interpolation at the points, R the fluid step's response to a body force
 //! (`FluidSolver::respond`; Helmholtz and projection are symmetric, so K is). K is measured
 //! column by column on a small periodic box of the run's cell size, Reynolds number and time
-//! step, with the body at its centre in its reference orientation, and factorized (Cholesky).
+//! step, with the body in its reference orientation, as the mean of K with the body centre on a
+//! node and at a cell centre ([`PointResponse::measure`] says why), and factorized (Cholesky).
 //! The images of the small box, the other bodies, the walls and the body's position within a
 //! cell are neglected, which is what a preconditioner may neglect: with Roma's kernel and points
 //! 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1 has eigenvalues
@@ -34,8 +35,8 @@ use crate::particles::{Body, Mobility, PointSet, delta};
 /// Cells of free fluid between the body and the small box's faces, on each side.
 const MARGIN_CELLS: usize = 8;
 
-/// Point sets larger than this are not measured (3 N fluid responses and an N^3 factorization;
-/// 2000 points take about a minute): their bodies take the plain direct-forcing step.
+/// Point sets larger than this are not measured (6 N fluid responses and an N^3 factorization;
+/// 2000 points take about two minutes): their bodies take the plain direct-forcing step.
 pub const MAX_POINTS: usize = 2000;
 
 /// The factorized response of one point set, in the body frame.
@@ -58,36 +59,27 @@ pub struct NewtonStep {
 
 impl PointResponse {
     /// Measure the response of `points` (body frame, centred) to unit forces at themselves over
-    /// one fluid step of `parameters` on cells of `dx`: three fluid responses per point. None if
-    /// K is not positive definite (it always is in exact arithmetic).
+    /// one fluid step of `parameters` on cells of `dx`: the mean of the responses with the body
+    /// centre on a node and at a cell centre, three fluid responses per point each. None if K is
+    /// not positive definite (it always is in exact arithmetic).
+    ///
+    /// Why the mean: K moves with the body's position within a cell, and a node and a cell
+    /// centre are its extremes. Measured at a/dx 5 (193 points, 26^3 box, viscous number 5), the
+    /// eigenvalues of K_P^-1 K at two other sub-cell positions and for a body turned by 30
+    /// degrees lie within 0.10-10.2 with K_P measured on a node, 0.14-1.84 with the mean (the
+    /// mean of all eight corners of the half cell: the same); in the 24% monolayer at 64^3 that
+    /// cut the iterations from 10.8 to 4.3 per step (docs/validation.md).
     pub fn measure(points: &PointSet, kernel: delta::Kernel, dx: f64, parameters: &FluidParameters) -> Option<Self> {
         let reach = points.offsets.iter().flatten().fold(0.0, |max: f64, c| max.max(c.abs()));
         let cells = 2 * ((reach / dx).ceil() as usize + MARGIN_CELLS);
         let length = cells as f64 * dx;
         let grid = Grid::new([cells; 3], [length; 3], Boundary::Periodic);
         let mut solver = FluidSolver::new(&grid, FluidParameters { body_force: [0.0; 3], ..parameters.clone() });
-        let centre = 0.5 * length;
-        let positions: Vec<Vector> = points.offsets.iter().map(|r| r.map(|c| centre + c)).collect();
-        let n = 3 * positions.len();
+        let n = 3 * points.offsets.len();
         let mut response = DMatrix::<f64>::zeros(n, n);
-        let mut forcing = VectorField::zeros(&grid);
-        for (j, position) in positions.iter().enumerate() {
-            for c in 0..3 {
-                let mut state = FluidState::initial(&grid, InitialFlow::Rest);
-                for component in &mut forcing.components {
-                    component.fill(0.0);
-                }
-                let mut unit = [0.0; 3];
-                unit[c] = 1.0;
-                delta::spread(&grid, kernel, &mut forcing, *position, unit);
-                solver.respond(&mut state, &mut forcing);
-                for (i, at) in positions.iter().enumerate() {
-                    let moved = delta::interpolate(&grid, kernel, &state.velocity, *at);
-                    for (d, value) in moved.iter().enumerate() {
-                        response[(3 * i + d, 3 * j + c)] = *value;
-                    }
-                }
-            }
+        for centre in [0.5 * length, 0.5 * length + 0.5 * dx] {
+            let positions: Vec<Vector> = points.offsets.iter().map(|r| r.map(|c| centre + c)).collect();
+            response += response_at(&grid, &mut solver, kernel, &positions) * 0.5;
         }
         // K is symmetric up to round-off; factorize its symmetric part.
         let factor = Cholesky::new((&response + response.transpose()) * 0.5)?;
@@ -158,6 +150,32 @@ impl PointResponse {
             angular_velocity: rotate(q, [change[3], change[4], change[5]]),
         }
     }
+}
+
+/// u at `positions` per unit force at each of them over one step of `solver`, column by column.
+fn response_at(grid: &Grid, solver: &mut FluidSolver, kernel: delta::Kernel, positions: &[Vector]) -> DMatrix<f64> {
+    let n = 3 * positions.len();
+    let mut response = DMatrix::<f64>::zeros(n, n);
+    let mut forcing = VectorField::zeros(grid);
+    for (j, position) in positions.iter().enumerate() {
+        for c in 0..3 {
+            let mut state = FluidState::initial(grid, InitialFlow::Rest);
+            for component in &mut forcing.components {
+                component.fill(0.0);
+            }
+            let mut unit = [0.0; 3];
+            unit[c] = 1.0;
+            delta::spread(grid, kernel, &mut forcing, *position, unit);
+            solver.respond(&mut state, &mut forcing);
+            for (i, at) in positions.iter().enumerate() {
+                let moved = delta::interpolate(grid, kernel, &state.velocity, *at);
+                for (d, value) in moved.iter().enumerate() {
+                    response[(3 * i + d, 3 * j + c)] = *value;
+                }
+            }
+        }
+    }
+    response
 }
 
 const AXES: [Vector; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];

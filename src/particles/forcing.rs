@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 use crate::grid::{Grid, VectorField};
 
-use super::squirmer::SquirmerModel;
+use super::squirmer::{ActiveStretch, SquirmerModel};
 use super::{Body, BodyKind, delta};
 use crate::geometry::{Vector, add, cross, multiply, rotate, scale, solve_linear, sub};
 
@@ -34,9 +34,9 @@ pub struct ForcingParameters {
     pub gravity: Vector,
     pub squirmer: SquirmerModel,
     pub kernel: delta::Kernel,
-    /// u_a is evaluated at lever arm r times this factor (1 in the paper's scheme; see
-    /// `crate::coupling::ImplicitDiscretization::active_stretch`).
-    pub active_stretch: f64,
+    /// u_a's modes are evaluated at lever arm r times these factors (1 in the paper's scheme;
+    /// see `crate::particles::Discretization::active_stretch`).
+    pub active_stretch: ActiveStretch,
 }
 
 /// The collocation points of one body at the start of the particle sub-problem, and its
@@ -94,7 +94,7 @@ pub fn sample_points(bodies: &[Body], parameters: &ForcingParameters) -> Vec<Poi
                     let raw: Vec<Vector> = arms
                         .iter()
                         .map(|arm| {
-                            parameters.squirmer.active_velocity(scale(*arm, parameters.active_stretch), orientation)
+                            parameters.squirmer.stretched_active_velocity(*arm, orientation, parameters.active_stretch)
                         })
                         .collect();
                     without_rigid_part(body, &arms, raw)

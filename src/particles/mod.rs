@@ -17,6 +17,7 @@ pub mod squirmer;
 use std::sync::Arc;
 
 use crate::config::Coupling;
+use squirmer::ActiveStretch;
 use crate::geometry::{Matrix, Quaternion, Vector, add, dot, rotate, scale, solve_linear, sub};
 
 /// The discretization of the bodies that a coupling was calibrated with (docs/validation.md,
@@ -48,23 +49,31 @@ impl Discretization {
         }
     }
 
-    /// The factor s by which a point's lever arm is stretched where u_a of Eq. (3) is evaluated,
-    /// for squirmers of `radius` whose outermost shell sits at `outermost`, on cells of `dx`.
+    /// The factors s by which a point's lever arm is stretched where the B1 and the B2 mode of
+    /// u_a (Eq. 3) are evaluated, for squirmers of `radius` whose outermost shell sits at
+    /// `outermost`, on cells of `dx`.
     ///
     /// The kernel averages the velocity over about 1.5 dx on either side of a point, and u_a
     /// falls steeply inside the surface (as q^m), so the outermost shell, retracted 0.44 dx to
     /// give the right drag, imposes a weaker slip than the surface's: with s = 1 the converged
-    /// implicit scheme swims at 0.71 U0 at a/dx 5. s = 1 + f (a/R - 1) closes the fraction f of
-    /// the gap between the outermost radius R and a; f was calibrated so that a neutral squirmer
-    /// swims at U0 (after the box correction): f = 0.70 at a/dx 5 and 0.565 at a/dx 8, linear in
-    /// dx/a between and beyond (an extrapolation outside a/dx 5-8). The paper's scheme imposes
-    /// u_a as written: s = 1.
-    pub fn active_stretch(&self, radius: f64, outermost: f64, dx: f64) -> f64 {
+    /// implicit scheme swims at 0.71 U0 at a/dx 5 and its stresslet flow is 0.78 of Blake's.
+    /// s = 1 + f (a/R - 1) closes the fraction f of the gap between the outermost radius R and a,
+    /// f calibrated per mode (docs/validation.md), linear in dx/a between and beyond a/dx 5 and 8
+    /// (an extrapolation outside them):
+    /// - B1 on the neutral squirmer's speed, U0 after the box correction: f = 0.70 at a/dx 5,
+    ///   0.565 at a/dx 8;
+    /// - B2 on the stresslet flow of a pusher two radii from its centre, Blake's: f = 0.25 at
+    ///   a/dx 5, 0.30 at a/dx 8. With B1's f the stresslet was 1.43 (a/dx 5) and 1.15 (a/dx 8)
+    ///   times Blake's: the two modes reach the fluid differently through the kernel.
+    ///
+    /// The paper's scheme imposes u_a as written: s = 1.
+    pub fn active_stretch(&self, radius: f64, outermost: f64, dx: f64) -> ActiveStretch {
         match self.coupling {
-            Coupling::Explicit => 1.0,
+            Coupling::Explicit => ActiveStretch::NONE,
             Coupling::Implicit => {
-                let fraction = (0.565 + 1.8 * (dx / radius - 0.125)).clamp(0.0, 1.0);
-                1.0 + fraction * (radius / outermost - 1.0)
+                let beyond_a8 = dx / radius - 0.125;
+                let stretch = |fraction: f64| 1.0 + fraction.clamp(0.0, 1.0) * (radius / outermost - 1.0);
+                ActiveStretch { b1: stretch(0.565 + 1.8 * beyond_a8), b2: stretch(0.30 - beyond_a8 * 2.0 / 3.0) }
             }
         }
     }

@@ -4,6 +4,19 @@
 
 use crate::geometry::{Vector, add, dot, norm, scale, sub};
 
+/// The factors by which a collocation point's lever arm is stretched where the B1 and the B2
+/// mode of u_a are evaluated (`crate::particles::Discretization::active_stretch`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActiveStretch {
+    pub b1: f64,
+    pub b2: f64,
+}
+
+impl ActiveStretch {
+    /// Eq. (3) as written.
+    pub const NONE: Self = Self { b1: 1.0, b2: 1.0 };
+}
+
 /// Parameters shared by all squirmers of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SquirmerModel {
@@ -24,6 +37,18 @@ impl SquirmerModel {
     /// Eq. (2): u_theta^s = B1 sin(theta) + B2 sin(theta) cos(theta).
     pub fn surface_slip(&self, theta_cos: f64, theta_sin: f64) -> f64 {
         self.b1 * theta_sin + self.b2 * theta_sin * theta_cos
+    }
+
+    /// u_a with each mode's lever arm stretched by its own factor: B1's part of Eq. (3) at
+    /// `stretch.b1` r, B2's at `stretch.b2` r (Eq. 3 is linear in B1 and B2). Equal factors take
+    /// Eq. (3) in one evaluation, so the paper's scheme (both 1) is Eq. (3) as written, bit for bit.
+    pub fn stretched_active_velocity(&self, r: Vector, e: Vector, stretch: ActiveStretch) -> Vector {
+        if stretch.b1 == stretch.b2 {
+            return self.active_velocity(scale(r, stretch.b1), e);
+        }
+        let b1_mode = Self { b2: 0.0, ..*self };
+        let b2_mode = Self { b1: 0.0, ..*self };
+        add(b1_mode.active_velocity(scale(r, stretch.b1), e), b2_mode.active_velocity(scale(r, stretch.b2), e))
     }
 
     /// Eq. (3): u_a at lab offset `r` from the centre of a squirmer swimming along `e`:
