@@ -319,3 +319,36 @@ fn resume_refuses_an_edited_run_toml() {
     assert!(stderr(&output).contains("edited"), "{}", stderr(&output));
     assert_eq!(hash_line(&out), before, "the refused resume must not advance the run");
 }
+
+/// A run outside the range where its coupling was validated starts (it is the user's choice),
+/// with one `warning:` line that names the key and the way back; inside the range, none.
+#[test]
+fn runs_outside_the_validated_range_are_warned_about() {
+    let dir = scratch("validity");
+    let config = write_config(&dir, common::cli::TINY_RUN);
+    let run = |name: &str, sets: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec!["run", config.as_str(), "--out", out.to_str().unwrap(), "--quiet", "--steps", "1"];
+        for set in sets {
+            args.extend(["--set", set]);
+        }
+        let output = squirm(&args);
+        assert!(output.status.success(), "{name}: {}", stderr(&output));
+        stderr(&output).lines().filter(|line| line.starts_with("warning: ")).map(str::to_owned).collect::<Vec<_>>()
+    };
+    // TINY_RUN: dx 0.5, Re 1, dt 0.01: viscous number 0.04 (4 at Re 0.01).
+    assert!(run("inside", &[]).is_empty());
+    let slow = run("explicit_large_viscous_number", &["fluid.re=0.01"]);
+    assert_eq!(slow.len(), 1, "{slow:?}");
+    assert!(slow[0].contains("viscous number") && slow[0].contains("forcing.coupling = \"implicit\""), "{}", slow[0]);
+    let coarse = run("implicit_coarse", &["forcing.coupling=\"implicit\""]);
+    assert_eq!(coarse.len(), 1, "{coarse:?}");
+    assert!(coarse[0].contains("squirmers.radius / dx is 2"), "{}", coarse[0]);
+    let implicit = [
+        "forcing.coupling=\"implicit\"",
+        "fluid.re=0.01",
+        "squirmers.radius=2.5",
+        "squirmers.list.0.position=[4.0,4.0,4.0]",
+    ];
+    assert!(run("implicit_large_viscous_number", &implicit).is_empty());
+}

@@ -83,7 +83,12 @@ fn stresslet_ratio(case: &Case, beta: f64) -> f64 {
         }
     }
     let mean = samples.iter().sum::<f64>() / samples.len() as f64;
-    eprintln!("{} a/dx {}: beta {beta:+}: D = {mean:.4}, Blake {blake:.4}, ratio {:.3}", case.coupling, cells / 8, mean / blake);
+    eprintln!(
+        "{} a/dx {}: beta {beta:+}: D = {mean:.4}, Blake {blake:.4}, ratio {:.3}",
+        case.coupling,
+        cells / 8,
+        mean / blake
+    );
     mean / blake
 }
 

@@ -280,6 +280,9 @@ fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
         live: args.live,
     };
     let session = Session::open(&run_dir, &config, &config_text, &start, claim)?;
+    for warning in crate::config::validity_warnings(&config) {
+        eprintln!("warning: {warning}");
+    }
     drive(&mut simulation, whole, session, config.time.steps, &stop, args.quiet)
 }
 

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::{Axis, BodyShape, PeriodicBox};
 use std::fmt;
 
-pub use validate::validate;
+pub use validate::{validate, validity_warnings};
 
 /// A configuration fault: which key, and what is wrong with it.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! the user sees one line saying what to change. Geometry that needs the bodies themselves
 //! (overlaps, obstacles thinner than a cell) is checked when the bodies are built.
 
-use super::{Boundary, Config, Coupling, ConfigError, Confinement, ObstacleShape, WedgeSize};
+use super::{Boundary, Config, ConfigError, Confinement, Coupling, ObstacleShape, WedgeSize};
 
 /// Largest cell count per axis accepted (a typo guard: 4096^3 doubles would be 0.5 TB a field).
 pub const MAX_CELLS_PER_AXIS: usize = 4096;
@@ -417,4 +417,46 @@ pub fn validate(config: &Config) -> Result<(), ConfigError> {
         }
     }
     Ok(())
+}
+
+/// The largest viscous number dt/(Re dx^2) at which the paper's explicit coupling is validated:
+/// at 0.4 a squirmer settles to its speed within a few hundred steps; at the paper's 5 it swims
+/// 15-25% slow for thousands of steps (docs/validation.md, "Particle-fluid coupling").
+pub const EXPLICIT_VISCOUS_NUMBER_LIMIT: f64 = 0.5;
+
+/// The resolutions a/dx at which the implicit coupling's active stretch was calibrated.
+pub const IMPLICIT_CALIBRATED_RESOLUTIONS: std::ops::RangeInclusive<f64> = 5.0..=8.0;
+
+/// What a valid configuration asks of the method outside the range where it was validated: one
+/// sentence per finding, naming the key and what to change. Not errors: the run is possible
+/// and may be what the user wants (the paper's scheme as published, for one).
+pub fn validity_warnings(config: &Config) -> Vec<String> {
+    let has_bodies = config.requested_squirmers() > 0 || !config.obstacles.is_empty();
+    if !has_bodies {
+        return Vec::new();
+    }
+    let dx = config.dx();
+    let viscous_number = config.time.dt / (config.fluid.re * dx * dx);
+    let mut warnings = Vec::new();
+    match config.forcing.coupling {
+        Coupling::Explicit if viscous_number > EXPLICIT_VISCOUS_NUMBER_LIMIT => warnings.push(format!(
+            "the viscous number dt/(Re dx^2) is {viscous_number:.3}, beyond the {EXPLICIT_VISCOUS_NUMBER_LIMIT} up to which \
+             forcing.coupling = \"explicit\" is validated: bodies lag the fluid and squirmers swim 15-25% slow for \
+             thousands of steps (docs/validation.md); set forcing.coupling = \"implicit\", or time.dt <= {:.2e}",
+            EXPLICIT_VISCOUS_NUMBER_LIMIT * config.fluid.re * dx * dx
+        )),
+        Coupling::Implicit if config.requested_squirmers() > 0 => {
+            let resolution = config.squirmers.radius / dx;
+            if !IMPLICIT_CALIBRATED_RESOLUTIONS.contains(&resolution) {
+                warnings.push(format!(
+                    "squirmers.radius / dx is {resolution:.3}: forcing.coupling = \"implicit\" was calibrated at a/dx \
+                     {}-{} and its active stretch is extrapolated here (docs/validation.md)",
+                    IMPLICIT_CALIBRATED_RESOLUTIONS.start(),
+                    IMPLICIT_CALIBRATED_RESOLUTIONS.end()
+                ));
+            }
+        }
+        _ => {}
+    }
+    warnings
 }

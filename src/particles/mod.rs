@@ -17,8 +17,8 @@ pub mod squirmer;
 use std::sync::Arc;
 
 use crate::config::Coupling;
-use squirmer::ActiveStretch;
 use crate::geometry::{Matrix, Quaternion, Vector, add, dot, rotate, scale, solve_linear, sub};
+use squirmer::ActiveStretch;
 
 /// The discretization of the bodies that a coupling was calibrated with (docs/validation.md,
 /// "Particle-fluid coupling"): the delta kernel, the layout of the points on each shell, and
