@@ -38,12 +38,13 @@ pub fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
-/// Exit `code` and exactly one `error:` line on stderr that mentions `needle`.
+/// Exit `code` and exactly one `error:` line on stderr that mentions `needle`; any other line
+/// is a `warning:` the run gave before it failed (a configuration outside the validated range).
 pub fn assert_one_error(output: &Output, code: i32, needle: &str) {
     let text = stderr(output);
     assert_eq!(output.status.code(), Some(code), "stderr: {text}");
-    let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 1, "one line expected: {text}");
+    let lines: Vec<&str> = text.lines().filter(|line| !line.starts_with("warning: ")).collect();
+    assert_eq!(lines.len(), 1, "one line besides warnings expected: {text}");
     assert!(lines[0].starts_with("error: "), "{text}");
     assert!(lines[0].contains(needle), "`{needle}` not named: {text}");
     assert!(!text.contains("panicked") && !text.contains("internal error"), "{text}");
