@@ -16,16 +16,37 @@ use rayon::prelude::*;
 use crate::collisions::{self, CollisionModel};
 use crate::geometry::{Vector, add, cross, integrate_rotation, multiply, scale, sub};
 use crate::grid::{Grid, VectorField};
-use crate::particles::forcing::{ForcingParameters, PointSamples, weighted_sums};
+use crate::particles::forcing::{self, ForcingParameters, PointSamples, weighted_sums};
 use crate::particles::{Body, Mobility, delta};
 
-/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity` and
-/// the body's current lambda (lambda^n in the paper), with U^n, omega^n from `sample`.
+/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity`
+/// (a field of the whole grid) and the body's current lambda (lambda^n in the paper), with U^n,
+/// omega^n from `sample`.
 pub fn rigid_velocities(
     grid: &Grid,
     velocity: &VectorField,
     body: &Body,
     sample: &PointSamples,
+    parameters: &ForcingParameters,
+) -> (Vector, Vector) {
+    let sampled: Vec<Vector> = if body.mobility == Mobility::Fixed {
+        Vec::new()
+    } else {
+        sample
+            .positions
+            .iter()
+            .map(|position| delta::interpolate(grid, parameters.kernel, velocity, *position))
+            .collect()
+    };
+    rigid_velocities_from(body, sample, &sampled, parameters)
+}
+
+/// [`rigid_velocities`] from the predicted velocity at the body's points, `sampled` (none for a
+/// fixed body).
+fn rigid_velocities_from(
+    body: &Body,
+    sample: &PointSamples,
+    sampled: &[Vector],
     parameters: &ForcingParameters,
 ) -> (Vector, Vector) {
     if body.mobility == Mobility::Fixed {
@@ -35,8 +56,7 @@ pub fn rigid_velocities(
     // ((u - u_a)/dt - lambda) dV at each point; its sum and moment.
     let densities: Vec<Vector> = (0..sample.arms.len())
         .map(|l| {
-            let relative =
-                sub(delta::interpolate(grid, parameters.kernel, velocity, sample.positions[l]), sample.active[l]);
+            let relative = sub(sampled[l], sample.active[l]);
             sub(scale(relative, 1.0 / dt), body.lambda[l])
         })
         .collect();
@@ -79,7 +99,8 @@ pub fn unbalanced_loads(
 }
 
 /// Eqs. (25)-(26): new U and omega of every body from the predicted velocity in `velocity`,
-/// written into the bodies.
+/// written into the bodies; on a split grid every rank computes every body from the same
+/// gathered point velocities. Every rank calls it.
 pub fn update_velocities(
     grid: &Grid,
     velocity: &VectorField,
@@ -87,8 +108,10 @@ pub fn update_velocities(
     samples: &[PointSamples],
     parameters: &ForcingParameters,
 ) {
-    bodies.par_iter_mut().zip(samples).for_each(|(body, sample)| {
-        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities(grid, velocity, body, sample, parameters);
+    let fixed: Vec<bool> = bodies.iter().map(|body| body.mobility == Mobility::Fixed).collect();
+    let sampled = forcing::velocities_at_points(grid, parameters.kernel, velocity, samples, |b| fixed[b]);
+    bodies.par_iter_mut().zip(samples).zip(&sampled).for_each(|((body, sample), sampled)| {
+        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities_from(body, sample, sampled, parameters);
     });
 }
 

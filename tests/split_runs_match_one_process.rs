@@ -1,12 +1,14 @@
-//! Issue 14: a fluid run split into z slabs over MPI ranks (`mpirun -n P squirm run`) is the
-//! run of one process bit for bit. For periodic, wall and far-field z and P = 1 to 4, the last
-//! checkpoint's state hash (as `squirm hash` prints it) and the log's payload hash are those of
-//! the library's one-rank simulation, the threaded code path of the binary without MPI (for the
-//! periodic case also the golden hashes of `runs/regression/golden.json`); a checkpoint written
-//! on 3 ranks resumes on 2, and on one process, to the straight run's state; SIGTERM to
-//! `mpirun`, or to one rank alone, stops every rank after the same step with a checkpoint that verifies and resumes (on
-//! 3 ranks) to the straight run's state; a split that does not fit is refused with one `error:`
-//! line and exit 2.
+//! Issue 14: a run split into z slabs over MPI ranks (`mpirun -n P squirm run`) is the run of
+//! one process bit for bit. For fluid runs with periodic, wall and far-field z, and for the
+//! regression cases with bodies (squirmers, obstacles, collisions) in the explicit coupling,
+//! on P = 1 to 4, the last checkpoint's state hash (as `squirm hash` prints it) and the log's
+//! payload hash are those of the library's one-rank simulation, the threaded code path of the
+//! binary without MPI (for the regression cases also the golden hashes of
+//! `runs/regression/golden.json`); a checkpoint written on 3 ranks, with or without bodies,
+//! resumes on 2, and on one process, to the straight run's state; SIGTERM to `mpirun`, or to
+//! one rank alone, stops every rank after the same step with a checkpoint that verifies and
+//! resumes (on 3 ranks) to the straight run's state; a split that does not fit, and bodies in
+//! the implicit coupling over ranks, are refused with one `error:` line and exit 2.
 //!
 //! Built only with `--features mpi` (`.ci/run`); runs the real `mpirun` (Open MPI),
 //! oversubscribed, with one worker thread per rank.
@@ -84,48 +86,88 @@ fn payload_hash(run: &Path) -> String {
 #[test]
 fn fluid_runs_on_1_to_4_ranks_match_one_process() {
     for (name, overrides) in CASES {
-        let config = load_case(CASE, overrides);
-        let mut simulation = Simulation::new(&config).unwrap();
-        let mut payloads = PayloadHash::new();
-        let expected_state = run_and_hash(&mut simulation, config.time.steps, &mut payloads);
-        let expected_payload = payloads.finalize().to_hex().to_string();
-        if name == "periodic" {
-            let golden = std::fs::read_to_string(common::repo_path("runs/regression/golden.json")).unwrap();
-            assert!(golden.contains(&expected_state) && golden.contains(&expected_payload), "golden hashes");
-        }
-        for ranks in 1..=4 {
-            let out = scratch("split_runs", &format!("{name}-{ranks}"));
-            let case = common::repo_path(CASE);
-            let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides);
-            let run = mpirun(ranks, &args);
-            assert!(run.status.success(), "{name} on {ranks} ranks: {}", stderr(&run));
-            assert_eq!(state_hash(&out), expected_state, "{name} on {ranks} ranks: state hash");
-            assert_eq!(payload_hash(&out), expected_payload, "{name} on {ranks} ranks: log payload hash");
-        }
+        assert_runs_on_1_to_4_ranks_match_one_process(name, CASE, overrides, name == "periodic");
+    }
+}
+
+/// The cases of `tests/regression_hashes.rs` with bodies in the explicit coupling: pushers in a
+/// monolayer with collisions around a free wedge between walls, 3-D pullers and a fixed sphere
+/// with far-field z; and the latter with a squirmer by the lower end of z, whose stencils reach
+/// past the last plane (their nodes there weigh nothing).
+const BODY_CASES: [(&str, &str, &[&str], bool); 3] = [
+    ("monolayer_wedge", "runs/regression/monolayer_wedge.toml", &[], true),
+    ("free_3d_far_field", "runs/regression/free_3d_far_field.toml", &[], true),
+    (
+        "free_3d_at_the_end",
+        "runs/regression/free_3d_far_field.toml",
+        &["squirmers.list.0.position=[2.5,4.0,1.05]"],
+        false,
+    ),
+];
+
+#[test]
+fn runs_with_bodies_on_1_to_4_ranks_match_one_process() {
+    for (name, case, overrides, golden) in BODY_CASES {
+        assert_runs_on_1_to_4_ranks_match_one_process(name, case, overrides, golden);
+    }
+}
+
+/// `case` with `overrides` run by `mpirun` on 1 to 4 ranks ends on the state hash and log
+/// payload hash of the library's one-rank simulation (and, if `golden`, those of
+/// `runs/regression/golden.json`, which the binary without MPI is held to).
+fn assert_runs_on_1_to_4_ranks_match_one_process(name: &str, case: &str, overrides: &[&str], golden: bool) {
+    let config = load_case(case, overrides);
+    let mut simulation = Simulation::new(&config).unwrap();
+    let mut payloads = PayloadHash::new();
+    let expected_state = run_and_hash(&mut simulation, config.time.steps, &mut payloads);
+    let expected_payload = payloads.finalize().to_hex().to_string();
+    if golden {
+        let golden = std::fs::read_to_string(common::repo_path("runs/regression/golden.json")).unwrap();
+        assert!(golden.contains(&expected_state) && golden.contains(&expected_payload), "{name}: golden hashes");
+    }
+    for ranks in 1..=4 {
+        let out = scratch("split_runs", &format!("{name}-{ranks}"));
+        let case = common::repo_path(case);
+        let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides);
+        let run = mpirun(ranks, &args);
+        assert!(run.status.success(), "{name} on {ranks} ranks: {}", stderr(&run));
+        assert_eq!(state_hash(&out), expected_state, "{name} on {ranks} ranks: state hash");
+        assert_eq!(payload_hash(&out), expected_payload, "{name} on {ranks} ranks: log payload hash");
     }
 }
 
 #[test]
 fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
     let (_, overrides) = CASES[1];
-    let config = load_case(CASE, overrides);
+    assert_checkpoint_of_3_ranks_resumes("fluid", CASE, overrides);
+}
+
+#[test]
+fn a_checkpoint_of_3_ranks_with_bodies_resumes_on_2_and_on_one_process() {
+    assert_checkpoint_of_3_ranks_resumes("bodies", "runs/regression/monolayer_wedge.toml", &[]);
+}
+
+/// `case` run for 11 steps on 3 ranks (a checkpoint at step 10 and at the end), then resumed on
+/// 2 ranks, and on one process, to its end: the straight run's state.
+fn assert_checkpoint_of_3_ranks_resumes(name: &str, case: &str, overrides: &[&str]) {
+    let config = load_case(case, overrides);
     let mut simulation = Simulation::new(&config).unwrap();
     let straight = run_and_hash(&mut simulation, config.time.steps, &mut PayloadHash::new());
     let remaining = (config.time.steps - 11).to_string();
-    let case = common::repo_path(CASE);
-    for (name, resume_on) in [("on-2-ranks", Some(2)), ("on-one-process", None)] {
-        let out = scratch("split_runs", &format!("resume-{name}"));
+    let case = common::repo_path(case);
+    for (resumed, resume_on) in [("on-2-ranks", Some(2)), ("on-one-process", None)] {
+        let out = scratch("split_runs", &format!("resume-{name}-{resumed}"));
         let out_text = out.to_str().unwrap();
         let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out_text, "--steps", "11"], overrides);
         let first = mpirun(3, &args);
-        assert!(first.status.success(), "first half on 3 ranks: {}", stderr(&first));
+        assert!(first.status.success(), "{name}: first half on 3 ranks: {}", stderr(&first));
         let resume_args = ["resume", out_text, "--steps", &remaining];
         let second = match resume_on {
             Some(ranks) => mpirun(ranks, &resume_args),
             None => squirm(&[&resume_args[..], &["--quiet"]].concat()),
         };
-        assert!(second.status.success(), "resume {name}: {}", stderr(&second));
-        assert_eq!(state_hash(&out), straight, "resumed {name}: state hash");
+        assert!(second.status.success(), "{name}: resume {resumed}: {}", stderr(&second));
+        assert_eq!(state_hash(&out), straight, "{name}: resumed {resumed}: state hash");
     }
 }
 
@@ -197,8 +239,14 @@ fn a_split_thinner_than_the_halo_is_refused() {
 }
 
 #[test]
-fn a_split_run_with_bodies_is_refused_in_this_first_landing() {
-    assert_refused_on_4_ranks("bodies", "runs/quickstart.toml", &[], &["squirmers", "4 ranks"]);
+fn a_split_run_with_bodies_in_the_implicit_coupling_is_refused() {
+    let implicit = ["forcing.coupling=\"implicit\""];
+    assert_refused_on_4_ranks(
+        "implicit",
+        "runs/regression/monolayer_wedge.toml",
+        &implicit,
+        &["forcing.coupling", "4 ranks"],
+    );
 }
 
 /// `squirm run CASE` with `overrides` on 4 ranks: exit 2, one `error:` line (rank 0's) naming

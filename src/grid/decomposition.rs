@@ -59,6 +59,15 @@ impl Slabs {
         self.first_plane(rank)..self.first_plane(rank + 1)
     }
 
+    /// The rank that holds plane `plane` of a field of `total` planes ([`Slabs::field_planes`]).
+    pub fn rank_of_plane(&self, plane: usize, total: usize) -> usize {
+        debug_assert!(plane < total);
+        let (base, extra) = (self.planes / self.ranks.size(), self.planes % self.ranks.size());
+        let longer = extra * (base + 1);
+        let rank = if plane < longer { plane / (base + 1) } else { extra + (plane - longer) / base };
+        rank.min(self.ranks.size() - 1)
+    }
+
     /// Cell planes of this rank.
     pub fn own(&self) -> Range<usize> {
         self.cell_planes(self.ranks.rank())
@@ -115,6 +124,12 @@ mod tests {
                     next = own.end;
                 }
                 assert_eq!(next, planes);
+                for total in [planes, planes + 1] {
+                    for plane in 0..total {
+                        let rank = ranks[0].rank_of_plane(plane, total);
+                        assert!(ranks[0].field_planes(rank, total).contains(&plane), "plane {plane} of {total}");
+                    }
+                }
                 assert_eq!(ranks[size - 1].field_planes(size - 1, planes + 1).end, planes + 1);
             }
         }

@@ -238,15 +238,22 @@ pub enum Side {
 /// neighbour of anything and the caller uses the boundary condition instead. Every rank calls
 /// it with the same `side` (it is one collective exchange).
 pub fn neighbour_plane(grid: &Grid, field: &Field, side: Side) -> Vec<f64> {
+    neighbour_planes(grid, field, side, 1)
+}
+
+/// [`neighbour_plane`] for the `count` planes next to this rank's (in plane order), as the
+/// delta kernel's interpolation needs; `count` is at most [`decomposition::MIN_PLANES_PER_RANK`].
+pub fn neighbour_planes(grid: &Grid, field: &Field, side: Side, count: usize) -> Vec<f64> {
+    debug_assert!(count <= decomposition::MIN_PLANES_PER_RANK);
     let ranks = grid.slabs.ranks;
     let (rank, size) = (ranks.rank(), ranks.size());
     let (up, down) = ((rank + 1) % size, (rank + size - 1) % size);
     let plane = field.plane_len();
     let planes = field.shape[2];
-    let mut incoming = vec![0.0; plane];
+    let mut incoming = vec![0.0; count * plane];
     match side {
-        Side::Below => ranks.exchange(up, &field.data[(planes - 1) * plane..], down, &mut incoming),
-        Side::Above => ranks.exchange(down, &field.data[..plane], up, &mut incoming),
+        Side::Below => ranks.exchange(up, &field.data[(planes - count) * plane..], down, &mut incoming),
+        Side::Above => ranks.exchange(down, &field.data[..count * plane], up, &mut incoming),
     }
     incoming
 }

@@ -13,8 +13,16 @@
 //!   1/2 wherever the point sits within its cell, so the response of the grid to a point force
 //!   hardly depends on the point's sub-cell position; the trilinear kernel's sum phi^2 runs from 1
 //!   (on a node) to 1/2 (mid-cell). The implicit coupling needs that (`crate::coupling`).
+//!
+//! On a grid split into z slabs (`grid::decomposition`) every rank knows every point:
+//! [`interpolate_points`] has each value computed by the rank holding its stencil's first plane,
+//! which reads the kernel's halo (width - 1 planes) from the rank above, and gathers the values
+//! in point order; [`spread`] writes only the rank's own nodes. Both do the one-process
+//! arithmetic in the one-process order, so the split changes no bit.
 
-use crate::grid::{Field, Grid, VELOCITY_LOCATIONS, VectorField, location_offset};
+use rayon::prelude::*;
+
+use crate::grid::{Field, Grid, Side, VELOCITY_LOCATIONS, VectorField, location_offset, neighbour_planes};
 
 use crate::geometry::Vector;
 
@@ -59,26 +67,35 @@ impl Kernel {
     }
 }
 
-/// The (node index, weight) pairs of a point for one component: the first `count` entries.
-#[derive(Debug, Clone, Copy)]
-pub struct Stencil {
-    pub nodes: [usize; 27],
-    pub weights: [f64; 27],
-    pub count: usize,
+/// The first node along each axis of a point's stencil for one component, and the
+/// one-dimensional weights from it.
+fn axis_weights(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> ([i64; 3], [[f64; 3]; 3]) {
+    let offset = location_offset(VELOCITY_LOCATIONS[component]);
+    let mut first = [0i64; 3];
+    let mut weights = [[0.0; 3]; 3];
+    for axis in 0..3 {
+        (first[axis], weights[axis]) = kernel.weights(point[axis] / grid.spacing - offset[axis]);
+    }
+    (first, weights)
+}
+
+/// The nodes of a point's stencil for one component, each as its z plane of the whole grid and
+/// its index within the plane, and their weights: the first `count` entries. A node past a
+/// bounded z has weight zero and stands at plane 0.
+struct Stencil {
+    planes: [usize; 27],
+    in_plane: [usize; 27],
+    weights: [f64; 27],
+    count: usize,
 }
 
 /// The stencil of `kernel` at `point` on the nodes of component `component`.
-pub fn stencil(grid: &Grid, kernel: Kernel, field: &Field, component: usize, point: Vector) -> Stencil {
-    let offset = location_offset(VELOCITY_LOCATIONS[component]);
+fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Stencil {
+    let (first, axis_weights) = axis_weights(grid, kernel, component, point);
     let width = kernel.width();
-    let mut first = [0i64; 3];
-    let mut axis_weights = [[0.0; 3]; 3];
-    for axis in 0..3 {
-        (first[axis], axis_weights[axis]) = kernel.weights(point[axis] / grid.spacing - offset[axis]);
-    }
-    let [nx, ny, planes] = field.shape.map(|n| n as i64);
+    let [nx, ny, planes] = grid.whole_shape(VELOCITY_LOCATIONS[component]).map(|n| n as i64);
     let periodic_z = grid.z_periodic();
-    let mut stencil = Stencil { nodes: [0; 27], weights: [0.0; 27], count: width * width * width };
+    let mut stencil = Stencil { planes: [0; 27], in_plane: [0; 27], weights: [0.0; 27], count: width * width * width };
     for corner in 0..stencil.count {
         let step = [corner % width, (corner / width) % width, corner / (width * width)];
         let mut weight = 1.0;
@@ -94,34 +111,155 @@ pub fn stencil(grid: &Grid, kernel: Kernel, field: &Field, component: usize, poi
             weight = 0.0;
             k = 0;
         }
-        stencil.nodes[corner] = (i + nx * (j + ny * k)) as usize;
+        stencil.planes[corner] = k as usize;
+        stencil.in_plane[corner] = (i + nx * j) as usize;
         stencil.weights[corner] = weight;
     }
     stencil
 }
 
-/// Interpolate the three staggered components at `point`.
+/// The rank that interpolates component `component` at `point`: the one holding the first z
+/// plane of its stencil (the nearest plane inside a bounded z), whose own planes and the
+/// kernel's halo above them hold every node of the stencil.
+fn interpolating_rank(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> usize {
+    let total = grid.whole_shape(VELOCITY_LOCATIONS[component])[2];
+    let first = axis_weights(grid, kernel, component, point).0[2];
+    let plane = if grid.z_periodic() { first.rem_euclid(total as i64) } else { first.clamp(0, total as i64 - 1) };
+    grid.slabs.rank_of_plane(plane as usize, total)
+}
+
+/// The z planes of one component that a rank reads: its own, from plane `first` of the whole
+/// grid, and `above`, the planes that follow them (on the next rank, cyclically along a
+/// periodic z).
+struct Readable<'a> {
+    field: &'a Field,
+    first: usize,
+    above: Vec<f64>,
+    total: usize,
+    periodic: bool,
+}
+
+impl<'a> Readable<'a> {
+    /// A field of the whole grid (one rank).
+    fn whole(grid: &Grid, field: &'a Field) -> Self {
+        debug_assert_eq!(grid.slabs.ranks.size(), 1, "a split field is read through interpolate_points");
+        Self { field, first: 0, above: Vec::new(), total: field.shape[2], periodic: grid.z_periodic() }
+    }
+
+    /// This rank's planes of component `component` with the `halo` planes above them (one
+    /// exchange, which every rank makes).
+    fn with_halo(grid: &Grid, field: &'a Field, component: usize, halo: usize) -> Self {
+        Self {
+            field,
+            first: grid.slabs.own().start,
+            above: neighbour_planes(grid, field, Side::Above, halo),
+            total: grid.whole_shape(VELOCITY_LOCATIONS[component])[2],
+            periodic: grid.z_periodic(),
+        }
+    }
+
+    /// The value at index `in_plane` of plane `plane` of the whole grid, if this rank reads
+    /// that plane.
+    fn value(&self, plane: usize, in_plane: usize) -> Option<f64> {
+        let past_first = if plane >= self.first {
+            plane - self.first
+        } else if self.periodic {
+            plane + self.total - self.first
+        } else {
+            return None;
+        };
+        let (own, plane_len) = (self.field.shape[2], self.field.plane_len());
+        if past_first < own {
+            Some(self.field.data[past_first * plane_len + in_plane])
+        } else {
+            self.above.get((past_first - own) * plane_len + in_plane).copied()
+        }
+    }
+}
+
+/// Component `component` of the field of `readable` at `point`: the weighted sum over the
+/// stencil in corner order. A node this rank does not read lies past a bounded z (weight zero).
+fn interpolate_component(grid: &Grid, kernel: Kernel, readable: &Readable, component: usize, point: Vector) -> f64 {
+    let s = stencil(grid, kernel, component, point);
+    let mut value = 0.0;
+    for corner in 0..s.count {
+        match readable.value(s.planes[corner], s.in_plane[corner]) {
+            Some(node) => value += s.weights[corner] * node,
+            None => debug_assert_eq!(s.weights[corner], 0.0, "a stencil node outside the rank's planes"),
+        }
+    }
+    value
+}
+
+/// Interpolate the three staggered components at `point` (a field of the whole grid).
 pub fn interpolate(grid: &Grid, kernel: Kernel, field: &VectorField, point: Vector) -> Vector {
     std::array::from_fn(|component| {
-        let data = &field.components[component];
-        let s = stencil(grid, kernel, data, component, point);
-        let mut value = 0.0;
-        for corner in 0..s.count {
-            value += s.weights[corner] * data.data[s.nodes[corner]];
-        }
-        value
+        interpolate_component(grid, kernel, &Readable::whole(grid, &field.components[component]), component, point)
     })
 }
 
+/// The three components of `field` at every one of `points` (the same list on every rank),
+/// on every rank. On a split grid each value is computed whole by one rank
+/// ([`interpolating_rank`], reading the kernel's halo planes) and the values are gathered in
+/// point order, so each is the one-process value bit for bit. Every rank calls it.
+pub fn interpolate_points(grid: &Grid, kernel: Kernel, field: &VectorField, points: &[Vector]) -> Vec<Vector> {
+    let ranks = grid.slabs.ranks;
+    if ranks.size() == 1 {
+        return points.par_iter().map(|point| interpolate(grid, kernel, field, *point)).collect();
+    }
+    if points.is_empty() {
+        return Vec::new();
+    }
+    let readable: [Readable; 3] = std::array::from_fn(|component| {
+        Readable::with_halo(grid, &field.components[component], component, kernel.width() - 1)
+    });
+    let owners: Vec<[usize; 3]> = points
+        .par_iter()
+        .map(|point| std::array::from_fn(|component| interpolating_rank(grid, kernel, component, *point)))
+        .collect();
+    let mine: Vec<(usize, usize)> =
+        (0..points.len() * 3).map(|n| (n / 3, n % 3)).filter(|&(l, c)| owners[l][c] == ranks.rank()).collect();
+    let values: Vec<f64> = mine
+        .par_iter()
+        .map(|&(l, component)| interpolate_component(grid, kernel, &readable[component], component, points[l]))
+        .collect();
+    let mut counts = vec![0; ranks.size()];
+    owners.iter().flatten().for_each(|&owner| counts[owner] += 1);
+    let gathered = ranks.all_gather_pieces(&values, &counts);
+    let mut next: Vec<usize> = counts
+        .iter()
+        .scan(0, |start, &count| {
+            *start += count;
+            Some(*start - count)
+        })
+        .collect();
+    owners
+        .iter()
+        .map(|owner| {
+            std::array::from_fn(|component| {
+                let value = gathered[next[owner[component]]];
+                next[owner[component]] += 1;
+                value
+            })
+        })
+        .collect()
+}
+
 /// Add `amount` (a vector) times the delta kernel at `point` to `field`: the node values grow by
-/// amount * weight / dx^3, so the grid integral of what is spread equals `amount`.
+/// amount * weight / dx^3, so the grid integral of what is spread equals `amount`. On a split
+/// grid every rank spreads every point and writes its own nodes only: called for the points in
+/// one order, each node then receives the one-process sequence of additions.
 pub fn spread(grid: &Grid, kernel: Kernel, field: &mut VectorField, point: Vector, amount: Vector) {
     let inverse_volume = 1.0 / grid.cell_volume();
+    let first = grid.slabs.own().start;
     for component in 0..3 {
         let data = &mut field.components[component];
-        let s = stencil(grid, kernel, data, component, point);
+        let (plane_len, own) = (data.plane_len(), data.shape[2]);
+        let s = stencil(grid, kernel, component, point);
         for corner in 0..s.count {
-            data.data[s.nodes[corner]] += amount[component] * s.weights[corner] * inverse_volume;
+            if let Some(k) = s.planes[corner].checked_sub(first).filter(|&k| k < own) {
+                data.data[s.in_plane[corner] + plane_len * k] += amount[component] * s.weights[corner] * inverse_volume;
+            }
         }
     }
 }

@@ -134,7 +134,7 @@ pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> 
 }
 
 /// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u
-/// interpolated from `velocity`.
+/// interpolated from `velocity` (a field of the whole grid).
 pub fn constraint_increments(
     grid: &Grid,
     kernel: delta::Kernel,
@@ -143,12 +143,30 @@ pub fn constraint_increments(
     rigid: (Vector, Vector),
     dt: f64,
 ) -> Vec<Vector> {
-    (0..sample.arms.len())
-        .map(|l| {
-            let sampled = delta::interpolate(grid, kernel, velocity, sample.positions[l]);
-            scale(sub(sample.target(l, rigid.0, rigid.1), sampled), 1.0 / dt)
-        })
-        .collect()
+    let sampled: Vec<Vector> =
+        sample.positions.iter().map(|position| delta::interpolate(grid, kernel, velocity, *position)).collect();
+    increments_towards(sample, &sampled, rigid, dt)
+}
+
+/// Eq. (27) without lambda from u at the points, `sampled`.
+fn increments_towards(sample: &PointSamples, sampled: &[Vector], rigid: (Vector, Vector), dt: f64) -> Vec<Vector> {
+    (0..sample.arms.len()).map(|l| scale(sub(sample.target(l, rigid.0, rigid.1), sampled[l]), 1.0 / dt)).collect()
+}
+
+/// `velocity` interpolated at every point of every body of `samples` whose index `skip` does
+/// not name (those get none), one list per body, on every rank (`delta::interpolate_points`:
+/// one gather for all bodies on a split grid). Every rank calls it.
+pub fn velocities_at_points(
+    grid: &Grid,
+    kernel: delta::Kernel,
+    velocity: &VectorField,
+    samples: &[PointSamples],
+    skip: impl Fn(usize) -> bool,
+) -> Vec<Vec<Vector>> {
+    let wanted = |b: usize| if skip(b) { &[][..] } else { &samples[b].positions[..] };
+    let positions: Vec<Vector> = (0..samples.len()).flat_map(|b| wanted(b).iter().copied()).collect();
+    let mut values = delta::interpolate_points(grid, kernel, velocity, &positions).into_iter();
+    (0..samples.len()).map(|b| values.by_ref().take(wanted(b).len()).collect()).collect()
 }
 
 /// Eqs. (27)-(28) and the loads of Eqs. (10)-(11): lambda^{n+1} at the sampled points from the
@@ -157,7 +175,8 @@ pub fn constraint_increments(
 /// (The du_a/dt integrals of Eqs. 10-11 vanish: u_a carries no net force or torque.)
 ///
 /// Every point of every body reads the same field (Eq. 27 as written: u* at all points); the
-/// increments are spread afterwards in fixed order. `sweeps` > 1 repeats Eqs. (27)-(28) on the
+/// increments are spread afterwards in fixed order (on a split grid by every rank onto its own
+/// nodes, `delta::spread`). `sweeps` > 1 repeats Eqs. (27)-(28) on the
 /// corrected velocity with U and omega held, the multi-direct forcing of Breugem (2012);
 /// `sweeps` = 1 is the paper's scheme.
 pub fn correct_velocity(
@@ -170,18 +189,13 @@ pub fn correct_velocity(
     sweeps: u32,
 ) {
     for _ in 0..sweeps.max(1) {
+        let sampled = velocities_at_points(grid, kernel, velocity, samples, |_| false);
         let increments: Vec<Vec<Vector>> = bodies
             .par_iter()
             .zip(samples)
-            .map(|(body, sample)| {
-                constraint_increments(
-                    grid,
-                    kernel,
-                    velocity,
-                    sample,
-                    (body.rigid.velocity, body.rigid.angular_velocity),
-                    dt,
-                )
+            .zip(&sampled)
+            .map(|((body, sample), sampled)| {
+                increments_towards(sample, sampled, (body.rigid.velocity, body.rigid.angular_velocity), dt)
             })
             .collect();
         // All increments were read from the same field; now Eq. (28), in fixed order.

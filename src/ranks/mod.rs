@@ -1,6 +1,7 @@
 //! The processes (ranks) one run is spread over, and the few exchanges the domain split needs:
 //! a neighbour exchange (the halo planes of `grid`), an all-to-all (the transposes of
-//! `spectral`), a gather to rank 0 (outputs) and the agreement on exact values (maxima, flags).
+//! `spectral`), a gather to rank 0 (outputs), a gather to every rank (values at collocation
+//! points) and the agreement on exact values (maxima, flags).
 //!
 //! The threaded build has one rank and every exchange is a copy; with the cargo feature `mpi`
 //! and `mpirun -n P`, each is one MPI call on `MPI_COMM_WORLD`. No floating-point sum ever
@@ -76,6 +77,18 @@ impl Ranks {
         }
     }
 
+    /// Every rank's `outgoing` (`counts[r]` values from rank r), consecutively in rank order, on
+    /// every rank: the values each rank computed of a list every rank knows (the velocity at the
+    /// collocation points whose stencils it owns).
+    pub fn all_gather_pieces(&self, outgoing: &[f64], counts: &[usize]) -> Vec<f64> {
+        if self.size == 1 {
+            return outgoing.to_vec();
+        }
+        let mut incoming = vec![0.0; counts.iter().sum()];
+        backend::all_gather_pieces(outgoing, counts, &mut incoming);
+        incoming
+    }
+
     /// Every rank's `value`, in rank order, on every rank (for reductions combined in a fixed
     /// order by the caller).
     pub fn all_gather(&self, value: f64) -> Vec<f64> {
@@ -139,6 +152,12 @@ mod backend {
         SimpleCommunicator::world().all_gather_into(&value, values);
     }
 
+    pub fn all_gather_pieces(outgoing: &[f64], counts: &[usize], incoming: &mut [f64]) {
+        let (counts, displacements) = counts_and_displacements(counts);
+        let mut receive = PartitionMut::new(incoming, counts, displacements);
+        SimpleCommunicator::world().all_gather_varcount_into(outgoing, &mut receive);
+    }
+
     /// MPI's counts and displacements of consecutive pieces of `counts` values each.
     fn counts_and_displacements(counts: &[usize]) -> (Vec<i32>, Vec<i32>) {
         let counts: Vec<i32> = counts.iter().map(|&c| i32::try_from(c).expect("a piece fits MPI's count")).collect();
@@ -167,6 +186,9 @@ mod backend {
         unreachable!("one rank exchanges with itself only")
     }
     pub fn all_gather(_: f64, _: &mut [f64]) {
+        unreachable!("one rank exchanges with itself only")
+    }
+    pub fn all_gather_pieces(_: &[f64], _: &[usize], _: &mut [f64]) {
         unreachable!("one rank exchanges with itself only")
     }
 }
