@@ -17,33 +17,12 @@ use crate::collisions::{self, CollisionModel};
 use crate::geometry::{Vector, add, cross, integrate_rotation, multiply, scale, sub};
 use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters, PointSamples, weighted_sums};
-use crate::particles::{Body, Mobility, delta};
+use crate::particles::{Body, Mobility};
 
-/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity `velocity`
-/// (a field of the whole grid) and the body's current lambda (lambda^n in the paper), with U^n,
-/// omega^n from `sample`.
+/// Eqs. (25)-(26) for one body: U^{n+1}, omega^{n+1} from the predicted velocity at its points,
+/// `sampled` (`forcing::velocities_at_points`; none needed for a fixed body), and the body's
+/// current lambda (lambda^n in the paper), with U^n, omega^n from `sample`.
 pub fn rigid_velocities(
-    grid: &Grid,
-    velocity: &VectorField,
-    body: &Body,
-    sample: &PointSamples,
-    parameters: &ForcingParameters,
-) -> (Vector, Vector) {
-    let sampled: Vec<Vector> = if body.mobility == Mobility::Fixed {
-        Vec::new()
-    } else {
-        sample
-            .positions
-            .iter()
-            .map(|position| delta::interpolate(grid, parameters.kernel, velocity, *position))
-            .collect()
-    };
-    rigid_velocities_from(body, sample, &sampled, parameters)
-}
-
-/// [`rigid_velocities`] from the predicted velocity at the body's points, `sampled` (none for a
-/// fixed body).
-fn rigid_velocities_from(
     body: &Body,
     sample: &PointSamples,
     sampled: &[Vector],
@@ -111,7 +90,7 @@ pub fn update_velocities(
     let fixed: Vec<bool> = bodies.iter().map(|body| body.mobility == Mobility::Fixed).collect();
     let sampled = forcing::velocities_at_points(grid, parameters.kernel, velocity, samples, |b| fixed[b]);
     bodies.par_iter_mut().zip(samples).zip(&sampled).for_each(|((body, sample), sampled)| {
-        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities_from(body, sample, sampled, parameters);
+        (body.rigid.velocity, body.rigid.angular_velocity) = rigid_velocities(body, sample, sampled, parameters);
     });
 }
 

@@ -1,14 +1,14 @@
 //! Issue 14: a run split into z slabs over MPI ranks (`mpirun -n P squirm run`) is the run of
 //! one process bit for bit. For fluid runs with periodic, wall and far-field z, and for the
-//! regression cases with bodies (squirmers, obstacles, collisions) in the explicit coupling,
-//! on P = 1 to 4, the last checkpoint's state hash (as `squirm hash` prints it) and the log's
+//! regression cases with bodies (squirmers, obstacles, collisions) in the explicit and the
+//! implicit coupling, on P = 1 to 4, the last checkpoint's state hash (as `squirm hash` prints it) and the log's
 //! payload hash are those of the library's one-rank simulation, the threaded code path of the
 //! binary without MPI (for the regression cases also the golden hashes of
 //! `runs/regression/golden.json`); a checkpoint written on 3 ranks, with or without bodies,
 //! resumes on 2, and on one process, to the straight run's state; SIGTERM to `mpirun`, or to
 //! one rank alone, stops every rank after the same step with a checkpoint that verifies and
-//! resumes (on 3 ranks) to the straight run's state; a split that does not fit, and bodies in
-//! the implicit coupling over ranks, are refused with one `error:` line and exit 2.
+//! resumes (on 3 ranks) to the straight run's state; a split that does not fit is refused
+//! with one `error:` line and exit 2.
 //!
 //! Built only with `--features mpi` (`.ci/run`); runs the real `mpirun` (Open MPI),
 //! oversubscribed, with one worker thread per rank.
@@ -105,6 +105,13 @@ const BODY_CASES: [(&str, &str, &[&str], bool); 3] = [
     ),
 ];
 
+/// The regression cases of the implicit coupling (Roma's kernel: a halo of two planes; the
+/// point responses measured on every rank; the iteration's mismatches gathered as above).
+const IMPLICIT_CASES: [(&str, &str, &[&str], bool); 2] = [
+    ("monolayer_wedge_implicit", "runs/regression/monolayer_wedge.toml", &["forcing.coupling=\"implicit\""], true),
+    ("free_3d_far_field_implicit", "runs/regression/free_3d_far_field.toml", &["forcing.coupling=\"implicit\""], true),
+];
+
 #[test]
 fn runs_with_bodies_on_1_to_4_ranks_match_one_process() {
     for (name, case, overrides, golden) in BODY_CASES {
@@ -133,6 +140,13 @@ fn assert_runs_on_1_to_4_ranks_match_one_process(name: &str, case: &str, overrid
         assert!(run.status.success(), "{name} on {ranks} ranks: {}", stderr(&run));
         assert_eq!(state_hash(&out), expected_state, "{name} on {ranks} ranks: state hash");
         assert_eq!(payload_hash(&out), expected_payload, "{name} on {ranks} ranks: log payload hash");
+    }
+}
+
+#[test]
+fn runs_with_bodies_in_the_implicit_coupling_on_1_to_4_ranks_match_one_process() {
+    for (name, case, overrides, golden) in IMPLICIT_CASES {
+        assert_runs_on_1_to_4_ranks_match_one_process(name, case, overrides, golden);
     }
 }
 
@@ -236,17 +250,6 @@ fn stop_and_resume(whom: Signalled) {
 fn a_split_thinner_than_the_halo_is_refused() {
     let thin = ["domain.cells=[32,32,6]", "domain.length=[6.283185307179586,6.283185307179586,1.1780972450961724]"];
     assert_refused_on_4_ranks("thin", CASE, &thin, &["domain.cells", "6 z planes"]);
-}
-
-#[test]
-fn a_split_run_with_bodies_in_the_implicit_coupling_is_refused() {
-    let implicit = ["forcing.coupling=\"implicit\""];
-    assert_refused_on_4_ranks(
-        "implicit",
-        "runs/regression/monolayer_wedge.toml",
-        &implicit,
-        &["forcing.coupling", "4 ranks"],
-    );
 }
 
 /// `squirm run CASE` with `overrides` on 4 ranks: exit 2, one `error:` line (rank 0's) naming

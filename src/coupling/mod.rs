@@ -114,10 +114,13 @@ pub fn solve_implicit(
         weights.extend([body.points.volume; 3]);
         weights.extend([spin; 3]);
     }
+    // u at every point, interpolated once per iteration (gathered on every rank when split).
+    let mut sampled = forcing::velocities_at_points(grid, kernel, &fluid.velocity, samples, |_| false);
     let mut rigid: Vec<(Vector, Vector)> = bodies
         .par_iter()
         .zip(samples)
-        .map(|(body, sample)| rigid_motion::rigid_velocities(grid, &fluid.velocity, body, sample, parameters))
+        .zip(&sampled)
+        .map(|((body, sample), sampled)| rigid_motion::rigid_velocities(body, sample, sampled, parameters))
         .collect();
     let mut acceleration = Anderson::new(weights);
     let mut report = CouplingReport::default();
@@ -126,8 +129,9 @@ pub fn solve_implicit(
         let mismatches: Vec<Vec<Vector>> = samples
             .par_iter()
             .zip(&rigid)
-            .map(|(sample, motion)| {
-                forcing::constraint_increments(grid, kernel, &fluid.velocity, sample, *motion, dt)
+            .zip(&sampled)
+            .map(|((sample, motion), sampled)| {
+                forcing::constraint_increments(sample, sampled, *motion, dt)
                     .into_iter()
                     .map(|increment| scale(increment, dt))
                     .collect()
@@ -146,14 +150,15 @@ pub fn solve_implicit(
             .zip(&rigid)
             .zip(&mismatches)
             .zip(settings.responses)
-            .map(|((((body, sample), motion), mismatch), response)| match response {
+            .zip(&sampled)
+            .map(|(((((body, sample), motion), mismatch), response), sampled)| match response {
                 Some(response) => {
                     let unbalanced = rigid_motion::unbalanced_loads(body, sample, *motion, parameters);
                     response.newton_step(body, mismatch, unbalanced, dt)
                 }
                 None => {
                     let (velocity, angular_velocity) =
-                        rigid_motion::rigid_velocities(grid, &fluid.velocity, body, sample, parameters);
+                        rigid_motion::rigid_velocities(body, sample, sampled, parameters);
                     response::NewtonStep {
                         lambda: mismatch.iter().map(|m| scale(*m, 1.0 / dt)).collect(),
                         velocity: sub(velocity, motion.0),
@@ -193,6 +198,7 @@ pub fn solve_implicit(
             offset += 6;
         }
         fluid_solver.respond(fluid, scratch);
+        sampled = forcing::velocities_at_points(grid, kernel, &fluid.velocity, samples, |_| false);
         report.iterations += 1;
     }
 }

@@ -133,23 +133,14 @@ pub(crate) fn weighted_sums(body: &Body, arms: &[Vector], values: &[Vector]) -> 
     (total, moment)
 }
 
-/// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of `body`, u
-/// interpolated from `velocity` (a field of the whole grid).
+/// Eq. (27) without lambda: (U + omega x r + u_a - u)/dt at every point of a body, from u at
+/// its points, `sampled` ([`velocities_at_points`]).
 pub fn constraint_increments(
-    grid: &Grid,
-    kernel: delta::Kernel,
-    velocity: &VectorField,
     sample: &PointSamples,
+    sampled: &[Vector],
     rigid: (Vector, Vector),
     dt: f64,
 ) -> Vec<Vector> {
-    let sampled: Vec<Vector> =
-        sample.positions.iter().map(|position| delta::interpolate(grid, kernel, velocity, *position)).collect();
-    increments_towards(sample, &sampled, rigid, dt)
-}
-
-/// Eq. (27) without lambda from u at the points, `sampled`.
-fn increments_towards(sample: &PointSamples, sampled: &[Vector], rigid: (Vector, Vector), dt: f64) -> Vec<Vector> {
     (0..sample.arms.len()).map(|l| scale(sub(sample.target(l, rigid.0, rigid.1), sampled[l]), 1.0 / dt)).collect()
 }
 
@@ -195,7 +186,7 @@ pub fn correct_velocity(
             .zip(samples)
             .zip(&sampled)
             .map(|((body, sample), sampled)| {
-                increments_towards(sample, sampled, (body.rigid.velocity, body.rigid.angular_velocity), dt)
+                constraint_increments(sample, sampled, (body.rigid.velocity, body.rigid.angular_velocity), dt)
             })
             .collect();
         // All increments were read from the same field; now Eq. (28), in fixed order.

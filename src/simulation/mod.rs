@@ -109,20 +109,10 @@ impl Simulation {
 
     /// This rank's part of the state at t = 0: its slab of the fields (`grid::decomposition`;
     /// all of them on one rank) and every body. Refused when the z planes do not go round the
-    /// ranks, and for bodies in the implicit coupling over more than one rank (not split yet).
+    /// ranks.
     pub fn on_ranks(config: &Config, ranks: Ranks) -> Result<Self, ConfigError> {
         let grid = if ranks.size() == 1 { grid_of(config) } else { grid_of(config).split(ranks)? };
         let initial = initial_bodies(config)?;
-        if ranks.size() > 1 && !initial.bodies.is_empty() && config.forcing.coupling == Coupling::Implicit {
-            return Err(ConfigError::new(
-                "forcing.coupling",
-                format!(
-                    "\"implicit\" cannot run over {} ranks yet (bodies over ranks take the paper's \
-                     explicit coupling); set forcing.coupling = \"explicit\" or run it on one rank",
-                    ranks.size()
-                ),
-            ));
-        }
         let state = State {
             step: 0,
             time: 0.0,
