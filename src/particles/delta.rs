@@ -20,6 +20,8 @@
 //! in point order; [`spread`] writes only the rank's own nodes. Both do the one-process
 //! arithmetic in the one-process order, so the split changes no bit.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::grid::{Field, Grid, Side, VELOCITY_LOCATIONS, VectorField, location_offset, neighbour_planes};
@@ -104,18 +106,37 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
         }
         let i = (first[0] + step[0] as i64).rem_euclid(nx);
         let j = (first[1] + step[1] as i64).rem_euclid(ny);
-        let mut k = first[2] + step[2] as i64;
-        if periodic_z {
-            k = k.rem_euclid(planes);
-        } else if !(0..planes).contains(&k) {
+        let (k, exists) = node_plane(periodic_z, planes, first[2] + step[2] as i64);
+        if !exists {
             weight = 0.0;
-            k = 0;
         }
-        stencil.planes[corner] = k as usize;
+        stencil.planes[corner] = k;
         stencil.in_plane[corner] = (i + nx * j) as usize;
         stencil.weights[corner] = weight;
     }
     stencil
+}
+
+/// The z plane of the whole grid of a stencil's node `k` planes up (of a field of `planes`
+/// planes), and whether the node exists: wrapped along a periodic z; past a bounded z it does
+/// not, and stands at plane 0.
+fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
+    if periodic {
+        (k.rem_euclid(planes) as usize, true)
+    } else if (0..planes).contains(&k) {
+        (k as usize, true)
+    } else {
+        (0, false)
+    }
+}
+
+/// Whether the stencil of component `component` at `point` has a node in the planes `own`:
+/// the z part of [`stencil`] alone, so that a rank skips the points of other slabs cheaply.
+fn reaches_planes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, own: Range<usize>) -> bool {
+    let location = VELOCITY_LOCATIONS[component];
+    let first = kernel.weights(point[2] / grid.spacing - location_offset(location)[2]).0;
+    let planes = grid.whole_shape(location)[2] as i64;
+    (0..kernel.width() as i64).any(|step| own.contains(&node_plane(grid.z_periodic(), planes, first + step).0))
 }
 
 /// The rank that interpolates component `component` at `point`: the one holding the first z
@@ -247,14 +268,19 @@ pub fn interpolate_points(grid: &Grid, kernel: Kernel, field: &VectorField, poin
 
 /// Add `amount` (a vector) times the delta kernel at `point` to `field`: the node values grow by
 /// amount * weight / dx^3, so the grid integral of what is spread equals `amount`. On a split
-/// grid every rank spreads every point and writes its own nodes only: called for the points in
-/// one order, each node then receives the one-process sequence of additions.
+/// grid every rank spreads every point whose stencil reaches its planes and writes its own nodes
+/// only: called for the points in one order, each node then receives the one-process sequence
+/// of additions.
 pub fn spread(grid: &Grid, kernel: Kernel, field: &mut VectorField, point: Vector, amount: Vector) {
     let inverse_volume = 1.0 / grid.cell_volume();
     let first = grid.slabs.own().start;
+    let split = grid.slabs.ranks.size() > 1;
     for component in 0..3 {
         let data = &mut field.components[component];
         let (plane_len, own) = (data.plane_len(), data.shape[2]);
+        if split && !reaches_planes(grid, kernel, component, point, first..first + own) {
+            continue;
+        }
         let s = stencil(grid, kernel, component, point);
         for corner in 0..s.count {
             if let Some(k) = s.planes[corner].checked_sub(first).filter(|&k| k < own) {
