@@ -93,14 +93,21 @@ fn fluid_runs_on_1_to_4_ranks_match_one_process() {
 /// The cases of `tests/regression_hashes.rs` with bodies in the explicit coupling: pushers in a
 /// monolayer with collisions around a free wedge between walls, 3-D pullers and a fixed sphere
 /// with far-field z; and the latter with a squirmer by the lower end of z, whose stencils reach
-/// past the last plane (their nodes there weigh nothing).
-const BODY_CASES: [(&str, &str, &[&str], bool); 3] = [
+/// past the last plane (their nodes there weigh nothing), and with a periodic z and a squirmer
+/// across its seam (stencils of the last rank's planes reach rank 0's).
+const BODY_CASES: [(&str, &str, &[&str], bool); 4] = [
     ("monolayer_wedge", "runs/regression/monolayer_wedge.toml", &[], true),
     ("free_3d_far_field", "runs/regression/free_3d_far_field.toml", &[], true),
     (
         "free_3d_at_the_end",
         "runs/regression/free_3d_far_field.toml",
         &["squirmers.list.0.position=[2.5,4.0,1.05]"],
+        false,
+    ),
+    (
+        "free_3d_across_the_seam",
+        "runs/regression/free_3d_far_field.toml",
+        &["domain.boundary=[\"periodic\",\"periodic\",\"periodic\"]", "squirmers.list.0.position=[2.5,4.0,0.3]"],
         false,
     ),
 ];
