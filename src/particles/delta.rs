@@ -133,10 +133,15 @@ fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
 /// Whether the stencil of component `component` at `point` has a node in the planes `own`:
 /// the z part of [`stencil`] alone, so that a rank skips the points of other slabs cheaply.
 fn reaches_planes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, own: Range<usize>) -> bool {
-    let location = VELOCITY_LOCATIONS[component];
-    let first = kernel.weights(point[2] / grid.spacing - location_offset(location)[2]).0;
-    let planes = grid.whole_shape(location)[2] as i64;
+    let first = first_plane(grid, kernel, component, point);
+    let planes = grid.whole_shape(VELOCITY_LOCATIONS[component])[2] as i64;
     (0..kernel.width() as i64).any(|step| own.contains(&node_plane(grid.z_periodic(), planes, first + step).0))
+}
+
+/// The first z node of the stencil of component `component` at `point` (as [`axis_weights`]
+/// finds it, before any wrap).
+fn first_plane(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> i64 {
+    kernel.weights(point[2] / grid.spacing - location_offset(VELOCITY_LOCATIONS[component])[2]).0
 }
 
 /// The rank that interpolates component `component` at `point`: the one holding the first z
@@ -144,7 +149,7 @@ fn reaches_planes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, 
 /// kernel's halo above them hold every node of the stencil.
 fn interpolating_rank(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> usize {
     let total = grid.whole_shape(VELOCITY_LOCATIONS[component])[2];
-    let first = axis_weights(grid, kernel, component, point).0[2];
+    let first = first_plane(grid, kernel, component, point);
     let plane = if grid.z_periodic() { first.rem_euclid(total as i64) } else { first.clamp(0, total as i64 - 1) };
     grid.slabs.rank_of_plane(plane as usize, total)
 }
