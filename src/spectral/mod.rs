@@ -19,6 +19,7 @@
 //! kernels), so the same kernels run on every machine whatever its SIMD features; each line is
 //! transformed by one thread, so the thread count never changes a bit.
 
+mod batched_fft;
 mod projection;
 mod transforms;
 
