@@ -1,5 +1,7 @@
-//! Benchmarks (not timed tests): `cargo bench --bench step -- [fluid|startup|squirmers|logging|checkpoint|scaling|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fft|fluid|startup|squirmers|logging|checkpoint|scaling|all]`.
 //!
+//! - fft: the forward plus inverse real 3-D FFT pair at 64^3, 128^3 and 256^3, on 1 and 2
+//!   threads, with rustfft's scalar kernels and with squirm's batched kernel, alternately.
 //! - fluid: ns per grid cell per step for a fluid-only box (Taylor-Green start; z periodic, or
 //!   `SQUIRM_BENCH_Z=wall` / `far-field`) at 64^3, 128^3 and 256^3 on 1 and 2 threads, beside a
 //!   forward plus inverse real 3-D FFT of the same grid timed in the same sitting, and the bytes
@@ -19,6 +21,7 @@ use std::time::{Duration, Instant};
 
 use squirm::config::Config;
 use squirm::simulation::{Simulation, StageTimes};
+use squirm::spectral::FftKernel;
 
 fn config(text: &str) -> Config {
     Config::from_toml_with_overrides(text, &[]).expect("benchmark configuration")
@@ -44,13 +47,13 @@ fn time_steps(simulation: &mut Simulation, steps: usize) -> (Duration, StageTime
 /// Reference for the fluid figures: one forward plus inverse real 3-D FFT of the grid (the
 /// periodic Poisson solve of `spectral::SpectralSolver`: transforms, a diagonal division, no
 /// more), timed in the same sitting, so a loaded machine shows in both.
-fn fft_pair_ns_per_cell(n: usize, repeats: usize) -> f64 {
+fn fft_pair_ns_per_cell(n: usize, repeats: usize, kernel: FftKernel) -> f64 {
     use squirm::grid::{Field, Grid, Location};
     use squirm::spectral::{SpectralSolver, Unknown};
     let grid = Grid::new([n; 3], [1.0; 3], squirm::config::Boundary::Periodic);
     let mut field = Field::zeros(grid.shape(Location::Centre));
     field.data.iter_mut().enumerate().for_each(|(index, value)| *value = (index % 7) as f64);
-    let mut solver = SpectralSolver::new(&grid, Unknown::PressureIncrement);
+    let mut solver = SpectralSolver::with_fft_kernel(&grid, Unknown::PressureIncrement, kernel);
     solver.solve(&mut field, 1.0, -1e-3);
     let clock = Instant::now();
     for _ in 0..repeats {
@@ -77,6 +80,43 @@ fn taylor_green_box(n: usize, boundary: &str) -> Config {
     ))
 }
 
+/// The FFT kernels old (rustfft's scalar kernels) and new (`spectral::batched_fft`) on the same
+/// forward plus inverse real 3-D FFT pair, alternately, five rounds each: the best round of each
+/// and the ratio of the medians, which a shared machine disturbs less than either figure alone.
+fn fft() {
+    println!(
+        "| cells | threads | rustfft scalar ns/cell (best, median) | batched ns/cell (best, median) | median ratio |"
+    );
+    println!("|---|---|---|---|---|");
+    for n in [64usize, 128, 256] {
+        let repeats = match n {
+            64 => 40,
+            128 => 10,
+            _ => 3,
+        };
+        for threads in [1, 2] {
+            let (mut old, mut new): (Vec<f64>, Vec<f64>) = pool(threads).install(|| {
+                (0..5)
+                    .map(|_| {
+                        let old = fft_pair_ns_per_cell(n, repeats, FftKernel::RustfftScalar);
+                        (old, fft_pair_ns_per_cell(n, repeats, FftKernel::Batched))
+                    })
+                    .unzip()
+            });
+            old.sort_by(f64::total_cmp);
+            new.sort_by(f64::total_cmp);
+            println!(
+                "| {n}^3 | {threads} | {:.1}, {:.1} | {:.1}, {:.1} | {:.2} |",
+                old[0],
+                old[2],
+                new[0],
+                new[2],
+                old[2] / new[2]
+            );
+        }
+    }
+}
+
 fn fluid() {
     let boundary = std::env::var("SQUIRM_BENCH_Z").unwrap_or_else(|_| "periodic".into());
     println!("z boundary: {boundary}");
@@ -90,7 +130,7 @@ fn fluid() {
                 let mut simulation = Simulation::new(&config).unwrap();
                 time_steps(&mut simulation, 2);
                 let (elapsed, _) = time_steps(&mut simulation, steps);
-                let pair = fft_pair_ns_per_cell(n, steps);
+                let pair = fft_pair_ns_per_cell(n, steps, FftKernel::default());
                 (elapsed, simulation.grid.cell_count(), simulation.memory_bytes(), pair)
             });
             let ns = elapsed.as_secs_f64() * 1e9 / (cells * steps) as f64;
@@ -382,6 +422,9 @@ fn startup() {
 
 fn main() {
     let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
+    if which == "fft" || which == "all" {
+        fft();
+    }
     if which == "fluid" || which == "all" {
         fluid();
     }

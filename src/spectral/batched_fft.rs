@@ -20,15 +20,19 @@
 
 use rustfft::num_complex::Complex64;
 
-/// Lines transformed together (the batch width of [`BatchedFft::process`]). Eight f64 lanes are
-/// two AVX2 registers, or four SSE2 ones, per array.
-const LANES: usize = 8;
+#[cfg(target_arch = "x86_64")]
+use super::lane_vector::{Avx, Sse2};
+use super::lane_vector::{LANES, LaneVector};
 
 /// Vector instructions the kernel is compiled for. The result is the same for all of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Isa {
-    /// What the target always has (SSE2 on x86-64).
-    Baseline,
+    /// Plain f64 arithmetic (any target; on x86-64 only the tests' reference).
+    #[cfg_attr(all(target_arch = "x86_64", not(test)), expect(dead_code, reason = "x86-64 has SSE2"))]
+    Portable,
+    /// SSE2, part of every x86-64 CPU.
+    #[cfg(target_arch = "x86_64")]
+    Sse2,
     /// x86-64 with AVX2, detected at run time.
     #[cfg(target_arch = "x86_64")]
     Avx2,
@@ -38,10 +42,9 @@ impl Isa {
     /// The widest that this CPU runs.
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return Isa::Avx2;
-        }
-        Isa::Baseline
+        return if std::arch::is_x86_feature_detected!("avx2") { Isa::Avx2 } else { Isa::Sse2 };
+        #[cfg(not(target_arch = "x86_64"))]
+        Isa::Portable
     }
 }
 
@@ -49,36 +52,85 @@ impl Isa {
 pub(super) struct BatchedFft {
     length: usize,
     inverse: bool,
-    /// w^k for k < n, w = e^{-2 pi i/n} (forward) or e^{+2 pi i/n} (inverse).
-    twiddle_re: Vec<f64>,
-    twiddle_im: Vec<f64>,
+    /// w^k = (re, im) for k < n, w = e^{-2 pi i/n} (forward) or e^{+2 pi i/n} (inverse).
+    twiddles: Vec<(f64, f64)>,
 }
 
-/// One Stockham pass: current length, stride, lines in the batch.
+/// One value of every line of a batch, `re[lane] + i im[lane]`: 64 bytes, a cache line.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C)]
+struct Lanes {
+    re: [f64; LANES],
+    im: [f64; LANES],
+}
+
+/// [`Lanes`] in registers.
 #[derive(Clone, Copy)]
-struct Pass {
-    length: usize,
-    stride: usize,
-    width: usize,
+struct Complex<V> {
+    re: V,
+    im: V,
+}
+
+impl<V: LaneVector> Complex<V> {
+    #[inline(always)]
+    fn load(lanes: &Lanes) -> Self {
+        Complex { re: V::load(&lanes.re), im: V::load(&lanes.im) }
+    }
+
+    #[inline(always)]
+    fn store(self, lanes: &mut Lanes) {
+        self.re.store(&mut lanes.re);
+        self.im.store(&mut lanes.im);
+    }
+
+    #[inline(always)]
+    fn plus(self, other: Self) -> Self {
+        Complex { re: self.re.add(other.re), im: self.im.add(other.im) }
+    }
+
+    #[inline(always)]
+    fn minus(self, other: Self) -> Self {
+        Complex { re: self.re.sub(other.re), im: self.im.sub(other.im) }
+    }
+
+    /// self + i other, or self - i other if not `positive`.
+    #[inline(always)]
+    fn plus_i_times(self, other: Self, positive: bool) -> Self {
+        if positive {
+            Complex { re: self.re.sub(other.im), im: self.im.add(other.re) }
+        } else {
+            Complex { re: self.re.add(other.im), im: self.im.sub(other.re) }
+        }
+    }
+
+    /// (a + ib)(c + id) = (ac - bd) + i(ad + bc).
+    #[inline(always)]
+    fn times(self, other: Self) -> Self {
+        Complex {
+            re: self.re.mul(other.re).sub(self.im.mul(other.im)),
+            im: self.re.mul(other.im).add(self.im.mul(other.re)),
+        }
+    }
 }
 
 impl BatchedFft {
-    /// A plan for `length`, a power of two of at least 4.
+    /// A plan for `length`, a power of two of at least 8.
     pub fn new(length: usize, inverse: bool) -> Self {
-        assert!(length >= 4 && length.is_power_of_two(), "batched FFT length {length}");
+        assert!(length >= 8 && length.is_power_of_two(), "batched FFT length {length}");
         let sign = if inverse { 1.0 } else { -1.0 };
-        let (twiddle_re, twiddle_im) = (0..length)
+        let twiddles = (0..length)
             .map(|k| {
                 let (cos, sin) = unit_root(k, length);
                 (cos, sign * sin)
             })
-            .unzip();
-        Self { length, inverse, twiddle_re, twiddle_im }
+            .collect();
+        Self { length, inverse, twiddles }
     }
 
-    /// f64 values of scratch that [`Self::process`] needs.
+    /// f64 values of scratch that [`Self::process`] needs: two buffers of n [`Lanes`] and one
+    /// batch of `LANES` lines.
     pub fn scratch_len(&self) -> usize {
-        4 * self.length * LANES
+        3 * self.length * 2 * LANES
     }
 
     /// Transforms every line of `lines` (consecutive lines of the plan's length) in place.
@@ -86,122 +138,242 @@ impl BatchedFft {
         self.process_on(Isa::detect(), LANES, lines, scratch);
     }
 
-    /// [`Self::process`] with the given instructions and batch width (at most `LANES`).
-    pub fn process_on(&self, isa: Isa, lanes: usize, lines: &mut [Complex64], scratch: &mut [f64]) {
-        assert!(lanes <= LANES && lines.len().is_multiple_of(self.length));
+    /// [`Self::process`] with the given instructions, `lines_per_batch` lines (at most `LANES`)
+    /// in each batch, the other lanes zero.
+    pub fn process_on(&self, isa: Isa, lines_per_batch: usize, lines: &mut [Complex64], scratch: &mut [f64]) {
+        assert!((1..=LANES).contains(&lines_per_batch) && lines.len().is_multiple_of(self.length));
+        // SAFETY: `Lanes` is 2 LANES f64 (repr(C), no padding) and no stricter aligned than
+        // f64, so every bit pattern is valid and the slice is whole `Lanes`.
+        let (buffers, padded) = scratch[..self.scratch_len()].split_at_mut(4 * self.length * LANES);
+        let (before, buffers, after) = unsafe { buffers.align_to_mut::<Lanes>() };
+        assert!(before.is_empty() && after.is_empty());
+        let buffers = buffers.split_at_mut(self.length);
+        // SAFETY: as above, `Complex64` is two f64 (repr(C)).
+        let (before, padded, after) = unsafe { padded.align_to_mut::<Complex64>() };
+        assert!(before.is_empty() && after.is_empty());
         match isa {
-            Isa::Baseline => self.process_lines(lanes, lines, scratch),
+            Isa::Portable => self.process_lines::<[f64; LANES]>(lines_per_batch, lines, buffers, padded),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Sse2 => self.process_lines::<Sse2>(lines_per_batch, lines, buffers, padded),
             // SAFETY: `Isa::Avx2` is only made by `detect` on a CPU with AVX2, or by tests that
             // checked for it.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => unsafe { self.process_lines_avx2(lanes, lines, scratch) },
+            Isa::Avx2 => unsafe { self.process_lines_avx2(lines_per_batch, lines, buffers, padded) },
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn process_lines_avx2(&self, lanes: usize, lines: &mut [Complex64], scratch: &mut [f64]) {
-        self.process_lines(lanes, lines, scratch);
+    fn process_lines_avx2(
+        &self,
+        per_batch: usize,
+        lines: &mut [Complex64],
+        buffers: (&mut [Lanes], &mut [Lanes]),
+        padded: &mut [Complex64],
+    ) {
+        self.process_lines::<Avx>(per_batch, lines, buffers, padded);
     }
 
     #[inline(always)]
-    fn process_lines(&self, lanes: usize, lines: &mut [Complex64], scratch: &mut [f64]) {
+    fn process_lines<V: LaneVector>(
+        &self,
+        per_batch: usize,
+        lines: &mut [Complex64],
+        (first, second): (&mut [Lanes], &mut [Lanes]),
+        padded: &mut [Complex64],
+    ) {
         let n = self.length;
-        let (first, second) = scratch[..4 * n * lanes].split_at_mut(2 * n * lanes);
-        for batch in lines.chunks_mut(n * lanes) {
-            let width = batch.len() / n;
-            let size = n * width;
-            let (a_re, a_im) = first.split_at_mut(n * lanes);
-            let (b_re, b_im) = second.split_at_mut(n * lanes);
-            let (mut source, mut target) =
-                ([&mut a_re[..size], &mut a_im[..size]], [&mut b_re[..size], &mut b_im[..size]]);
-            for (lane, line) in batch.chunks_exact(n).enumerate() {
-                for (k, value) in line.iter().enumerate() {
-                    source[0][k * width + lane] = value.re;
-                    source[1][k * width + lane] = value.im;
-                }
-            }
-            let mut pass = Pass { length: n, stride: 1, width };
-            while pass.length >= 2 {
-                if pass.length == 2 {
-                    radix2_pass(pass, &source, &mut target);
-                } else if self.inverse {
-                    self.radix4_pass::<true>(pass, &source, &mut target);
-                } else {
-                    self.radix4_pass::<false>(pass, &source, &mut target);
-                }
-                std::mem::swap(&mut source, &mut target);
-                let radix = pass.length.min(4);
-                pass = Pass { length: pass.length / radix, stride: pass.stride * radix, width };
-            }
-            for (lane, line) in batch.chunks_exact_mut(n).enumerate() {
-                for (k, value) in line.iter_mut().enumerate() {
-                    *value = Complex64::new(source[0][k * width + lane], source[1][k * width + lane]);
-                }
+        for batch in lines.chunks_mut(n * per_batch) {
+            if batch.len() == n * LANES {
+                self.process_batch::<V>(batch, first, second);
+            } else {
+                // A partial batch runs in zero-padded lanes.
+                padded.fill(Complex64::default());
+                padded[..batch.len()].copy_from_slice(batch);
+                self.process_batch::<V>(padded, first, second);
+                batch.copy_from_slice(&padded[..batch.len()]);
             }
         }
     }
 
-    /// One radix-4 pass from `source` to `target` (real and imaginary arrays).
+    /// `LANES` lines: the first pass reads them, the last writes them back, the passes between
+    /// go from one buffer to the other (n >= 8: two passes or more).
     #[inline(always)]
-    fn radix4_pass<const INVERSE: bool>(&self, pass: Pass, source: &[&mut [f64]; 2], target: &mut [&mut [f64]; 2]) {
-        let quarter = pass.length / 4;
-        let block = pass.stride * pass.width;
-        let [source_re, source_im] = source;
-        let [target_re, target_im] = target;
+    fn process_batch<V: LaneVector>(&self, batch: &mut [Complex64], first: &mut [Lanes], second: &mut [Lanes]) {
+        let mut pass = Pass::over(self.length, 1);
+        self.pass::<V>(pass, &Lines(batch), &mut *first);
+        let (mut source, mut target) = (first, second);
+        loop {
+            pass = Pass::over(pass.length / pass.radix, pass.stride * pass.radix);
+            if pass.length == pass.radix {
+                return self.pass::<V>(pass, &*source, &mut LinesMut(batch));
+            }
+            self.pass::<V>(pass, &*source, &mut *target);
+            std::mem::swap(&mut source, &mut target);
+        }
+    }
+
+    #[inline(always)]
+    fn pass<V: LaneVector>(&self, pass: Pass, source: &(impl Source + ?Sized), target: &mut (impl Target + ?Sized)) {
+        if pass.radix == 2 {
+            radix2_pass::<V>(pass.stride, source, target);
+        } else {
+            self.radix4_pass::<V>(pass, source, target);
+        }
+    }
+
+    /// One radix-4 pass from `source` to `target`.
+    #[inline(always)]
+    fn radix4_pass<V: LaneVector>(
+        &self,
+        Pass { length, stride, .. }: Pass,
+        source: &(impl Source + ?Sized),
+        target: &mut (impl Target + ?Sized),
+    ) {
+        let quarter = length / 4;
         for p in 0..quarter {
-            let [a_re, b_re, c_re, d_re] = [0, 1, 2, 3].map(|j| &source_re[(p + j * quarter) * block..][..block]);
-            let [a_im, b_im, c_im, d_im] = [0, 1, 2, 3].map(|j| &source_im[(p + j * quarter) * block..][..block]);
-            let (y0_re, rest) = target_re[4 * p * block..][..4 * block].split_at_mut(block);
-            let (y1_re, rest) = rest.split_at_mut(block);
-            let (y2_re, y3_re) = rest.split_at_mut(block);
-            let (y0_im, rest) = target_im[4 * p * block..][..4 * block].split_at_mut(block);
-            let (y1_im, rest) = rest.split_at_mut(block);
-            let (y2_im, y3_im) = rest.split_at_mut(block);
-            let twiddle = |r: usize| (self.twiddle_re[r * p * pass.stride], self.twiddle_im[r * p * pass.stride]);
-            let (w1, w2, w3) = (twiddle(1), twiddle(2), twiddle(3));
-            for i in 0..block {
-                let (apc_re, apc_im) = (a_re[i] + c_re[i], a_im[i] + c_im[i]);
-                let (amc_re, amc_im) = (a_re[i] - c_re[i], a_im[i] - c_im[i]);
-                let (bpd_re, bpd_im) = (b_re[i] + d_re[i], b_im[i] + d_im[i]);
-                let (bmd_re, bmd_im) = (b_re[i] - d_re[i], b_im[i] - d_im[i]);
-                // Forward: y1 = amc - i bmd, y3 = amc + i bmd; the inverse swaps the signs of i.
-                let (minus_re, minus_im) = (amc_re + bmd_im, amc_im - bmd_re);
-                let (plus_re, plus_im) = (amc_re - bmd_im, amc_im + bmd_re);
-                let ((t1_re, t1_im), (t3_re, t3_im)) = if INVERSE {
-                    ((plus_re, plus_im), (minus_re, minus_im))
-                } else {
-                    ((minus_re, minus_im), (plus_re, plus_im))
+            let (from, to) = (p * stride, 4 * p * stride);
+            if p == 0 {
+                radix4_butterflies::<V, false>(
+                    [from, quarter * stride, stride],
+                    source,
+                    target,
+                    to,
+                    None,
+                    self.inverse,
+                );
+            } else {
+                // w^{r p} of this length is w^{r p stride} of the whole.
+                let twiddle = |r: usize| {
+                    let (re, im) = self.twiddles[r * p * stride];
+                    Complex { re: V::splat(re), im: V::splat(im) }
                 };
-                let (t2_re, t2_im) = (apc_re - bpd_re, apc_im - bpd_im);
-                y0_re[i] = apc_re + bpd_re;
-                y0_im[i] = apc_im + bpd_im;
-                (y1_re[i], y1_im[i]) = multiply((t1_re, t1_im), w1);
-                (y2_re[i], y2_im[i]) = multiply((t2_re, t2_im), w2);
-                (y3_re[i], y3_im[i]) = multiply((t3_re, t3_im), w3);
+                let twiddles = [twiddle(1), twiddle(2), twiddle(3)];
+                radix4_butterflies::<V, true>(
+                    [from, quarter * stride, stride],
+                    source,
+                    target,
+                    to,
+                    Some(twiddles),
+                    self.inverse,
+                );
             }
         }
+    }
+}
+
+/// One Stockham pass: radix, current length, stride.
+#[derive(Debug, Clone, Copy)]
+struct Pass {
+    radix: usize,
+    length: usize,
+    stride: usize,
+}
+
+impl Pass {
+    /// Radix 4 while the length allows, then 2.
+    fn over(length: usize, stride: usize) -> Self {
+        Pass { radix: if length >= 4 { 4 } else { 2 }, length, stride }
+    }
+}
+
+/// Where a pass reads element k of every lane.
+trait Source {
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V>;
+}
+
+/// Where a pass writes element k of every lane.
+trait Target {
+    fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>);
+}
+
+impl Source for [Lanes] {
+    #[inline(always)]
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        Complex::load(&self[k])
+    }
+}
+
+impl Target for [Lanes] {
+    #[inline(always)]
+    fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
+        value.store(&mut self[k]);
+    }
+}
+
+/// `LANES` consecutive lines of n values, read by the first pass.
+struct Lines<'a>(&'a [Complex64]);
+
+/// The same lines, written by the last pass.
+struct LinesMut<'a>(&'a mut [Complex64]);
+
+impl Source for Lines<'_> {
+    #[inline(always)]
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        let n = self.0.len() / LANES;
+        let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+        for lane in 0..LANES {
+            let value = self.0[lane * n + k];
+            (re[lane], im[lane]) = (value.re, value.im);
+        }
+        Complex { re: V::load(&re), im: V::load(&im) }
+    }
+}
+
+impl Target for LinesMut<'_> {
+    #[inline(always)]
+    fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
+        let n = self.0.len() / LANES;
+        let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+        value.re.store(&mut re);
+        value.im.store(&mut im);
+        for lane in 0..LANES {
+            self.0[lane * n + k] = Complex64::new(re[lane], im[lane]);
+        }
+    }
+}
+
+/// For q < stride: `target[to + q + r stride]` = w_r times the 4-point DFT (exponent sign + if
+/// `inverse`) of `source[from + q + j quarter]`, j = 0..3; w_0 = 1 and w_1..3 = `twiddles` if
+/// `TWIDDLED`. `[from, quarter, stride]` are in elements.
+#[inline(always)]
+fn radix4_butterflies<V: LaneVector, const TWIDDLED: bool>(
+    [from, quarter, stride]: [usize; 3],
+    source: &(impl Source + ?Sized),
+    target: &mut (impl Target + ?Sized),
+    to: usize,
+    twiddles: Option<[Complex<V>; 3]>,
+    inverse: bool,
+) {
+    for q in 0..stride {
+        let a = source.load::<V>(from + q);
+        let b = source.load::<V>(from + q + quarter);
+        let c = source.load::<V>(from + q + 2 * quarter);
+        let d = source.load::<V>(from + q + 3 * quarter);
+        let (sum_ac, difference_ac) = (a.plus(c), a.minus(c));
+        let (sum_bd, difference_bd) = (b.plus(d), b.minus(d));
+        let mut first = difference_ac.plus_i_times(difference_bd, inverse);
+        let mut even = sum_ac.minus(sum_bd);
+        let mut last = difference_ac.plus_i_times(difference_bd, !inverse);
+        if TWIDDLED && let Some([w1, w2, w3]) = twiddles {
+            (first, even, last) = (first.times(w1), even.times(w2), last.times(w3));
+        }
+        let at = to + q;
+        target.store(at, sum_ac.plus(sum_bd));
+        target.store(at + stride, first);
+        target.store(at + 2 * stride, even);
+        target.store(at + 3 * stride, last);
     }
 }
 
 /// The last pass of an odd power of two: length 2, twiddles 1.
 #[inline(always)]
-fn radix2_pass(pass: Pass, source: &[&mut [f64]; 2], target: &mut [&mut [f64]; 2]) {
-    let block = pass.stride * pass.width;
-    for (source, target) in source.iter().zip(target.iter_mut()) {
-        let (a, b) = source.split_at(block);
-        let (sum, difference) = target.split_at_mut(block);
-        for i in 0..block {
-            sum[i] = a[i] + b[i];
-            difference[i] = a[i] - b[i];
-        }
+fn radix2_pass<V: LaneVector>(stride: usize, source: &(impl Source + ?Sized), target: &mut (impl Target + ?Sized)) {
+    for q in 0..stride {
+        let (a, b) = (source.load::<V>(q), source.load::<V>(q + stride));
+        target.store(q, a.plus(b));
+        target.store(q + stride, a.minus(b));
     }
-}
-
-/// (a + ib)(c + id), in the one order every lane uses.
-#[inline(always)]
-fn multiply((a, b): (f64, f64), (c, d): (f64, f64)) -> (f64, f64) {
-    (a * c - b * d, a * d + b * c)
 }
 
 /// (cos, sin) of 2 pi k/n, n a power of two >= 4: `libm` on angles below pi/4, the correctly
@@ -233,7 +405,7 @@ mod tests {
     use crate::random::SplitMix64;
     use rustfft::FftPlanner;
 
-    const LENGTHS: [usize; 8] = [4, 8, 16, 32, 64, 128, 256, 512];
+    const LENGTHS: [usize; 7] = [8, 16, 32, 64, 128, 256, 512];
 
     /// `count` lines of `n` seeded values in [-1, 1)^2.
     fn random_lines(n: usize, count: usize, seed: u64) -> Vec<Complex64> {
@@ -319,7 +491,10 @@ mod tests {
 
     #[test]
     fn every_batch_width_and_instruction_set_gives_the_same_bits() {
-        let mut isas = vec![Isa::Baseline];
+        #[cfg(not(target_arch = "x86_64"))]
+        let isas = vec![Isa::Portable];
+        #[cfg(target_arch = "x86_64")]
+        let mut isas = vec![Isa::Portable, Isa::Sse2];
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             isas.push(Isa::Avx2);
@@ -330,9 +505,9 @@ mod tests {
             for inverse in [false, true] {
                 // 13 lines: full batches and a partial one for every width.
                 let lines = random_lines(n, 13, 5 * n as u64);
-                let one_at_a_time = transform(&lines, n, inverse, Isa::Baseline, 1);
+                let one_at_a_time = transform(&lines, n, inverse, Isa::Portable, 1);
                 for &isa in &isas {
-                    for lanes in [1, 2, 4, 8] {
+                    for lanes in [1, 2, 4] {
                         let batched = transform(&lines, n, inverse, isa, lanes);
                         let same = batched
                             .iter()

@@ -20,29 +20,19 @@
 //! transformed by one thread, so the thread count never changes a bit.
 
 mod batched_fft;
+mod lane_vector;
+mod line_fft;
 mod projection;
 mod transforms;
 
+pub use line_fft::FftKernel;
 pub use projection::Projection;
 pub use transforms::Store;
 
-use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftDirection};
-use std::sync::Arc;
-
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
+use rustfft::num_complex::Complex64;
 use transforms::{LineSpectrum, Spectrum, Transforms};
-
-/// The one FFT planner of squirm: rustfft's scalar kernels, on every machine. Never the
-/// auto-detecting `FftPlanner`, whose AVX and SSE kernels give different bits and are chosen by
-/// the CPU at run time. Measured (`cargo bench --bench step -- fluid`, 2 threads): the scalar
-/// kernels are as fast as the SSE ones here (64^3: 65 against 71 ns per cell per step; 128^3: 103
-/// against 112), since f64 SSE is only two lanes wide; and unlike the SSE planner, which needs
-/// SSE4.1 and would fall back to other kernels without it, they give the same bits on any CPU.
-fn plan(length: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
-    rustfft::FftPlannerScalar::<f64>::new().plan_fft(length, direction)
-}
 
 /// Second-difference eigenvalue of mode `wavenumber` of a periodic axis of `count` points:
 /// -(2/dx)^2 sin^2(pi k / n). `libm::sin` keeps it platform-independent.
@@ -203,11 +193,16 @@ pub struct SpectralSolver {
 
 impl SpectralSolver {
     pub fn new(grid: &Grid, unknown: Unknown) -> Self {
+        Self::with_fft_kernel(grid, unknown, FftKernel::default())
+    }
+
+    /// [`Self::new`] with the given FFT kernels (the benchmark times the old against the new).
+    pub fn with_fft_kernel(grid: &Grid, unknown: Unknown, kernel: FftKernel) -> Self {
         let location = match unknown {
             Unknown::Velocity(location) => location,
             Unknown::PressureIncrement => Location::Centre,
         };
-        let transforms = Transforms::new(grid);
+        let transforms = Transforms::new(grid, kernel);
         let spectrum = transforms.spectrum(grid.shape(location)[2]);
         let lines = transforms.line_spectrum(grid.whole_shape(location)[2]);
         Self { operator: z_operator(grid, unknown), transforms, spectrum, lines, transpose_buffer: Vec::new() }
@@ -224,7 +219,7 @@ impl SpectralSolver {
         transforms.for_each_line_block([&mut self.lines], |first, [lines], fft_scratch| {
             with_real_buffer(planes, |modified_upper| {
                 if let Some((forward, _)) = &transforms.fft_z {
-                    forward.process_with_scratch(lines, fft_scratch);
+                    forward.process(lines, fft_scratch);
                 }
                 for (offset, values) in lines.chunks_mut(planes).enumerate() {
                     let (q, ky) = transforms.wavenumbers(first + offset);
@@ -233,7 +228,7 @@ impl SpectralSolver {
                     operator.solve_line(values, line, modified_upper);
                 }
                 if let Some((_, inverse)) = &transforms.fft_z {
-                    inverse.process_with_scratch(lines, fft_scratch);
+                    inverse.process(lines, fft_scratch);
                 }
             })
         });

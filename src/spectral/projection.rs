@@ -12,6 +12,7 @@
 
 use rustfft::num_complex::Complex64;
 
+use super::line_fft::FftKernel;
 use super::transforms::{LineSpectrum, Spectrum, Store, Transforms};
 use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
@@ -35,7 +36,7 @@ pub struct Projection {
 
 impl Projection {
     pub fn new(grid: &Grid) -> Self {
-        let transforms = Transforms::new(grid);
+        let transforms = Transforms::new(grid, FftKernel::RustfftScalar);
         let velocity_spectra = VELOCITY_LOCATIONS.map(|location| transforms.spectrum(grid.shape(location)[2]));
         let pressure_spectrum = transforms.spectrum(grid.shape(Location::Centre)[2]);
         let velocity_lines = VELOCITY_LOCATIONS.map(|location| transforms.line_spectrum(grid.whole_shape(location)[2]));
@@ -86,7 +87,7 @@ impl Projection {
             with_real_buffer(w_planes, |modified_upper| {
                 if let Some((forward, _)) = &transforms.fft_z {
                     for lines in [&mut *u, &mut *v, &mut *w] {
-                        forward.process_with_scratch(lines, fft_scratch);
+                        forward.process(lines, fft_scratch);
                     }
                 }
                 for (offset, phi) in phi.chunks_mut(nz).enumerate() {
@@ -140,7 +141,7 @@ impl Projection {
                 }
                 if let Some((_, inverse)) = &transforms.fft_z {
                     for lines in [u, v, w, phi] {
-                        inverse.process_with_scratch(lines, fft_scratch);
+                        inverse.process(lines, fft_scratch);
                     }
                 }
             })

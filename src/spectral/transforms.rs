@@ -12,11 +12,11 @@
 //! rank count.
 
 use rayon::prelude::*;
+use rustfft::FftDirection;
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftDirection};
-use std::sync::Arc;
 
-use super::{difference_multiplier, periodic_eigenvalue, plan};
+use super::line_fft::{FftKernel, LineFft};
+use super::{difference_multiplier, periodic_eigenvalue};
 use crate::grid::{Field, Grid, Slabs};
 
 /// z-lines per block of the z stage (also the batch of one z-FFT call). Per thread the blocks
@@ -25,7 +25,7 @@ use crate::grid::{Field, Grid, Slabs};
 const LINES_PER_BLOCK: usize = 64;
 
 /// Forward and inverse plans of one length.
-type FftPair = (Arc<dyn Fft<f64>>, Arc<dyn Fft<f64>>);
+type FftPair = (LineFft, LineFft);
 
 /// The x and y transforms of a grid, the z transforms when z is periodic, and the Fourier
 /// multipliers of the MAC difference operators along the transformed axes.
@@ -33,10 +33,10 @@ pub(super) struct Transforms {
     pub nx: usize,
     pub ny: usize,
     pub half_x: usize,
-    fft_x_forward: Arc<dyn Fft<f64>>,
-    fft_x_inverse: Arc<dyn Fft<f64>>,
-    fft_y_forward: Arc<dyn Fft<f64>>,
-    fft_y_inverse: Arc<dyn Fft<f64>>,
+    fft_x_forward: LineFft,
+    fft_x_inverse: LineFft,
+    fft_y_forward: LineFft,
+    fft_y_inverse: LineFft,
     /// Forward and inverse z transforms (periodic z only).
     pub fft_z: Option<FftPair>,
     /// Second-difference eigenvalues along x (q < half_x) and y.
@@ -51,7 +51,7 @@ pub(super) struct Transforms {
 }
 
 impl Transforms {
-    pub fn new(grid: &Grid) -> Self {
+    pub fn new(grid: &Grid, kernel: FftKernel) -> Self {
         let [nx, ny, nz] = grid.cells;
         let dx = grid.spacing;
         let half_x = nx / 2 + 1;
@@ -60,11 +60,13 @@ impl Transforms {
             nx,
             ny,
             half_x,
-            fft_x_forward: plan(nx, FftDirection::Forward),
-            fft_x_inverse: plan(nx, FftDirection::Inverse),
-            fft_y_forward: plan(ny, FftDirection::Forward),
-            fft_y_inverse: plan(ny, FftDirection::Inverse),
-            fft_z: periodic_z.then(|| (plan(nz, FftDirection::Forward), plan(nz, FftDirection::Inverse))),
+            fft_x_forward: LineFft::new(nx, FftDirection::Forward, kernel),
+            fft_x_inverse: LineFft::new(nx, FftDirection::Inverse, kernel),
+            fft_y_forward: LineFft::new(ny, FftDirection::Forward, kernel),
+            fft_y_inverse: LineFft::new(ny, FftDirection::Inverse, kernel),
+            fft_z: periodic_z.then(|| {
+                (LineFft::new(nz, FftDirection::Forward, kernel), LineFft::new(nz, FftDirection::Inverse, kernel))
+            }),
             eigen_x: (0..half_x).map(|q| periodic_eigenvalue(q, nx, dx)).collect(),
             eigen_y: (0..ny).map(|q| periodic_eigenvalue(q, ny, dx)).collect(),
             difference_x: (0..half_x).map(|q| difference_multiplier(q, nx, dx)).collect(),
@@ -201,7 +203,7 @@ impl Transforms {
                         *value = Complex64::new(*a, *b);
                     }
                 }
-                fft_x.process_with_scratch(rows, scratch);
+                fft_x.process(rows, scratch);
                 for pair in 0..ny / 2 {
                     let packed = &rows[pair * nx..][..nx];
                     for q in 0..half_x {
@@ -211,7 +213,7 @@ impl Transforms {
                         out[2 * pair + 1 + ny * q] = (z - mirror) * Complex64::new(0.0, -0.5);
                     }
                 }
-                fft_y.process_with_scratch(out, scratch);
+                fft_y.process(out, scratch);
             })
         });
     }
@@ -227,7 +229,7 @@ impl Transforms {
         field.data.par_chunks_mut(plane_len).zip(spectrum.data.par_chunks_mut(half_x * ny)).for_each(
             |(target, spectrum)| {
                 with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
-                    fft_y.process_with_scratch(spectrum, scratch);
+                    fft_y.process(spectrum, scratch);
                     for pair in 0..ny / 2 {
                         let packed = &mut rows[pair * nx..][..nx];
                         let a = |q: usize| spectrum[2 * pair + ny * q];
@@ -241,7 +243,7 @@ impl Transforms {
                             *value = aq + Complex64::new(-bq.im, bq.re);
                         }
                     }
-                    fft_x.process_with_scratch(rows, scratch);
+                    fft_x.process(rows, scratch);
                     for pair in 0..ny / 2 {
                         let packed = &rows[pair * nx..][..nx];
                         let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
@@ -382,13 +384,13 @@ fn as_reals(values: &[Complex64]) -> &[f64] {
     unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<f64>(), 2 * values.len()) }
 }
 
-fn as_reals_mut(values: &mut [Complex64]) -> &mut [f64] {
+pub(super) fn as_reals_mut(values: &mut [Complex64]) -> &mut [f64] {
     // SAFETY: as in `as_reals`; the borrow is exclusive.
     unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast::<f64>(), 2 * values.len()) }
 }
 
-fn scratch_len(ffts: &[&Arc<dyn Fft<f64>>]) -> usize {
-    ffts.iter().map(|fft| fft.get_inplace_scratch_len()).max().unwrap_or(0)
+fn scratch_len(ffts: &[&LineFft]) -> usize {
+    ffts.iter().map(|fft| fft.scratch_len()).max().unwrap_or(0)
 }
 
 thread_local! {

@@ -1,0 +1,62 @@
+//! The FFTs of the spectral solvers along one axis, for consecutive lines of one length: the
+//! batched kernel of `batched_fft` for powers of two (the same bits on every CPU, with SIMD),
+//! rustfft's scalar kernels for any other length (`domain.cells` need only be even).
+
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftDirection};
+use std::sync::Arc;
+
+use super::batched_fft::BatchedFft;
+use super::transforms::as_reals_mut;
+
+/// Which FFT kernels a solver uses. Both give the same bits on every machine; they differ from
+/// each other in the last bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FftKernel {
+    /// `batched_fft` for power-of-two lengths of at least 8, rustfft's scalar kernels otherwise.
+    #[default]
+    Batched,
+    /// rustfft's scalar kernels for every length (what squirm used before the batched kernel;
+    /// kept as the benchmark's reference).
+    RustfftScalar,
+}
+
+/// One length's transform in one direction.
+pub(super) enum LineFft {
+    Batched(BatchedFft),
+    Rustfft(Arc<dyn Fft<f64>>),
+}
+
+impl LineFft {
+    pub fn new(length: usize, direction: FftDirection, kernel: FftKernel) -> Self {
+        let inverse = direction == FftDirection::Inverse;
+        if kernel == FftKernel::Batched && length >= 8 && length.is_power_of_two() {
+            LineFft::Batched(BatchedFft::new(length, inverse))
+        } else {
+            LineFft::Rustfft(plan(length, direction))
+        }
+    }
+
+    /// Complex values of scratch that [`Self::process`] needs.
+    pub fn scratch_len(&self) -> usize {
+        match self {
+            LineFft::Batched(fft) => fft.scratch_len().div_ceil(2),
+            LineFft::Rustfft(fft) => fft.get_inplace_scratch_len(),
+        }
+    }
+
+    /// Transforms every line of `lines` (consecutive lines of the plan's length) in place.
+    pub fn process(&self, lines: &mut [Complex64], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.process(lines, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => fft.process_with_scratch(lines, scratch),
+        }
+    }
+}
+
+/// rustfft's scalar kernels, on every machine. Never the auto-detecting `FftPlanner`, whose AVX
+/// and SSE kernels give different bits and are chosen by the CPU at run time (and the SSE ones
+/// need SSE4.1, falling back to other kernels without it).
+fn plan(length: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
+    rustfft::FftPlannerScalar::<f64>::new().plan_fft(length, direction)
+}
