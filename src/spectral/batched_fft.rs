@@ -127,86 +127,103 @@ impl BatchedFft {
         Self { length, inverse, twiddles }
     }
 
-    /// f64 values of scratch that [`Self::process`] needs: two buffers of n [`Lanes`] and one
-    /// batch of `LANES` lines.
+    /// f64 values of scratch that the transforms need: two buffers of n [`Lanes`].
     pub fn scratch_len(&self) -> usize {
-        3 * self.length * 2 * LANES
+        2 * self.length * 2 * LANES
     }
 
     /// Transforms every line of `lines` (consecutive lines of the plan's length) in place.
     pub fn process(&self, lines: &mut [Complex64], scratch: &mut [f64]) {
-        self.process_on(Isa::detect(), LANES, lines, scratch);
+        self.process_on(Isa::detect(), LANES, Job::InPlace(lines), scratch);
     }
 
-    /// [`Self::process`] with the given instructions, `lines_per_batch` lines (at most `LANES`)
-    /// in each batch, the other lanes zero.
-    pub fn process_on(&self, isa: Isa, lines_per_batch: usize, lines: &mut [Complex64], scratch: &mut [f64]) {
-        assert!((1..=LANES).contains(&lines_per_batch) && lines.len().is_multiple_of(self.length));
+    /// Gather and transform in one: line l of `lines` (n values from `l n`) becomes the
+    /// transform of (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`. The z stage's
+    /// pieces are the planes' runs of consecutive z-lines; each load of the first pass is then
+    /// `LANES` consecutive values of one plane. Same bits as gathering, then [`Self::process`].
+    pub fn gather(&self, pieces: &[&mut [Complex64]], lines: &mut [Complex64], scratch: &mut [f64]) {
+        self.process_on(Isa::detect(), LANES, Job::Gather { pieces, lines }, scratch);
+    }
+
+    /// The converse of [`Self::gather`]: `pieces[k][l]` becomes value k of the transform of line l
+    /// of `lines`, which is left as it was.
+    pub fn scatter(&self, lines: &[Complex64], pieces: &mut [&mut [Complex64]], scratch: &mut [f64]) {
+        self.process_on(Isa::detect(), LANES, Job::Scatter { lines, pieces }, scratch);
+    }
+
+    /// `job` with the given instructions, `lines_per_batch` lines (at most `LANES`) in each
+    /// batch, the other lanes zero.
+    pub fn process_on(&self, isa: Isa, lines_per_batch: usize, job: Job, scratch: &mut [f64]) {
+        assert!((1..=LANES).contains(&lines_per_batch));
         // SAFETY: `Lanes` is 2 LANES f64 (repr(C), no padding) and no stricter aligned than
         // f64, so every bit pattern is valid and the slice is whole `Lanes`.
-        let (buffers, padded) = scratch[..self.scratch_len()].split_at_mut(4 * self.length * LANES);
-        let (before, buffers, after) = unsafe { buffers.align_to_mut::<Lanes>() };
+        let (before, buffers, after) = unsafe { scratch[..self.scratch_len()].align_to_mut::<Lanes>() };
         assert!(before.is_empty() && after.is_empty());
         let buffers = buffers.split_at_mut(self.length);
-        // SAFETY: as above, `Complex64` is two f64 (repr(C)).
-        let (before, padded, after) = unsafe { padded.align_to_mut::<Complex64>() };
-        assert!(before.is_empty() && after.is_empty());
         match isa {
-            Isa::Portable => self.process_lines::<[f64; LANES]>(lines_per_batch, lines, buffers, padded),
+            Isa::Portable => self.run::<[f64; LANES]>(lines_per_batch, job, buffers),
             #[cfg(target_arch = "x86_64")]
-            Isa::Sse2 => self.process_lines::<Sse2>(lines_per_batch, lines, buffers, padded),
+            Isa::Sse2 => self.run::<Sse2>(lines_per_batch, job, buffers),
             // SAFETY: `Isa::Avx2` is only made by `detect` on a CPU with AVX2, or by tests that
             // checked for it.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => unsafe { self.process_lines_avx2(lines_per_batch, lines, buffers, padded) },
+            Isa::Avx2 => unsafe { self.run_avx2(lines_per_batch, job, buffers) },
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn process_lines_avx2(
-        &self,
-        per_batch: usize,
-        lines: &mut [Complex64],
-        buffers: (&mut [Lanes], &mut [Lanes]),
-        padded: &mut [Complex64],
-    ) {
-        self.process_lines::<Avx>(per_batch, lines, buffers, padded);
+    fn run_avx2(&self, per_batch: usize, job: Job, buffers: (&mut [Lanes], &mut [Lanes])) {
+        self.run::<Avx>(per_batch, job, buffers);
     }
 
     #[inline(always)]
-    fn process_lines<V: LaneVector>(
-        &self,
-        per_batch: usize,
-        lines: &mut [Complex64],
-        (first, second): (&mut [Lanes], &mut [Lanes]),
-        padded: &mut [Complex64],
-    ) {
+    fn run<V: LaneVector>(&self, per_batch: usize, job: Job, (first, second): (&mut [Lanes], &mut [Lanes])) {
         let n = self.length;
-        for batch in lines.chunks_mut(n * per_batch) {
-            if batch.len() == n * LANES {
-                self.process_batch::<V>(batch, first, second);
-            } else {
-                // A partial batch runs in zero-padded lanes.
-                padded.fill(Complex64::default());
-                padded[..batch.len()].copy_from_slice(batch);
-                self.process_batch::<V>(padded, first, second);
-                batch.copy_from_slice(&padded[..batch.len()]);
+        let batches = |count: usize| (0..count).step_by(per_batch).map(move |line| (line, per_batch.min(count - line)));
+        match job {
+            Job::InPlace(lines) => {
+                assert!(lines.len().is_multiple_of(n));
+                for batch in lines.chunks_mut(n * per_batch) {
+                    let width = batch.len() / n;
+                    self.transform_batch::<V>(&mut InPlace { lines: batch, width }, first, second);
+                }
+            }
+            Job::Gather { pieces, lines } => {
+                assert_eq!(pieces.len(), n);
+                let count = pieces[0].len();
+                for (line, width) in batches(count) {
+                    let lines = &mut lines[line * n..][..width * n];
+                    self.transform_batch::<V>(&mut Gather { pieces, line, width, lines }, first, second);
+                }
+            }
+            Job::Scatter { lines, pieces } => {
+                assert_eq!(pieces.len(), n);
+                let count = pieces[0].len();
+                for (line, width) in batches(count) {
+                    let lines = &lines[line * n..][..width * n];
+                    self.transform_batch::<V>(&mut Scatter { lines, pieces, line, width }, first, second);
+                }
             }
         }
     }
 
-    /// `LANES` lines: the first pass reads them, the last writes them back, the passes between
-    /// go from one buffer to the other (n >= 8: two passes or more).
+    /// One batch: the first pass reads `ends`, the last writes it, the passes between go from
+    /// one buffer to the other (n >= 8: two passes or more).
     #[inline(always)]
-    fn process_batch<V: LaneVector>(&self, batch: &mut [Complex64], first: &mut [Lanes], second: &mut [Lanes]) {
+    fn transform_batch<V: LaneVector>(
+        &self,
+        ends: &mut (impl Source + Target),
+        first: &mut [Lanes],
+        second: &mut [Lanes],
+    ) {
         let mut pass = Pass::over(self.length, 1);
-        self.pass::<V>(pass, &Lines(batch), &mut *first);
+        self.pass::<V>(pass, &*ends, &mut *first);
         let (mut source, mut target) = (first, second);
         loop {
             pass = Pass::over(pass.length / pass.radix, pass.stride * pass.radix);
             if pass.length == pass.radix {
-                return self.pass::<V>(pass, &*source, &mut LinesMut(batch));
+                return self.pass::<V>(pass, &*source, ends);
             }
             self.pass::<V>(pass, &*source, &mut *target);
             std::mem::swap(&mut source, &mut target);
@@ -301,35 +318,119 @@ impl Target for [Lanes] {
     }
 }
 
-/// `LANES` consecutive lines of n values, read by the first pass.
-struct Lines<'a>(&'a [Complex64]);
+/// What to transform.
+pub(super) enum Job<'a, 'b> {
+    /// Consecutive lines, in place.
+    InPlace(&'a mut [Complex64]),
+    /// See [`BatchedFft::gather`].
+    Gather { pieces: &'a [&'b mut [Complex64]], lines: &'a mut [Complex64] },
+    /// See [`BatchedFft::scatter`].
+    Scatter { lines: &'a [Complex64], pieces: &'a mut [&'b mut [Complex64]] },
+}
 
-/// The same lines, written by the last pass.
-struct LinesMut<'a>(&'a mut [Complex64]);
+/// `width` (<= `LANES`) consecutive lines of n values, read by the first pass and written by
+/// the last.
+struct InPlace<'a> {
+    lines: &'a mut [Complex64],
+    width: usize,
+}
 
-impl Source for Lines<'_> {
-    #[inline(always)]
-    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
-        let n = self.0.len() / LANES;
-        let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+/// Lines `line..line + width` of the pieces, read by the first pass; the lines written by the
+/// last.
+struct Gather<'a, 'b> {
+    pieces: &'a [&'b mut [Complex64]],
+    line: usize,
+    width: usize,
+    lines: &'a mut [Complex64],
+}
+
+/// `width` lines, read by the first pass; lines `line..line + width` of the pieces, written by
+/// the last.
+struct Scatter<'a, 'b> {
+    lines: &'a [Complex64],
+    pieces: &'a mut [&'b mut [Complex64]],
+    line: usize,
+    width: usize,
+}
+
+/// Lanes `0..width` from `value(lane)`, the others zero.
+#[inline(always)]
+fn load_lanes<V: LaneVector>(width: usize, value: impl Fn(usize) -> Complex64) -> Complex<V> {
+    let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+    if width == LANES {
         for lane in 0..LANES {
-            let value = self.0[lane * n + k];
-            (re[lane], im[lane]) = (value.re, value.im);
+            (re[lane], im[lane]) = (value(lane).re, value(lane).im);
         }
-        Complex { re: V::load(&re), im: V::load(&im) }
+    } else {
+        for lane in 0..width {
+            (re[lane], im[lane]) = (value(lane).re, value(lane).im);
+        }
+    }
+    Complex { re: V::load(&re), im: V::load(&im) }
+}
+
+/// Lanes `0..width` of `value` handed to `store(lane, value)`.
+#[inline(always)]
+fn store_lanes<V: LaneVector>(width: usize, value: Complex<V>, mut store: impl FnMut(usize, Complex64)) {
+    let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
+    value.re.store(&mut re);
+    value.im.store(&mut im);
+    if width == LANES {
+        for lane in 0..LANES {
+            store(lane, Complex64::new(re[lane], im[lane]));
+        }
+    } else {
+        for lane in 0..width {
+            store(lane, Complex64::new(re[lane], im[lane]));
+        }
     }
 }
 
-impl Target for LinesMut<'_> {
+impl Source for InPlace<'_> {
+    #[inline(always)]
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        let n = self.lines.len() / self.width;
+        load_lanes(self.width, |lane| self.lines[lane * n + k])
+    }
+}
+
+impl Target for InPlace<'_> {
     #[inline(always)]
     fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
-        let n = self.0.len() / LANES;
-        let (mut re, mut im) = ([0.0; LANES], [0.0; LANES]);
-        value.re.store(&mut re);
-        value.im.store(&mut im);
-        for lane in 0..LANES {
-            self.0[lane * n + k] = Complex64::new(re[lane], im[lane]);
-        }
+        let n = self.lines.len() / self.width;
+        store_lanes(self.width, value, |lane, value| self.lines[lane * n + k] = value);
+    }
+}
+
+impl Source for Gather<'_, '_> {
+    #[inline(always)]
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        let run = &self.pieces[k][self.line..][..self.width];
+        load_lanes(self.width, |lane| run[lane])
+    }
+}
+
+impl Target for Gather<'_, '_> {
+    #[inline(always)]
+    fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
+        let n = self.pieces.len();
+        store_lanes(self.width, value, |lane, value| self.lines[lane * n + k] = value);
+    }
+}
+
+impl Source for Scatter<'_, '_> {
+    #[inline(always)]
+    fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        let n = self.pieces.len();
+        load_lanes(self.width, |lane| self.lines[lane * n + k])
+    }
+}
+
+impl Target for Scatter<'_, '_> {
+    #[inline(always)]
+    fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
+        let run = &mut self.pieces[k][self.line..][..self.width];
+        store_lanes(self.width, value, |lane, value| run[lane] = value);
     }
 }
 
@@ -417,7 +518,7 @@ mod tests {
         let fft = BatchedFft::new(n, inverse);
         let mut scratch = vec![0.0; fft.scratch_len()];
         let mut out = lines.to_vec();
-        fft.process_on(isa, lanes, &mut out, &mut scratch);
+        fft.process_on(isa, lanes, Job::InPlace(&mut out), &mut scratch);
         out
     }
 

@@ -52,6 +52,50 @@ impl LineFft {
             LineFft::Rustfft(fft) => fft.process_with_scratch(lines, scratch),
         }
     }
+
+    /// Line l of `lines` (the plan's length n from `l n`) becomes the transform of
+    /// (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`.
+    pub fn gather(&self, pieces: &[&mut [Complex64]], lines: &mut [Complex64], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.gather(pieces, lines, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => {
+                gather(pieces, lines);
+                fft.process_with_scratch(lines, scratch);
+            }
+        }
+    }
+
+    /// `pieces[k][l]` becomes value k of the transform of line l of `lines`; `lines` is left as
+    /// scratch.
+    pub fn scatter(&self, lines: &mut [Complex64], pieces: &mut [&mut [Complex64]], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.scatter(lines, pieces, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => {
+                fft.process_with_scratch(lines, scratch);
+                scatter(lines, pieces);
+            }
+        }
+    }
+}
+
+/// Line l of `lines` (`pieces.len()` values from `l pieces.len()`) gets (`pieces[k][l]`, k).
+pub(super) fn gather(pieces: &[&mut [Complex64]], lines: &mut [Complex64]) {
+    let planes = pieces.len();
+    for (plane, piece) in pieces.iter().enumerate() {
+        for (line, value) in piece.iter().enumerate() {
+            lines[plane + planes * line] = *value;
+        }
+    }
+}
+
+/// The converse of [`gather`].
+pub(super) fn scatter(lines: &[Complex64], pieces: &mut [&mut [Complex64]]) {
+    let planes = pieces.len();
+    for (plane, piece) in pieces.iter_mut().enumerate() {
+        for (line, value) in piece.iter_mut().enumerate() {
+            *value = lines[plane + planes * line];
+        }
+    }
 }
 
 /// rustfft's scalar kernels, on every machine. Never the auto-detecting `FftPlanner`, whose AVX

@@ -216,19 +216,13 @@ impl SpectralSolver {
         let operator = &self.operator;
         transforms.forward_xy(field, &mut self.spectrum);
         transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffer);
-        transforms.for_each_line_block([&mut self.lines], |first, [lines], fft_scratch| {
+        transforms.for_each_line_block([&mut self.lines], [true], |first, [lines]| {
             with_real_buffer(planes, |modified_upper| {
-                if let Some((forward, _)) = &transforms.fft_z {
-                    forward.process(lines, fft_scratch);
-                }
                 for (offset, values) in lines.chunks_mut(planes).enumerate() {
                     let (q, ky) = transforms.wavenumbers(first + offset);
                     let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
                     let line = LineParameters { in_plane, mean_mode: q == 0 && ky == 0, shift, coefficient, scale };
                     operator.solve_line(values, line, modified_upper);
-                }
-                if let Some((_, inverse)) = &transforms.fft_z {
-                    inverse.process(lines, fft_scratch);
                 }
             })
         });

@@ -83,13 +83,10 @@ impl Projection {
         let (inverse_dt, gradient_factor) = (1.0 / dt, dt / self.spacing);
         let (inverse_spacing, far_field) = (1.0 / self.spacing, self.boundary_z == Boundary::FarField);
         let spectra = [u, v, w, &mut self.pressure_lines];
-        transforms.for_each_line_block(spectra, |first, [u, v, w, phi], fft_scratch| {
+        // phi is computed, not read: only u, v and w are gathered (and transformed along a
+        // periodic z); all four are scattered back.
+        transforms.for_each_line_block(spectra, [true, true, true, false], |first, [u, v, w, phi]| {
             with_real_buffer(w_planes, |modified_upper| {
-                if let Some((forward, _)) = &transforms.fft_z {
-                    for lines in [&mut *u, &mut *v, &mut *w] {
-                        forward.process(lines, fft_scratch);
-                    }
-                }
                 for (offset, phi) in phi.chunks_mut(nz).enumerate() {
                     let (q, ky) = transforms.wavenumbers(first + offset);
                     let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
@@ -137,11 +134,6 @@ impl Projection {
                             w[0] -= phi[0] * (2.0 * gradient_factor);
                             w[nz] += phi[nz - 1] * (2.0 * gradient_factor);
                         }
-                    }
-                }
-                if let Some((_, inverse)) = &transforms.fft_z {
-                    for lines in [u, v, w, phi] {
-                        inverse.process(lines, fft_scratch);
                     }
                 }
             })

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use rustfft::FftDirection;
 use rustfft::num_complex::Complex64;
 
-use super::line_fft::{FftKernel, LineFft};
+use super::line_fft::{FftKernel, LineFft, gather, scatter};
 use super::{difference_multiplier, periodic_eigenvalue};
 use crate::grid::{Field, Grid, Slabs};
 
@@ -270,14 +270,16 @@ impl Transforms {
 
     /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
     /// to `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
-    /// line after the other), handed to `work` with the plane index of the block's first line,
-    /// and scattered back. `work` gets an FFT scratch buffer as long as the z transforms need.
-    /// Each line is handled by one thread with the same arithmetic whatever the block, so the
-    /// thread count never changes a bit.
+    /// line after the other) where `read` says so, handed to `work` with the plane index of the
+    /// block's first line, and scattered back. Where z is periodic the lines are z-spectra: the
+    /// gather transforms them forward and the scatter back (unnormalized). Each line is handled
+    /// by one thread with the same arithmetic whatever the block, so the thread count never
+    /// changes a bit.
     pub fn for_each_line_block<const N: usize>(
         &self,
         spectra: [&mut LineSpectrum; N],
-        work: impl Fn(usize, [&mut [Complex64]; N], &mut [Complex64]) + Sync,
+        read: [bool; N],
+        work: impl Fn(usize, [&mut [Complex64]; N]) + Sync,
     ) {
         let (plane_len, first_line) = (spectra[0].lines, spectra[0].first_line);
         if plane_len == 0 {
@@ -296,23 +298,22 @@ impl Transforms {
             with_buffers(total, fft_scratch, |local, scratch| {
                 let mut rest = local;
                 let mut gathered: Vec<&mut [Complex64]> = Vec::with_capacity(N);
-                for (pieces, &planes) in pieces.iter().zip(&planes) {
+                for ((pieces, &planes), &read) in pieces.iter().zip(&planes).zip(&read) {
                     let (lines_of, tail) = rest.split_at_mut(planes * lines);
-                    for (plane, piece) in pieces.iter().enumerate() {
-                        for (line, value) in piece.iter().enumerate() {
-                            lines_of[plane + planes * line] = *value;
-                        }
+                    match (&self.fft_z, read) {
+                        (_, false) => {}
+                        (Some((forward, _)), true) => forward.gather(pieces, lines_of, scratch),
+                        (None, true) => gather(pieces, lines_of),
                     }
                     gathered.push(lines_of);
                     rest = tail;
                 }
                 let mut gathered: [&mut [Complex64]; N] = gathered.try_into().expect("N spectra");
-                work(first_line + block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines), scratch);
-                for (pieces, (lines_of, &planes)) in pieces.iter_mut().zip(gathered.iter().zip(&planes)) {
-                    for (plane, piece) in pieces.iter_mut().enumerate() {
-                        for (line, value) in piece.iter_mut().enumerate() {
-                            *value = lines_of[plane + planes * line];
-                        }
+                work(first_line + block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines));
+                for (pieces, lines_of) in pieces.iter_mut().zip(gathered) {
+                    match &self.fft_z {
+                        Some((_, inverse)) => inverse.scatter(lines_of, pieces, scratch),
+                        None => scatter(lines_of, pieces),
                     }
                 }
             })
