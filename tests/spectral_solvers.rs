@@ -10,7 +10,7 @@ use squirm::config::{Boundary, InitialFlow};
 use squirm::fluid::{FluidParameters, FluidSolver, FluidState};
 use squirm::grid::{Field, Grid, Location, VectorField};
 use squirm::random::SplitMix64;
-use squirm::spectral::{SpectralSolver, Unknown};
+use squirm::spectral::{FftKernel, SpectralSolver, Unknown};
 
 const BOUNDARIES: [Boundary; 3] = [Boundary::Periodic, Boundary::FarField, Boundary::Wall];
 
@@ -99,7 +99,16 @@ fn mean(field: &Field) -> f64 {
 
 #[test]
 fn solvers_invert_the_discrete_operator_to_round_off() {
-    let cells = [8, 6, 10];
+    // Both FFT kernels; the batched one on power-of-two axes (16, 8, 32) and mixed with
+    // rustfft's on the others (8, 6, 10).
+    let runs =
+        [([8, 6, 10], FftKernel::RustfftScalar), ([8, 6, 10], FftKernel::Batched), ([16, 8, 32], FftKernel::Batched)];
+    for (cells, kernel) in runs {
+        invert_the_discrete_operator(cells, kernel);
+    }
+}
+
+fn invert_the_discrete_operator(cells: [usize; 3], kernel: FftKernel) {
     for boundary in BOUNDARIES {
         let grid = grid(boundary, cells);
         let unknowns = [
@@ -126,7 +135,7 @@ fn solvers_invert_the_discrete_operator_to_round_off() {
                     x.data.iter_mut().for_each(|v| *v -= m);
                 }
                 let mut solution = apply(&grid, unknown, &x, shift, coefficient);
-                let mut solver = SpectralSolver::new(&grid, unknown);
+                let mut solver = SpectralSolver::with_fft_kernel(&grid, unknown, kernel);
                 solver.solve(&mut solution, shift, coefficient);
                 if singular {
                     // The solver fixes the free constant its own way: compare up to a constant.
@@ -134,10 +143,10 @@ fn solvers_invert_the_discrete_operator_to_round_off() {
                     solution.data.iter_mut().for_each(|v| *v -= m);
                 }
                 let error = max_abs_difference(&solution, &x);
-                eprintln!("{boundary:?} {unknown:?} shift {shift}: max error {error:e}");
-                // Condition number of the Poisson operator here is ~ (L/dx)^2 ~ 100: 1e-11 is
-                // round-off, any stencil or closure mistake is O(1).
-                assert!(error < 1e-11, "{boundary:?} {unknown:?} shift {shift}: error {error:e}");
+                eprintln!("{cells:?} {kernel:?} {boundary:?} {unknown:?} shift {shift}: max error {error:e}");
+                // Condition number of the Poisson operator here is ~ (L/dx)^2 ~ 100-1000: 1e-11
+                // is round-off, any stencil, closure or transform mistake is O(1).
+                assert!(error < 1e-11, "{cells:?} {kernel:?} {boundary:?} {unknown:?} shift {shift}: error {error:e}");
             }
         }
     }

@@ -537,6 +537,11 @@ mod tests {
             .collect()
     }
 
+    fn same_bits(a: &[Complex64], b: &[Complex64]) -> bool {
+        a.len() == b.len()
+            && a.iter().zip(b).all(|(a, b)| a.re.to_bits() == b.re.to_bits() && a.im.to_bits() == b.im.to_bits())
+    }
+
     /// max |a - b| / max |b|.
     fn relative_error(a: &[Complex64], b: &[Complex64]) -> f64 {
         let difference = a.iter().zip(b).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
@@ -610,11 +615,10 @@ mod tests {
                 for &isa in &isas {
                     for lanes in [1, 2, 4] {
                         let batched = transform(&lines, n, inverse, isa, lanes);
-                        let same = batched
-                            .iter()
-                            .zip(&one_at_a_time)
-                            .all(|(a, b)| a.re.to_bits() == b.re.to_bits() && a.im.to_bits() == b.im.to_bits());
-                        assert!(same, "n {n} inverse {inverse} {isa:?} width {lanes}: bits differ");
+                        assert!(
+                            same_bits(&batched, &one_at_a_time),
+                            "n {n} inverse {inverse} {isa:?} width {lanes}: bits differ"
+                        );
                     }
                 }
             }
@@ -633,6 +637,35 @@ mod tests {
                 assert!(conj_cos == cos && conj_sin == -sin, "n {n} k {k}: not conjugate symmetric");
                 let (turned_cos, turned_sin) = unit_root((k + n / 4) % n, n);
                 assert!(turned_cos == -sin && turned_sin == cos, "n {n} k {k}: quarter turn not exact");
+            }
+        }
+    }
+
+    #[test]
+    fn gather_and_scatter_are_the_transform_of_the_gathered_lines_to_the_bit() {
+        for n in LENGTHS {
+            // 13 lines: three batches of four and one of a single line.
+            let count = 13;
+            let planes = random_lines(count, n, 3 * n as u64);
+            let mut pieces: Vec<Vec<Complex64>> = planes.chunks(count).map(<[Complex64]>::to_vec).collect();
+            let gathered: Vec<Complex64> = (0..count * n).map(|index| pieces[index % n][index / n]).collect();
+            for inverse in [false, true] {
+                let fft = BatchedFft::new(n, inverse);
+                let mut scratch = vec![0.0; fft.scratch_len()];
+                let expected = transform(&gathered, n, inverse, Isa::Portable, 1);
+                let mut views: Vec<&mut [Complex64]> = pieces.iter_mut().map(Vec::as_mut_slice).collect();
+                let mut lines = vec![Complex64::default(); count * n];
+                fft.gather(&views, &mut lines, &mut scratch);
+                assert!(same_bits(&lines, &expected), "n {n} inverse {inverse}: gather");
+                let before = lines.clone();
+                fft.scatter(&lines, &mut views, &mut scratch);
+                let scattered: Vec<Complex64> = (0..count * n).map(|index| views[index % n][index / n]).collect();
+                let expected = transform(&before, n, inverse, Isa::Portable, 1);
+                assert!(same_bits(&scattered, &expected), "n {n} inverse {inverse}: scatter");
+                // Put the planes back for the next direction.
+                for (index, value) in gathered.iter().enumerate() {
+                    views[index % n][index / n] = *value;
+                }
             }
         }
     }

@@ -10,15 +10,16 @@ use super::batched_fft::BatchedFft;
 use super::transforms::as_reals_mut;
 
 /// Which FFT kernels a solver uses. Both give the same bits on every machine; they differ from
-/// each other in the last bits.
+/// each other in the last bits. The fluid step uses the default, rustfft's scalar kernels: the
+/// batched kernel was measured 1.15-1.4 times faster on the 3-D FFT pair (docs/performance.md),
+/// short of what re-blessing every golden hash was to be worth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FftKernel {
-    /// `batched_fft` for power-of-two lengths of at least 8, rustfft's scalar kernels otherwise.
+    /// rustfft's scalar kernels for every length.
     #[default]
-    Batched,
-    /// rustfft's scalar kernels for every length (what squirm used before the batched kernel;
-    /// kept as the benchmark's reference).
     RustfftScalar,
+    /// `batched_fft` for power-of-two lengths of at least 8, rustfft's scalar kernels otherwise.
+    Batched,
 }
 
 /// One length's transform in one direction.

@@ -36,7 +36,7 @@ pub struct Projection {
 
 impl Projection {
     pub fn new(grid: &Grid) -> Self {
-        let transforms = Transforms::new(grid, FftKernel::RustfftScalar);
+        let transforms = Transforms::new(grid, FftKernel::default());
         let velocity_spectra = VELOCITY_LOCATIONS.map(|location| transforms.spectrum(grid.shape(location)[2]));
         let pressure_spectrum = transforms.spectrum(grid.shape(Location::Centre)[2]);
         let velocity_lines = VELOCITY_LOCATIONS.map(|location| transforms.line_spectrum(grid.whole_shape(location)[2]));
