@@ -13,11 +13,15 @@
 //! same machinery for one unknown alone.
 //!
 //! `transforms` owns the data movement (x/y transforms plane by plane, the z stage on gathered
-//! blocks of z-lines).
+//! blocks of z-lines, whose gather and scatter also do the z transforms); `line_fft` the FFT of
+//! one axis: rustfft's scalar kernels (the default, `FftKernel::RustfftScalar`) or squirm's own
+//! `batched_fft` (`FftKernel::Batched`, powers of two; its lane arithmetic per instruction set
+//! in `lane_vector`).
 //!
-//! Determinism: every FFT comes from one explicitly chosen rustfft planner (`plan`, the scalar
-//! kernels), so the same kernels run on every machine whatever its SIMD features; each line is
-//! transformed by one thread, so the thread count never changes a bit.
+//! Determinism: both kernels give the same bits on every machine whatever its SIMD features
+//! (rustfft's scalar planner is chosen explicitly; the batched kernel does the same IEEE
+//! operations on every lane whatever instructions carry them); each line is transformed by one
+//! thread, so the thread count never changes a bit.
 
 mod batched_fft;
 mod lane_vector;
