@@ -7,14 +7,17 @@
 //! y[q + s(4p + r)] = w^{r p} sum_j (-i)^{r j} x[q + s(p + j L/4)] (r, j = 0..3, w = e^{-2 pi i/L};
 //! +i and conj(w) for the inverse), then the next pass on length L/4 and stride 4s.
 //!
-//! Batch layout: up to `LANES` lines are copied into split real and imaginary arrays with the
-//! lane (the line) fastest, `re[k * width + lane]`. Every lane then undergoes exactly the same
-//! scalar IEEE-754 operations in the same order (adds, subtracts, multiplies by the same
+//! Batch layout: `LANES` lines at a time (zero lanes fill a partial batch), element k of the
+//! batch held as `Lanes { re: [f64; LANES], im: [f64; LANES] }`, the lane (the line) fastest:
+//! 64 bytes, a cache line. The first pass reads the lines where they are (consecutive lines, or
+//! the z stage's runs of consecutive z-lines in every plane: [`BatchedFft::gather`]) and the
+//! last writes them back, so there is no separate transpose. Every lane undergoes exactly the
+//! same scalar IEEE-754 operations in the same order (adds, subtracts, multiplies by the same
 //! twiddle; no fused multiply-add, which Rust never forms on its own), so a line's result is
-//! bitwise the same whatever the batch width, and whatever vector instructions carry the lanes:
-//! the baseline build (SSE2 on x86-64), the AVX2 copy chosen at run time, or plain scalar code
-//! on another ISA. The twiddles come from `libm` (a portable implementation, not the platform's
-//! libm) on the first octant and exact symmetries elsewhere.
+//! bitwise the same whatever its lane and batch, and whatever instructions carry the lanes
+//! (`lane_vector`: plain f64 code on any target, SSE2 on x86-64, AVX in the copy compiled with
+//! `avx2` and chosen at run time). The twiddles come from `libm` (a portable implementation,
+//! not the platform's libm) below pi/4 and from exact symmetries elsewhere.
 //!
 //! Unnormalized, like rustfft: forward then inverse multiplies by n.
 
