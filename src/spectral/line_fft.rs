@@ -1,0 +1,107 @@
+//! The FFTs of the spectral solvers along one axis, for consecutive lines of one length: the
+//! batched kernel of `batched_fft` for powers of two (the same bits on every CPU, with SIMD),
+//! rustfft's scalar kernels for any other length (`domain.cells` need only be even).
+
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftDirection};
+use std::sync::Arc;
+
+use super::batched_fft::BatchedFft;
+use super::transforms::as_reals_mut;
+
+/// Which FFT kernels a solver uses. Both give the same bits on every machine; they differ from
+/// each other in the last bits. The fluid step uses the default, rustfft's scalar kernels: the
+/// batched kernel was measured 1.15-1.4 times faster on the 3-D FFT pair (docs/performance.md),
+/// short of what re-blessing every golden hash was to be worth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FftKernel {
+    /// rustfft's scalar kernels for every length.
+    #[default]
+    RustfftScalar,
+    /// `batched_fft` for power-of-two lengths of at least 8, rustfft's scalar kernels otherwise.
+    Batched,
+}
+
+/// One length's transform in one direction.
+pub(super) enum LineFft {
+    Batched(BatchedFft),
+    Rustfft(Arc<dyn Fft<f64>>),
+}
+
+impl LineFft {
+    pub fn new(length: usize, direction: FftDirection, kernel: FftKernel) -> Self {
+        let inverse = direction == FftDirection::Inverse;
+        if kernel == FftKernel::Batched && length >= 8 && length.is_power_of_two() {
+            LineFft::Batched(BatchedFft::new(length, inverse))
+        } else {
+            LineFft::Rustfft(plan(length, direction))
+        }
+    }
+
+    /// Complex values of scratch that [`Self::process`] needs.
+    pub fn scratch_len(&self) -> usize {
+        match self {
+            LineFft::Batched(fft) => fft.scratch_len().div_ceil(2),
+            LineFft::Rustfft(fft) => fft.get_inplace_scratch_len(),
+        }
+    }
+
+    /// Transforms every line of `lines` (consecutive lines of the plan's length) in place.
+    pub fn process(&self, lines: &mut [Complex64], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.process(lines, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => fft.process_with_scratch(lines, scratch),
+        }
+    }
+
+    /// Line l of `lines` (the plan's length n from `l n`) becomes the transform of
+    /// (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`.
+    pub fn gather(&self, pieces: &[&mut [Complex64]], lines: &mut [Complex64], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.gather(pieces, lines, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => {
+                gather(pieces, lines);
+                fft.process_with_scratch(lines, scratch);
+            }
+        }
+    }
+
+    /// `pieces[k][l]` becomes value k of the transform of line l of `lines`; `lines` is left as
+    /// scratch.
+    pub fn scatter(&self, lines: &mut [Complex64], pieces: &mut [&mut [Complex64]], scratch: &mut [Complex64]) {
+        match self {
+            LineFft::Batched(fft) => fft.scatter(lines, pieces, as_reals_mut(scratch)),
+            LineFft::Rustfft(fft) => {
+                fft.process_with_scratch(lines, scratch);
+                scatter(lines, pieces);
+            }
+        }
+    }
+}
+
+/// Line l of `lines` (`pieces.len()` values from `l pieces.len()`) gets (`pieces[k][l]`, k).
+pub(super) fn gather(pieces: &[&mut [Complex64]], lines: &mut [Complex64]) {
+    let planes = pieces.len();
+    for (plane, piece) in pieces.iter().enumerate() {
+        for (line, value) in piece.iter().enumerate() {
+            lines[plane + planes * line] = *value;
+        }
+    }
+}
+
+/// The converse of [`gather`].
+pub(super) fn scatter(lines: &[Complex64], pieces: &mut [&mut [Complex64]]) {
+    let planes = pieces.len();
+    for (plane, piece) in pieces.iter_mut().enumerate() {
+        for (line, value) in piece.iter_mut().enumerate() {
+            *value = lines[plane + planes * line];
+        }
+    }
+}
+
+/// rustfft's scalar kernels, on every machine. Never the auto-detecting `FftPlanner`, whose AVX
+/// and SSE kernels give different bits and are chosen by the CPU at run time (and the SSE ones
+/// need SSE4.1, falling back to other kernels without it).
+fn plan(length: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
+    rustfft::FftPlannerScalar::<f64>::new().plan_fft(length, direction)
+}
