@@ -10,15 +10,16 @@ use super::batched_fft::BatchedFft;
 use super::transforms::as_reals_mut;
 
 /// Which FFT kernels a solver uses. Both give the same bits on every machine; they differ from
-/// each other in the last bits. The fluid step uses the default, rustfft's scalar kernels: the
-/// batched kernel was measured 1.15-1.4 times faster on the 3-D FFT pair (docs/performance.md),
-/// short of what re-blessing every golden hash was to be worth.
+/// each other in the last bits. The fluid step uses the default, the batched kernel: measured
+/// 1.15-1.5 times faster than rustfft's scalar kernels on the 3-D FFT pair, and the fluid step
+/// 3-26% faster (docs/performance.md); its twiddles come from `libm`, not the platform's sin
+/// and cos. rustfft's scalar kernels stay for the benchmark's comparison and the other lengths.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FftKernel {
     /// rustfft's scalar kernels for every length.
-    #[default]
     RustfftScalar,
     /// `batched_fft` for power-of-two lengths of at least 8, rustfft's scalar kernels otherwise.
+    #[default]
     Batched,
 }
 

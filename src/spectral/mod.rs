@@ -14,9 +14,10 @@
 //!
 //! `transforms` owns the data movement (x/y transforms plane by plane, the z stage on gathered
 //! blocks of z-lines, whose gather and scatter also do the z transforms); `line_fft` the FFT of
-//! one axis: rustfft's scalar kernels (the default, `FftKernel::RustfftScalar`) or squirm's own
-//! `batched_fft` (`FftKernel::Batched`, powers of two; its lane arithmetic per instruction set
-//! in `lane_vector`).
+//! one axis: squirm's own `batched_fft` (the default, `FftKernel::Batched`, for powers of two;
+//! its lane arithmetic per instruction set in `lane_vector`; other lengths take rustfft's scalar
+//! kernels) or rustfft's scalar kernels for every length (`FftKernel::RustfftScalar`, kept for
+//! the benchmark's comparison).
 //!
 //! Determinism: both kernels give the same bits on every machine whatever its SIMD features
 //! (rustfft's scalar planner is chosen explicitly; the batched kernel does the same IEEE
