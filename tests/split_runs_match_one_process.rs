@@ -166,6 +166,10 @@ fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
 #[test]
 fn a_checkpoint_of_3_ranks_with_bodies_resumes_on_2_and_on_one_process() {
     assert_checkpoint_of_3_ranks_resumes("bodies", "runs/regression/monolayer_wedge.toml", &[]);
+    // The implicit coupling resumes with lambda from the checkpoint and re-measures its point
+    // responses on every rank.
+    let implicit = ["forcing.coupling=\"implicit\""];
+    assert_checkpoint_of_3_ranks_resumes("implicit", "runs/regression/monolayer_wedge.toml", &implicit);
 }
 
 /// `case` run for 11 steps on 3 ranks (a checkpoint at step 10 and at the end), then resumed on
