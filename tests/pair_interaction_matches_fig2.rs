@@ -40,6 +40,18 @@ fn pushers_attract_and_pullers_separate_at_coarse_resolution() {
 }
 
 #[test]
+fn pushers_attract_and_pullers_separate_in_the_implicit_coupling() {
+    // a/dx = 5, viscous number 1.25, t = 1 (200 steps): measured (2026-12-15) pushers 0.99 ->
+    // 0.448, pullers 1.01 -> 1.391; run on to t = 10 the pushers glide in contact at the
+    // collision range (0.384, never closer) and the pullers part to 2.47 (docs/validation.md).
+    let implicit = ["forcing.coupling=\"implicit\"", "domain.cells=[60,60,60]"];
+    let (pushers, closest) = gaps(&[&implicit[..], &["squirmers.beta=-3.0"]].concat(), 200);
+    let (pullers, _) = gaps(&[&implicit[..], &["squirmers.beta=3.0"]].concat(), 200);
+    assert!(pushers < 0.6 && closest > 0.3, "pushers must approach, not overlap: gap {pushers}, closest {closest}");
+    assert!(pullers > 1.25, "pullers must separate: gap {pullers}");
+}
+
+#[test]
 #[ignore = "long: about 5 minutes on 2 cores; cargo test --release --test pair_interaction_matches_fig2 -- --ignored"]
 fn pushers_touch_glide_and_part_pullers_separate() {
     // a/dx = 4, Re = 0.1, t = 10. Measured: pushers close to the collision range (smallest gap
