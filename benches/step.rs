@@ -400,11 +400,16 @@ fn logging() {
 
 /// Start-up of the paper's monolayer case (`runs/paper/monolayer_pushers_phi24.toml`) on 2
 /// threads: building the simulation (placement, bodies, plans, the spectra's first touch), then
-/// the first step (which touches the rest of the memory) and the second.
+/// the first step (which touches the rest of the memory) and the second. Measured in the
+/// explicit coupling, whose steps do not iterate, so that the first step's excess over the
+/// second is the first touch; the implicit coupling the file asks for adds the measurement of
+/// the point response to `Simulation::new`, printed last.
 fn startup() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/runs/paper/monolayer_pushers_phi24.toml"))
         .expect("the paper's monolayer case");
-    let config = config(&text);
+    let explicit = text.replace("coupling = \"implicit\"", "coupling = \"explicit\"");
+    assert_ne!(explicit, text, "the paper's monolayer case no longer names the implicit coupling");
+    let config = config(&explicit);
     pool(2).install(|| {
         let clock = Instant::now();
         let mut simulation = Simulation::new(&config).unwrap();
@@ -417,6 +422,13 @@ fn startup() {
         println!("| first step | {:.2} s |", first.as_secs_f64());
         println!("| start-up (both) | {:.2} s |", (built + first).as_secs_f64());
         println!("| second step | {:.2} s |", second.as_secs_f64());
+        let clock = Instant::now();
+        let implicit = Simulation::new(&self::config(&text)).unwrap();
+        println!(
+            "| Simulation::new, implicit coupling (point response measured) | {:.2} s |",
+            clock.elapsed().as_secs_f64()
+        );
+        drop(implicit);
     });
 }
 
