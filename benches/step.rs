@@ -409,10 +409,10 @@ fn startup() {
         .expect("the paper's monolayer case");
     let explicit = text.replace("coupling = \"implicit\"", "coupling = \"explicit\"");
     assert_ne!(explicit, text, "the paper's monolayer case no longer names the implicit coupling");
-    let config = config(&explicit);
+    let explicit_config = config(&explicit);
     pool(2).install(|| {
         let clock = Instant::now();
-        let mut simulation = Simulation::new(&config).unwrap();
+        let mut simulation = Simulation::new(&explicit_config).unwrap();
         let built = clock.elapsed();
         let (first, _) = time_steps(&mut simulation, 1);
         let (second, _) = time_steps(&mut simulation, 1);
@@ -423,7 +423,7 @@ fn startup() {
         println!("| start-up (both) | {:.2} s |", (built + first).as_secs_f64());
         println!("| second step | {:.2} s |", second.as_secs_f64());
         let clock = Instant::now();
-        let implicit = Simulation::new(&self::config(&text)).unwrap();
+        let implicit = Simulation::new(&config(&text)).unwrap();
         println!(
             "| Simulation::new, implicit coupling (point response measured) | {:.2} s |",
             clock.elapsed().as_secs_f64()

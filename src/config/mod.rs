@@ -291,8 +291,8 @@ impl Coupling {
 
     /// The closest point spacing / dx the coupling is stable with. Implicit: 1.4; in a box of 4
     /// radii at a/dx 8 and viscous number 0.4, points 1.2 dx apart diverged within 450 steps and
-    /// 1.3 needed ever more iterations (docs/validation.md, "The point spacing the implicit
-    /// coupling needs").
+    /// 1.3 needed ever more iterations (docs/validation.md, "The divergence at viscous number
+    /// 0.4, explained").
     pub fn smallest_point_spacing(self) -> f64 {
         match self {
             Coupling::Explicit => 0.5,

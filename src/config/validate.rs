@@ -431,8 +431,8 @@ pub const IMPLICIT_CALIBRATED_RESOLUTIONS: std::ops::RangeInclusive<f64> = 5.0..
 /// sentence per finding, naming the key and what to change. Not errors: the run is possible
 /// and may be what the user wants (the paper's scheme as published, for one).
 pub fn validity_warnings(config: &Config) -> Vec<String> {
-    let has_bodies = config.requested_squirmers() > 0 || !config.obstacles.is_empty();
-    if !has_bodies {
+    let has_squirmers = config.requested_squirmers() > 0;
+    if !has_squirmers && config.obstacles.is_empty() {
         return Vec::new();
     }
     let dx = config.dx();
@@ -445,7 +445,7 @@ pub fn validity_warnings(config: &Config) -> Vec<String> {
              thousands of steps (docs/validation.md); set forcing.coupling = \"implicit\", or time.dt <= {:.2e}",
             EXPLICIT_VISCOUS_NUMBER_LIMIT * config.fluid.re * dx * dx
         )),
-        Coupling::Implicit if config.requested_squirmers() > 0 => {
+        Coupling::Implicit if has_squirmers => {
             let resolution = config.squirmers.radius / dx;
             if !IMPLICIT_CALIBRATED_RESOLUTIONS.contains(&resolution) {
                 warnings.push(format!(
