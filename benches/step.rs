@@ -145,9 +145,15 @@ fn monolayer_config() -> Config {
         "[domain]\nlength = [51.2, 51.2, {}]\ncells = [256, 256, {nz}]\nboundary = [\"periodic\", \"periodic\", \"periodic\"]\n[fluid]\nre = 0.01\n[time]\ndt = 0.002\n[squirmers]\nconfine = \"monolayer\"\n[squirmers.random]\ncount = 200\nseed = 1\n[collision]\nrange = 1.0\n",
         0.2 * nz as f64
     );
-    // SQUIRM_BENCH_COUPLING=implicit: the implicit coupling (issue 9) instead of the default.
+    config(&format!("{text}{}", coupling_table()))
+}
+
+/// The coupling of the benches with bodies: the paper's explicit scheme, so that their figures
+/// compare with docs/performance.md's history; SQUIRM_BENCH_COUPLING=implicit: the runs'
+/// default, the implicit coupling (issue 9).
+fn coupling_table() -> String {
     let coupling = std::env::var("SQUIRM_BENCH_COUPLING").unwrap_or_else(|_| "explicit".into());
-    config(&format!("{text}[forcing]\ncoupling = \"{coupling}\"\n"))
+    format!("[forcing]\ncoupling = \"{coupling}\"\n")
 }
 
 fn squirmers() {
@@ -287,7 +293,7 @@ fn scaling() {
     for count in [0usize, 50, 100, 200, 400, 800] {
         let placement =
             if count == 0 { String::new() } else { format!("[squirmers.random]\ncount = {count}\nseed = 1\n") };
-        let config = config(&format!("{box_text}{placement}"));
+        let config = config(&format!("{box_text}{placement}{}", coupling_table()));
         let steps = 5;
         let (elapsed, cpu, stages, points) = pool(2).install(|| {
             let mut simulation = Simulation::new(&config).unwrap();

@@ -17,14 +17,18 @@ const CASES: [&str; 3] = [
     "runs/regression/taylor_green_periodic.toml",
 ];
 
-/// The implicit coupling (its Anderson iteration reduces over all points of all bodies, and its
-/// fluid responses run the parallel solvers) on the cases with bodies.
-const IMPLICIT: [&str; 2] = ["forcing.coupling=\"implicit\"", "forcing.max_iterations=3"];
+/// The default, implicit coupling (its Anderson iteration reduces over all points of all bodies,
+/// and its fluid responses run the parallel solvers), at most three iterations a step to keep
+/// the test short.
+const IMPLICIT: [&str; 1] = ["forcing.max_iterations=3"];
 
-/// Every case in the default (explicit) coupling, and the cases with bodies in the implicit one.
+/// The paper's explicit scheme, on the cases with bodies.
+const EXPLICIT: [&str; 1] = ["forcing.coupling=\"explicit\""];
+
+/// Every case in the default coupling, and the cases with bodies in the explicit one.
 fn variants() -> Vec<(&'static str, Vec<&'static str>)> {
-    let mut variants: Vec<(&str, Vec<&str>)> = CASES.iter().map(|case| (*case, Vec::new())).collect();
-    variants.extend(CASES[..2].iter().map(|case| (*case, IMPLICIT.to_vec())));
+    let mut variants: Vec<(&str, Vec<&str>)> = CASES.iter().map(|case| (*case, IMPLICIT.to_vec())).collect();
+    variants.extend(CASES[..2].iter().map(|case| (*case, EXPLICIT.to_vec())));
     variants
 }
 

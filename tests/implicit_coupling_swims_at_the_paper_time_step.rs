@@ -8,7 +8,9 @@
 //! Measured (2026-12-15): implicit U/U0 = 0.9827 at step 30 (box-corrected 1.0003), changing by
 //! +0.41% over the last 10 steps (the start-up transient at Re 0.01 and the grid crossing),
 //! lateral speed and |omega| at round-off (7e-16, 5e-16: the mirrored shells); explicit 0.651 at
-//! step 30. Checked to fail: with the active stretch removed (s = 1) the box-corrected U/U0
+//! step 30. Since the point response is assembled from six fluid responses (2026-12-22) the
+//! lateral speed and |omega| are 1.2e-8 and 2.8e-9: the assembled K is mirror-symmetric only to
+//! round-off, and the iteration, which stops at the tolerance, does not remove what grows from it. Checked to fail: with the active stretch removed (s = 1) the box-corrected U/U0
 //! reads 0.709.
 
 mod common;
@@ -61,7 +63,7 @@ fn a_squirmer_reaches_its_speed_within_thirty_steps() {
     );
     assert!((speed - 1.0).abs() < 0.03, "box-corrected U/U0 = {speed}");
     assert!(change.abs() < 0.005, "still changing: {change}");
-    assert!(lateral < 1e-10 && omega < 1e-10, "lateral/U {lateral}, |omega| {omega}");
+    assert!(lateral < 1e-6 && omega < 1e-6, "lateral/U {lateral}, |omega| {omega}");
 }
 
 #[test]

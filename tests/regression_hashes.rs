@@ -4,8 +4,8 @@
 //! must write a log whose payload hash, read back, and a last checkpoint whose state hash, as
 //! `squirm hash` prints it, are those golden numbers. A deliberate numerical change re-blesses them with
 //! `SQUIRM_BLESS=1 cargo test --release --test regression_hashes` (say why in the commit).
-//! The hashes depend on the source, the pinned FFT kernels (rustfft's scalar planner), the target
-//! (x86-64) and the crate versions in Cargo.lock.
+//! The hashes depend on the source, the FFT kernel (`spectral::batched_fft`, the same bits on
+//! every x86-64 machine), the target (x86-64) and the crate versions in Cargo.lock.
 
 mod common;
 
@@ -16,14 +16,14 @@ use common::{load_case, repo_path, run_and_hash};
 use squirm::log::{PayloadHash, read_run_log};
 use squirm::simulation::Simulation;
 
-/// (golden name, case file in runs/regression, overrides): the three cases with the paper's
-/// explicit coupling (the default), and the two with bodies in the implicit coupling.
+/// (golden name, case file in runs/regression, overrides): the three cases with the implicit
+/// coupling (the default), and the two with bodies in the paper's explicit scheme.
 const CASES: [(&str, &str, &[&str]); 5] = [
     ("monolayer_wedge", "monolayer_wedge", &[]),
     ("free_3d_far_field", "free_3d_far_field", &[]),
     ("taylor_green_periodic", "taylor_green_periodic", &[]),
-    ("monolayer_wedge_implicit", "monolayer_wedge", &["forcing.coupling=\"implicit\""]),
-    ("free_3d_far_field_implicit", "free_3d_far_field", &["forcing.coupling=\"implicit\""]),
+    ("monolayer_wedge_explicit", "monolayer_wedge", &["forcing.coupling=\"explicit\""]),
+    ("free_3d_far_field_explicit", "free_3d_far_field", &["forcing.coupling=\"explicit\""]),
 ];
 
 fn golden() -> BTreeMap<String, BTreeMap<String, String>> {

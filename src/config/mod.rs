@@ -243,7 +243,7 @@ pub struct ForcingConfig {
 impl Default for ForcingConfig {
     fn default() -> Self {
         Self {
-            coupling: Coupling::Explicit,
+            coupling: Coupling::Implicit,
             point_spacing: None,
             retraction: None,
             sweeps: 1,
@@ -275,7 +275,8 @@ pub enum Coupling {
     Explicit,
     /// lambda^{n+1}, U^{n+1}, omega^{n+1} solved together with the fluid step, so the fluid
     /// inside every body follows its rigid motion plus u_a at the end of the step; Roma's
-    /// three-point kernel and mirrored shells.
+    /// three-point kernel and mirrored shells. The default: at the paper's viscous number of 5
+    /// it is the scheme that swims at the right speed (docs/validation.md).
     Implicit,
 }
 

@@ -1,4 +1,4 @@
-//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`, opt-in):
+//! The implicit particle-fluid coupling (`forcing.coupling = "implicit"`, the default):
 //! lambda^{n+1}, U^{n+1} and omega^{n+1} found together with the fluid step, so that the fluid
 //! inside every body moves with U + omega x r + u_a at the end of the step whatever the viscous
 //! number dt/(Re dx^2).

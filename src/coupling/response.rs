@@ -10,34 +10,47 @@
 //!
 //! The response is linear: u at the points = K W lambda, with W the points' volumes and K =
 //! J R J^T, J the interpolation at the points, R the fluid step's response to a body force
-//! (`FluidSolver::respond`; Helmholtz and projection are symmetric, so K is). K is measured
-//! column by column on a small periodic box of the run's cell size, Reynolds number and time
-//! step, with the body in its reference orientation, as the mean of K with the body centre on a
-//! node and at a cell centre ([`PointResponse::measure`] says why), and factorized (Cholesky).
-//! The images of the small box, the other bodies, the walls and the body's position within a
-//! cell are neglected, which is what a preconditioner may neglect: with Roma's kernel and points
-//! 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1 has eigenvalues
-//! within 0.4-2.5, where the trilinear kernel's lie within 0.01-80 (the trilinear sum of the
-//! squared weights depends on the sub-cell position; Roma's does not). A turned body uses the
-//! matrix turned with it (the fluid is isotropic).
+//! (`FluidSolver::respond`; Helmholtz and projection are symmetric, so K is). On a periodic box
+//! R is invariant under shifts by whole cells, so the response to a force, read elsewhere,
+//! depends on the separation and on the force's sub-cell position only. K is assembled on a
+//! small periodic box of the run's cell size, Reynolds number and time step from the responses
+//! to one unit force per direction, read at every separation of two points of the body in its
+//! reference orientation (six fluid responses, whatever the body's size), as the mean of a force
+//! on a node and at a cell centre ([`PointResponse::measure`] says why), and factorized
+//! (Cholesky). The images of the small box, the other bodies, the walls and the points' own
+//! sub-cell positions are neglected, which is what a preconditioner may neglect: with Roma's
+//! kernel and points 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1
+//! has eigenvalues within 0.4-2.5, where the trilinear kernel's lie within 0.01-80 (the
+//! trilinear sum of the squared weights depends on the sub-cell position; Roma's does not). A
+//! turned body uses the matrix turned with it (the fluid is isotropic).
 //!
+//! Until 2026-12-22 K was measured column by column, three fluid responses per point and
+//! placement (6 N in all), which took minutes for 2000 points and left obstacles without a
+//! response. Assembled, it is as good at the default tolerance (a lone pusher at a/dx 5: 4.4
+//! iterations a step either way; the 24% monolayer at 64^3: 4.1 against 4.3), a little worse at
+//! 1e-4 (7 against 4-5), and it keeps the mirror symmetry of an aligned swimmer's iterates to
+//! 1e-8 instead of round-off; the paper's circular cylinder (2900 points) takes 4.5 iterations a
+//! step with it and 19 without (docs/validation.md).
+
 //! Kallemov, Bhalla, Griffith & Donev (CAMCoS 11, 79, 2016) precondition the same saddle-point
 //! problem with a dense mobility of each body; it is measured here with the solver's own step.
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use rayon::prelude::*;
 
 use crate::config::{Boundary, InitialFlow};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState};
-use crate::geometry::{Vector, cross, rotate, rotate_inverse, scale};
+use crate::geometry::{Vector, add, cross, rotate, rotate_inverse, scale, sub};
 use crate::grid::{Grid, VectorField};
 use crate::particles::{Body, Mobility, PointSet, delta};
 
 /// Cells of free fluid between the body and the small box's faces, on each side.
 const MARGIN_CELLS: usize = 8;
 
-/// Point sets larger than this are not measured (6 N fluid responses and an N^3 factorization;
-/// 2000 points take about two minutes): their bodies take the plain direct-forcing step.
-pub const MAX_POINTS: usize = 2000;
+/// Point sets larger than this get no response (K holds (3 N)^2 numbers, 2.6 GB at 6000
+/// points, and its factorization costs 9 N^3 operations: the paper's circular cylinder, 2900
+/// points, takes about 3 minutes): their bodies take the plain direct-forcing step.
+pub const MAX_POINTS: usize = 6000;
 
 /// The factorized response of one point set, in the body frame.
 #[derive(Debug, Clone)]
@@ -59,30 +72,38 @@ pub struct NewtonStep {
 
 impl PointResponse {
     /// Measure the response of `points` (body frame, centred) to unit forces at themselves over
-    /// one fluid step of `parameters` on cells of `dx`: the mean of the responses with the body
-    /// centre on a node and at a cell centre, three fluid responses per point each. None if K is
-    /// not positive definite (it always is in exact arithmetic).
+    /// one fluid step of `parameters` on cells of `dx`: the mean of the responses to forces on a
+    /// node and at a cell centre, three fluid responses each (module doc). None if K is not
+    /// positive definite (it always is in exact arithmetic).
     ///
-    /// Why the mean: K moves with the body's position within a cell, and a node and a cell
-    /// centre are its extremes. Measured at a/dx 5 (193 points, 26^3 box, viscous number 5), the
-    /// eigenvalues of K_P^-1 K at two other sub-cell positions and for a body turned by 30
-    /// degrees lie within 0.10-10.2 with K_P measured on a node, 0.14-1.84 with the mean (the
-    /// mean of all eight corners of the half cell: the same); in the 24% monolayer at 64^3 that
-    /// cut the iterations from 10.8 to 4.3 per step (docs/validation.md).
+    /// Why the mean: K moves with the points' positions within a cell, and a node and a cell
+    /// centre are its extremes. Measured at a/dx 5 (193 points, 26^3 box, viscous number 5, K
+    /// column by column), the eigenvalues of K_P^-1 K at two other sub-cell positions and for a
+    /// body turned by 30 degrees lie within 0.10-10.2 with K_P measured on a node, 0.14-1.84 with
+    /// the mean (the mean of all eight corners of the half cell: the same); in the 24% monolayer
+    /// at 64^3 that cut the iterations from 10.8 to 4.3 per step (docs/validation.md).
     pub fn measure(points: &PointSet, kernel: delta::Kernel, dx: f64, parameters: &FluidParameters) -> Option<Self> {
         let reach = points.offsets.iter().flatten().fold(0.0, |max: f64, c| max.max(c.abs()));
+        // Two points are at most 2 reach apart, so the force's nearest image is then
+        // 2 MARGIN_CELLS away from the farther one, as the body's own images are.
         let cells = 2 * ((reach / dx).ceil() as usize + MARGIN_CELLS);
         let length = cells as f64 * dx;
         let grid = Grid::new([cells; 3], [length; 3], Boundary::Periodic);
         let mut solver = FluidSolver::new(&grid, FluidParameters { body_force: [0.0; 3], ..parameters.clone() });
         let n = 3 * points.offsets.len();
         let mut response = DMatrix::<f64>::zeros(n, n);
-        for centre in [0.5 * length, 0.5 * length + 0.5 * dx] {
-            let positions: Vec<Vector> = points.offsets.iter().map(|r| r.map(|c| centre + c)).collect();
-            response += response_at(&grid, &mut solver, kernel, &positions) * 0.5;
+        for source in [0.5 * length, 0.5 * length + 0.5 * dx] {
+            add_translated_response(&mut response, 0.5, &grid, &mut solver, kernel, &points.offsets, [source; 3]);
         }
         // K is symmetric up to round-off; factorize its symmetric part.
-        let factor = Cholesky::new((&response + response.transpose()) * 0.5)?;
+        for row in 0..n {
+            for column in row + 1..n {
+                let mean = 0.5 * (response[(row, column)] + response[(column, row)]);
+                response[(row, column)] = mean;
+                response[(column, row)] = mean;
+            }
+        }
+        let factor = Cholesky::new(response)?;
         let rigid = DMatrix::from_fn(n, 6, |row, column| {
             let (l, d) = (row / 3, row % 3);
             if column < 3 {
@@ -152,30 +173,57 @@ impl PointResponse {
     }
 }
 
-/// u at `positions` per unit force at each of them over one step of `solver`, column by column.
-fn response_at(grid: &Grid, solver: &mut FluidSolver, kernel: delta::Kernel, positions: &[Vector]) -> DMatrix<f64> {
-    let n = 3 * positions.len();
-    let mut response = DMatrix::<f64>::zeros(n, n);
-    let mut forcing = VectorField::zeros(grid);
-    for (j, position) in positions.iter().enumerate() {
-        for c in 0..3 {
-            let mut state = FluidState::initial(grid, InitialFlow::Rest);
-            for component in &mut forcing.components {
-                component.fill(0.0);
-            }
-            let mut unit = [0.0; 3];
-            unit[c] = 1.0;
-            delta::spread(grid, kernel, &mut forcing, *position, unit);
-            solver.respond(&mut state, &mut forcing);
-            for (i, at) in positions.iter().enumerate() {
-                let moved = delta::interpolate(grid, kernel, &state.velocity, *at);
-                for (d, value) in moved.iter().enumerate() {
-                    response[(3 * i + d, 3 * j + c)] = *value;
+/// Add `weight` times u at the points `offsets` (body frame) per unit force at each of them over
+/// one step of `solver` to `response`, assembled from the response to one unit force per
+/// direction at `source`: the block for points i, j is that response read at `source + r_i -
+/// r_j`. Exact on the periodic box for points at the sub-cell position of `source`; elsewhere it
+/// neglects how the response moves with the sub-cell position of the force (3% with Roma's
+/// kernel, module doc). Three fluid responses whatever the set's size, read for the blocks on and
+/// below the diagonal only: R is symmetric, so the block (j, i) is the transpose of (i, j).
+fn add_translated_response(
+    response: &mut DMatrix<f64>,
+    weight: f64,
+    grid: &Grid,
+    solver: &mut FluidSolver,
+    kernel: delta::Kernel,
+    offsets: &[Vector],
+    source: Vector,
+) {
+    for c in 0..3 {
+        let moved = unit_response(grid, solver, kernel, source, c);
+        let columns: Vec<Vec<Vector>> = offsets
+            .par_iter()
+            .enumerate()
+            .map(|(j, from)| {
+                offsets[j..]
+                    .iter()
+                    .map(|at| delta::interpolate(grid, kernel, &moved.velocity, add(source, sub(*at, *from))))
+                    .collect()
+            })
+            .collect();
+        for (j, column) in columns.iter().enumerate() {
+            for (i, value) in (j..).zip(column) {
+                for (d, value) in value.iter().enumerate() {
+                    response[(3 * i + d, 3 * j + c)] += weight * value;
+                    if i != j {
+                        response[(3 * j + c, 3 * i + d)] += weight * value;
+                    }
                 }
             }
         }
     }
-    response
+}
+
+/// The fluid, at rest before, after one step of `solver` forced by a unit force along `axis`
+/// at `position`.
+fn unit_response(grid: &Grid, solver: &mut FluidSolver, kernel: delta::Kernel, position: Vector, axis: usize) -> FluidState {
+    let mut state = FluidState::initial(grid, InitialFlow::Rest);
+    let mut forcing = VectorField::zeros(grid);
+    let mut unit = [0.0; 3];
+    unit[axis] = 1.0;
+    delta::spread(grid, kernel, &mut forcing, position, unit);
+    solver.respond(&mut state, &mut forcing);
+    state
 }
 
 const AXES: [Vector; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];

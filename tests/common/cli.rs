@@ -16,6 +16,10 @@ steps = 20
 [[squirmers.list]]
 position = [4.0, 4.0, 4.0]
 orientation = [0.0, 0.0, 1.0]
+[forcing]
+# a/dx 2: coarser than the implicit coupling's calibration (5-8), fine for the explicit
+# scheme at this viscous number (0.04); the CLI's behaviour is the same in both.
+coupling = \"explicit\"
 [output]
 log_every = 2
 field_every = 10
