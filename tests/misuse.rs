@@ -160,7 +160,11 @@ fn an_implicit_coupling_with_points_too_close_is_refused() {
     let (dir, config) = setup("close_points");
     let close = ["forcing.coupling=\"implicit\"", "forcing.point_spacing=1.2"];
     assert_refused_at_once(&dir, &config, &close, "forcing.point_spacing");
-    succeeded(run(&config, &dir.join("explicit"), &["--set", "forcing.coupling=\"explicit\"", "--set", "forcing.point_spacing=1.2", "--steps", "1"]));
+    succeeded(run(
+        &config,
+        &dir.join("explicit"),
+        &["--set", "forcing.coupling=\"explicit\"", "--set", "forcing.point_spacing=1.2", "--steps", "1"],
+    ));
 }
 
 #[test]

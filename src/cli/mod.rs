@@ -16,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use crate::checkpoint;
-use crate::config::{Config, QUICKSTART_TOML};
+use crate::config::{Config, Coupling, QUICKSTART_TOML};
 use crate::log::{ChannelSequences, segment_paths};
 use crate::ranks::Ranks;
 use crate::simulation::outputs::OutputSchedule;
@@ -186,21 +186,44 @@ fn estimated_points(config: &Config) -> f64 {
     config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles
 }
 
+/// Bytes of the implicit coupling's point responses (`coupling::response`): a dense K of
+/// (3 N)^2 numbers per distinct point set (the squirmers share one, each obstacle has its own),
+/// with half as much again for the values read while it is assembled.
+fn point_response_bytes(config: &Config) -> f64 {
+    if config.forcing.coupling != Coupling::Implicit {
+        return 0.0;
+    }
+    let point_volume = (config.forcing.spacing() * config.dx()).powi(3);
+    let squirmer =
+        (config.requested_squirmers() > 0).then(|| 4.0 / 3.0 * std::f64::consts::PI * config.squirmers.radius.powi(3));
+    let obstacles = config.obstacles.iter().map(|obstacle| obstacle.shape.body_shape().volume());
+    squirmer
+        .into_iter()
+        .chain(obstacles)
+        .map(|volume| volume / point_volume)
+        .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
+        .map(|points| 1.5 * 8.0 * (3.0 * points).powi(2))
+        .sum()
+}
+
 /// Refuse a run whose grid and bodies cannot fit in this machine's memory, before allocating
 /// anything (an allocation failure would abort the process).
 fn check_memory(config: &Config) -> Result<(), CliError> {
     let cells: f64 = config.domain.cells.iter().map(|&n| n as f64).product();
     let points = estimated_points(config);
-    let needed = cells * BYTES_PER_CELL + points * BYTES_PER_POINT;
+    let responses = point_response_bytes(config);
+    let needed = cells * BYTES_PER_CELL + points * BYTES_PER_POINT + responses;
     let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
         let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
         line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib as f64 * 1024.0)
     });
     match total {
         Some(total) if needed > total => Err(CliError::Usage(format!(
-            "domain.cells: {cells} cells and about {points:.0} collocation points need about {:.1} GB, \
-             this machine has {:.1} GB; use fewer cells or smaller or fewer bodies",
+            "domain.cells: {cells} cells and about {points:.0} collocation points need about {:.1} GB \
+             ({:.1} GB of it the implicit coupling's point responses), this machine has {:.1} GB; use fewer \
+             cells or smaller or fewer bodies, or forcing.coupling = \"explicit\"",
             needed / 1e9,
+            responses / 1e9,
             total / 1e9
         ))),
         _ => Ok(()),

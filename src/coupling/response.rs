@@ -216,7 +216,13 @@ fn add_translated_response(
 
 /// The fluid, at rest before, after one step of `solver` forced by a unit force along `axis`
 /// at `position`.
-fn unit_response(grid: &Grid, solver: &mut FluidSolver, kernel: delta::Kernel, position: Vector, axis: usize) -> FluidState {
+fn unit_response(
+    grid: &Grid,
+    solver: &mut FluidSolver,
+    kernel: delta::Kernel,
+    position: Vector,
+    axis: usize,
+) -> FluidState {
     let mut state = FluidState::initial(grid, InitialFlow::Rest);
     let mut forcing = VectorField::zeros(grid);
     let mut unit = [0.0; 3];
@@ -227,3 +233,56 @@ fn unit_response(grid: &Grid, solver: &mut FluidSolver, kernel: delta::Kernel, p
 }
 
 const AXES: [Vector; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// K measured column by column (three fluid responses per point): the reference.
+    fn measured(grid: &Grid, solver: &mut FluidSolver, positions: &[Vector]) -> DMatrix<f64> {
+        let n = 3 * positions.len();
+        let mut response = DMatrix::<f64>::zeros(n, n);
+        for (j, position) in positions.iter().enumerate() {
+            for c in 0..3 {
+                let moved = unit_response(grid, solver, delta::Kernel::Roma, *position, c);
+                for (i, at) in positions.iter().enumerate() {
+                    for (d, value) in
+                        delta::interpolate(grid, delta::Kernel::Roma, &moved.velocity, *at).iter().enumerate()
+                    {
+                        response[(3 * i + d, 3 * j + c)] = *value;
+                    }
+                }
+            }
+        }
+        response
+    }
+
+    /// |assembled - measured| / |measured| (Frobenius) for `offsets` about the node `centre`.
+    fn mismatch(offsets: &[Vector]) -> f64 {
+        let grid = Grid::new([16; 3], [16.0; 3], Boundary::Periodic);
+        // Viscous number dt/(Re dx^2) = 5, the paper's.
+        let mut solver = FluidSolver::new(&grid, FluidParameters { reynolds: 0.01, dt: 0.05, body_force: [0.0; 3] });
+        let centre = [8.0; 3];
+        let positions: Vec<Vector> = offsets.iter().map(|r| add(centre, *r)).collect();
+        let reference = measured(&grid, &mut solver, &positions);
+        let n = 3 * offsets.len();
+        let mut assembled = DMatrix::<f64>::zeros(n, n);
+        add_translated_response(&mut assembled, 1.0, &grid, &mut solver, delta::Kernel::Roma, offsets, centre);
+        (assembled - &reference).norm() / reference.norm()
+    }
+
+    /// The translation invariance the assembly rests on: for points that share the sub-cell
+    /// position of the force (whole cells apart) the assembled K is the measured one to
+    /// round-off, the blocks above the diagonal (the transposes) included; points scattered
+    /// within their cells differ by the few percent the module doc names.
+    #[test]
+    fn the_assembled_response_is_the_measured_one_for_points_whole_cells_apart() {
+        let whole_cells = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, -2.0, 1.0], [-1.0, 1.0, -2.0], [3.0, 2.0, 0.0]];
+        let on_nodes = mismatch(&whole_cells);
+        assert!(on_nodes < 1e-12, "points whole cells apart: relative difference {on_nodes:e}");
+        let scattered = [[0.0, 0.0, 0.0], [1.6, 0.3, -0.2], [-0.4, -1.7, 0.9], [-1.2, 0.8, -1.5], [2.3, 1.4, 0.45]];
+        let off_nodes = mismatch(&scattered);
+        eprintln!("relative difference: whole cells apart {on_nodes:.1e}, scattered {off_nodes:.3}");
+        assert!(off_nodes > 1e-6 && off_nodes < 0.1, "scattered points: relative difference {off_nodes}");
+    }
+}
