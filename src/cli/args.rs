@@ -61,6 +61,11 @@ pub struct RunArgs {
     /// Worker threads (never changes a result) [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// How `mpirun -n P` splits the grid: P1 ranks along z times P2 along y (P1 x P2 = P;
+    /// P2 = 1 is z slabs) [default: the slabs if every rank gets 2 z planes, else the layout
+    /// with the most ranks along z that fits]. Never changes a result.
+    #[arg(long, value_name = "P1xP2")]
+    pub ranks_grid: Option<String>,
     /// Override a configuration key by dotted path, e.g. --set fluid.re=0.1 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
@@ -83,6 +88,11 @@ pub struct ResumeArgs {
     /// Worker threads (never changes a result) [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// How `mpirun -n P` splits the grid: P1 ranks along z times P2 along y (P1 x P2 = P;
+    /// P2 = 1 is z slabs) [default: the slabs if every rank gets 2 z planes, else the layout
+    /// with the most ranks along z that fits]. Never changes a result.
+    #[arg(long, value_name = "P1xP2")]
+    pub ranks_grid: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -16,8 +16,9 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use crate::checkpoint;
-use crate::config::{Config, QUICKSTART_TOML};
+use crate::config::{Config, ConfigError, QUICKSTART_TOML};
 use crate::log::{ChannelSequences, segment_paths};
+use crate::grid::RanksGrid;
 use crate::ranks::Ranks;
 use crate::simulation::outputs::OutputSchedule;
 use crate::simulation::serialize::restore;
@@ -225,12 +226,19 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     Ok((config, source))
 }
 
+/// The layout of `--ranks-grid`, if given; refused alike on every rank.
+fn ranks_grid(text: Option<&str>) -> Result<Option<RanksGrid>, CliError> {
+    text.map(|text| RanksGrid::parse(text).map_err(|e| CliError::Usage(format!("--ranks-grid: {e}")).on_every_rank()))
+        .transpose()
+}
+
 fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     let stop = stop_flag()?;
     set_threads(args.threads)?;
     let (config, _) = load_config(&args).map_err(CliError::on_every_rank)?;
+    let layout = ranks_grid(args.ranks_grid.as_deref())?;
     if !ranks.is_root() {
-        let built = Simulation::on_ranks(&config, ranks);
+        let built = Simulation::on_ranks(&config, ranks, layout);
         let mut simulation = built.map_err(|e| CliError::Usage(e.to_string()).on_every_rank())?;
         return follow(&mut simulation, config.time.steps, &stop);
     }
@@ -253,7 +261,7 @@ fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     }
     // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
-    let built = Simulation::on_ranks(&config, ranks);
+    let built = Simulation::on_ranks(&config, ranks, layout);
     // A signal during a long placement is answered as a stop, whatever the placement found.
     stop_if_interrupted(&stop, "nothing was written")?;
     let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")).on_every_rank())?;
@@ -410,12 +418,16 @@ fn restore_on_ranks(
     config: &Config,
     state_parts: Vec<(String, Vec<u8>)>,
     ranks: Ranks,
+    layout: Option<RanksGrid>,
 ) -> Result<(Simulation, Option<Simulation>), CliError> {
     let whole = restore(config, state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let refused = |e: ConfigError| CliError::Usage(format!("configuration: {e}")).on_every_rank();
     if ranks.size() == 1 {
+        // A layout of one rank is checked, and the whole simulation is this rank's.
+        crate::simulation::grid_of(config).split(ranks, layout).map_err(refused)?;
         return Ok((whole, None));
     }
-    let mut local = Simulation::on_ranks(config, ranks).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    let mut local = Simulation::on_ranks(config, ranks, layout).map_err(refused)?;
     local.state = local_part(&whole.state, &local);
     Ok((local, ranks.is_root().then_some(whole)))
 }
@@ -428,7 +440,7 @@ fn follow_resume(args: &ResumeArgs, config_text: &str, ranks: Ranks, stop: &Atom
     let loaded =
         checkpoint::read(&checkpoint::path_of(&args.dir, step)).map_err(|e| CliError::Failure(e.to_string()))?;
     let state_parts: Vec<_> = loaded.parts.into_iter().filter(|(name, _)| name != LOG_SEQUENCES_PART).collect();
-    let (mut simulation, _) = restore_on_ranks(&config, state_parts, ranks)?;
+    let (mut simulation, _) = restore_on_ranks(&config, state_parts, ranks, ranks_grid(args.ranks_grid.as_deref())?)?;
     let end_step = resume_end(args.steps, simulation.state.step, &config)?;
     follow(&mut simulation, end_step, stop)
 }
@@ -464,7 +476,8 @@ fn resume(args: ResumeArgs, ranks: Ranks) -> Result<(), CliError> {
         Some((_, bytes)) => ChannelSequences::from_bytes(bytes).map_err(|e| CliError::Failure(e.to_string()))?,
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
-    let (mut simulation, whole) = restore_on_ranks(&config, state_parts, ranks)?;
+    let layout = ranks_grid(args.ranks_grid.as_deref())?;
+    let (mut simulation, whole) = restore_on_ranks(&config, state_parts, ranks, layout)?;
     let start = simulation.state.step;
     let end_step = resume_end(args.steps, start, &config)?;
     stop_if_interrupted(&stop, "nothing new was written")?;

@@ -28,7 +28,9 @@ pub mod diagnostics;
 mod operators;
 
 use crate::config::{Config, InitialFlow};
-use crate::grid::{Field, Grid, Location, Padded, Side, VELOCITY_LOCATIONS, VectorField, fill_padded, neighbour_plane};
+use crate::grid::{
+    Field, Grid, Location, Padded, Side, VELOCITY_LOCATIONS, VectorField, fill_padded, neighbour_planes, neighbour_rows,
+};
 use crate::spectral::{Projection, Store};
 use rayon::prelude::*;
 
@@ -51,13 +53,13 @@ impl FluidState {
             for (component, location) in [(0, Location::FaceX), (1, Location::FaceY)] {
                 let field = &mut velocity.components[component];
                 let [nx, ny, _] = field.shape;
-                let first_plane = grid.slabs.own().start;
+                let (first_plane, first_row) = (grid.pencils.own().start, grid.pencils.own_rows().start);
                 // Plane by plane in parallel: 256^3 takes 67 M sines and cosines.
                 field.data.par_chunks_mut(nx * ny).enumerate().for_each(|(local_k, plane)| {
                     let k = first_plane + local_k;
                     for j in 0..ny {
                         for i in 0..nx {
-                            let [x, y, _] = grid.node_position(location, [i, j, k]);
+                            let [x, y, _] = grid.node_position(location, [i, first_row + j, k]);
                             let (sx, cx) = (libm::sin(two_pi * x / lx), libm::cos(two_pi * x / lx));
                             let (sy, cy) = (libm::sin(two_pi * y / ly), libm::cos(two_pi * y / ly));
                             plane[i + nx * j] = if component == 0 { sx * cy } else { -cx * sy };
@@ -145,7 +147,8 @@ impl FluidSolver {
         for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
             fill_padded(grid, &state.velocity.components[component], *location, &mut self.padded[component]);
         }
-        let pressure_below = neighbour_plane(grid, &state.pressure, Side::Below);
+        let pressure_below = neighbour_planes(grid, &state.pressure, Side::Below, 1);
+        let pressure_south = neighbour_rows(grid, &state.pressure, Side::Below, 1);
         let first_step = state.previous_convection.is_none();
         let convection = state.previous_convection.get_or_insert_with(|| VectorField::zeros(grid));
         for component in 0..3 {
@@ -153,6 +156,7 @@ impl FluidSolver {
                 padded: &self.padded,
                 pressure: &state.pressure,
                 pressure_below: &pressure_below,
+                pressure_south: &pressure_south,
                 forcing: &forcing.components[component],
                 uniform_force: body_force[component],
                 half_viscosity: 0.5 / reynolds,
@@ -176,10 +180,10 @@ impl FluidSolver {
         if self.grid.boundary_z == crate::config::Boundary::Wall {
             let plane = w.plane_len();
             let last = w.shape[2] - 1;
-            if self.grid.slabs.is_first() {
+            if self.grid.pencils.is_first() {
                 w.data[..plane].fill(0.0);
             }
-            if self.grid.slabs.is_last() {
+            if self.grid.pencils.is_last() {
                 w.data[last * plane..].fill(0.0);
             }
         }

@@ -37,8 +37,10 @@ fn unit(axis: usize) -> [isize; 3] {
 pub struct ExplicitTerms<'a> {
     pub padded: &'a [Padded; 3],
     pub pressure: &'a Field,
-    /// The pressure plane below this rank's first (`grid::neighbour_plane`).
+    /// The pressure plane below this rank's first (`grid::neighbour_planes`).
     pub pressure_below: &'a [f64],
+    /// The pressure row south of this rank's first row, plane by plane (`grid::neighbour_rows`).
+    pub pressure_south: &'a [f64],
     pub forcing: &'a Field,
     pub uniform_force: f64,
     pub half_viscosity: f64,
@@ -130,11 +132,11 @@ fn field_row(field: &Field, j: usize, k: usize) -> &[f64] {
     &field.data[field.index(0, j, k)..][..field.shape[0]]
 }
 
-/// Component `c` of grad(p) on the faces of row (j, k) (k local to this rank's slab) of that
-/// component. On a far-field z boundary p is zero on the boundary face (ghost = -value); on a
+/// Component `c` of grad(p) on the faces of row (j, k) (j and k local to this rank's pencil)
+/// of that component. On a far-field z boundary p is zero on the boundary face (ghost = -value); on a
 /// wall the boundary faces of w are prescribed, so their gradient is never used (zero here).
 fn pressure_gradient_row(grid: &Grid, terms: &ExplicitTerms, c: usize, j: usize, k: usize, out: &mut [f64]) {
-    let [nx, ny, nz] = grid.cells;
+    let [nx, _, nz] = grid.cells;
     let pressure = terms.pressure;
     let inverse_dx = 1.0 / grid.spacing;
     let centre = |k: usize| field_row(pressure, j, k);
@@ -147,14 +149,15 @@ fn pressure_gradient_row(grid: &Grid, terms: &ExplicitTerms, c: usize, j: usize,
             }
         }
         1 => {
-            let (row, south) = (centre(k), field_row(pressure, if j == 0 { ny - 1 } else { j - 1 }, k));
+            let south = if j == 0 { &terms.pressure_south[k * nx..][..nx] } else { field_row(pressure, j - 1, k) };
+            let row = centre(k);
             for i in 0..nx {
                 out[i] = inverse_dx * (row[i] - south[i]);
             }
         }
         _ => {
             let periodic = grid.boundary_z == Boundary::Periodic;
-            let global_k = grid.slabs.own().start + k;
+            let global_k = grid.pencils.own().start + k;
             // Below the slab's first face: the neighbour's plane (periodic z, or an inner rank).
             let below = match k {
                 0 if periodic || global_k > 0 => Some(&terms.pressure_below[j * nx..][..nx]),

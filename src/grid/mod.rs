@@ -1,6 +1,6 @@
 //! The uniform staggered (MAC) grid, its fields and their indexing, and the one place where
 //! ghost values are filled: from the boundary conditions, and from the neighbouring ranks when
-//! the grid is split into z slabs (`decomposition`).
+//! the grid is split into pencils (`decomposition`).
 //!
 //! Arrangement: pressure and the solid fraction at cell centres; u on x-faces, v on y-faces, w
 //! on z-faces (Harlow & Welch's marker-and-cell grid). We use the MAC grid rather than the
@@ -14,14 +14,15 @@
 //! `nz + 1` planes of w (faces k = 0..=nz, the two boundary faces included) and `nz` of the rest.
 //! Cell (i, j, k) spans [i dx, (i+1) dx) x [j dx, (j+1) dx) x [k dx, (k+1) dx).
 //!
-//! A grid split over ranks is this rank's slab: its fields hold the rank's planes only (local
-//! index k is global plane `slabs.own().start + k`), `cells` stays the whole grid's.
+//! A grid split over ranks is this rank's pencil: its fields hold every x of the rank's rows and
+//! planes only (local index (i, j, k) is global node (i, `pencils.own_rows().start + j`,
+//! `pencils.own().start + k`)), `cells` stays the whole grid's.
 
 pub mod decomposition;
 
 use rayon::prelude::*;
 
-pub use decomposition::Slabs;
+pub use decomposition::{Pencils, RanksGrid};
 
 use crate::config::Boundary;
 use crate::ranks::Ranks;
@@ -47,23 +48,24 @@ pub struct Grid {
     pub spacing: f64,
     /// Boundary kind of the z axis (x and y are periodic).
     pub boundary_z: Boundary,
-    /// The z planes this rank holds (all of them on one rank).
-    pub slabs: Slabs,
+    /// The rows and planes this rank holds (all of them on one rank).
+    pub pencils: Pencils,
 }
 
 impl Grid {
     pub fn new(cells: [usize; 3], length: [f64; 3], boundary_z: Boundary) -> Self {
-        Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z, slabs: Slabs::whole(cells[2]) }
+        Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z, pencils: Pencils::whole(cells) }
     }
 
-    /// This rank's slab of the whole grid `self`; refused when the planes do not go round.
-    pub fn split(&self, ranks: Ranks) -> Result<Self, crate::config::ConfigError> {
-        Ok(Self { slabs: Slabs::split(self.cells[2], ranks)?, ..self.clone() })
+    /// This rank's pencil of the whole grid `self` in `layout` (or the one
+    /// [`Pencils::split`] picks); refused when the rows and planes do not go round.
+    pub fn split(&self, ranks: Ranks, layout: Option<RanksGrid>) -> Result<Self, crate::config::ConfigError> {
+        Ok(Self { pencils: Pencils::split(self.cells, ranks, layout)?, ..self.clone() })
     }
 
-    /// The whole grid of which `self` may be a slab.
+    /// The whole grid of which `self` may be a pencil.
     pub fn whole(&self) -> Self {
-        Self { slabs: Slabs::whole(self.cells[2]), ..self.clone() }
+        Self { pencils: Pencils::whole(self.cells), ..self.clone() }
     }
 
     pub fn cell_count(&self) -> usize {
@@ -80,9 +82,9 @@ impl Grid {
 
     /// Array shape of a field at `location` on this rank.
     pub fn shape(&self, location: Location) -> [usize; 3] {
-        let [nx, ny, _] = self.cells;
-        let planes = self.slabs.field_planes(self.slabs.ranks.rank(), self.whole_shape(location)[2]);
-        [nx, ny, planes.len()]
+        let pencils = &self.pencils;
+        let planes = pencils.field_planes(pencils.layer(), self.whole_shape(location)[2]);
+        [self.cells[0], pencils.own_rows().len(), planes.len()]
     }
 
     /// Array shape of a field at `location` on the whole grid.
@@ -188,24 +190,27 @@ fn z_ghost_sign(boundary: Boundary) -> f64 {
     }
 }
 
-/// Fill `padded` from `field` with ghosts: periodic wrap in x and y; along z the neighbouring
-/// ranks' planes (`neighbour_plane`; on one rank the periodic wrap), and at a non-periodic
-/// boundary the reflection of `z_ghost_sign`.
+/// Fill `padded` from `field` with ghosts: periodic wrap in x; along y and z the neighbouring
+/// ranks' rows and planes (`neighbour_planes`, then the rows of the padded planes, so that the
+/// corners the convection stencil reads are filled too; on one rank the periodic wrap), and at
+/// a non-periodic z boundary the reflection of `z_ghost_sign`.
 pub fn fill_padded(grid: &Grid, field: &Field, location: Location, padded: &mut Padded) {
     let [nx, ny, nz] = field.shape;
     debug_assert_eq!(padded.shape, [nx + 2, ny + 2, nz + 2]);
     let [_, sy, sz] = padded.strides();
     let (from_below, from_above) =
-        (neighbour_plane(grid, field, Side::Below), neighbour_plane(grid, field, Side::Above));
+        (neighbour_planes(grid, field, Side::Below, 1), neighbour_planes(grid, field, Side::Above, 1));
     // Along a bounded z, w lives on the boundary faces themselves, so its ghosts mirror about
     // them (k = -1 <- 1).
     let sign = z_ghost_sign(grid.boundary_z);
     let plane = |k: usize| &field.data[k * field.plane_len()..][..field.plane_len()];
     let bounded = !grid.z_periodic();
     let mirror_offset = usize::from(location == Location::FaceZ);
-    let below = if bounded && grid.slabs.is_first() { (plane(mirror_offset), sign) } else { (&from_below[..], 1.0) };
+    let pencils = &grid.pencils;
+    let below = if bounded && pencils.is_first() { (plane(mirror_offset), sign) } else { (&from_below[..], 1.0) };
     let above =
-        if bounded && grid.slabs.is_last() { (plane(nz - 1 - mirror_offset), sign) } else { (&from_above[..], 1.0) };
+        if bounded && pencils.is_last() { (plane(nz - 1 - mirror_offset), sign) } else { (&from_above[..], 1.0) };
+    let whole_rows = pencils.layout.along_y == 1;
     padded.data.par_chunks_mut(sz).enumerate().for_each(|(kp, padded_plane)| {
         let (source, plane_sign) = match kp {
             0 => below,
@@ -219,41 +224,89 @@ pub fn fill_padded(grid: &Grid, field: &Field, location: Location, padded: &mut 
             out[0] = plane_sign * row[nx - 1];
             out[nx + 1] = plane_sign * row[0];
         }
-        // y ghost rows: periodic copies of the padded rows.
-        padded_plane.copy_within(ny * sy..ny * sy + nx + 2, 0);
-        padded_plane.copy_within(sy..sy + nx + 2, (ny + 1) * sy);
+        if whole_rows {
+            // y ghost rows: periodic copies of the padded rows.
+            padded_plane.copy_within(ny * sy..ny * sy + nx + 2, 0);
+            padded_plane.copy_within(sy..sy + nx + 2, (ny + 1) * sy);
+        }
     });
+    if !whole_rows {
+        // y ghost rows of every padded plane, z ghosts included: the neighbouring strips'.
+        let padded_row = |padded: &Padded, j: usize| -> Vec<f64> {
+            padded.data.chunks_exact(sz).flat_map(|plane| plane[j * sy..][..sy].iter().copied()).collect()
+        };
+        let from_below = exchange_along(grid, Axis::Y, Side::Below, &padded_row(padded, ny));
+        let from_above = exchange_along(grid, Axis::Y, Side::Above, &padded_row(padded, 1));
+        let rows = from_below.chunks_exact(sy).zip(from_above.chunks_exact(sy));
+        for (padded_plane, (below, above)) in padded.data.chunks_exact_mut(sz).zip(rows) {
+            padded_plane[..sy].copy_from_slice(below);
+            padded_plane[(ny + 1) * sy..].copy_from_slice(above);
+        }
+    }
 }
 
-/// Which neighbour a halo plane comes from.
+/// Which neighbour a halo comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Side {
     Below,
     Above,
 }
 
-/// The halo exchange: the plane of `field` just below this rank's first plane (the last plane of
-/// the rank below) or just above its last (the first plane of the rank above), the ranks taken
-/// cyclically, as a periodic z needs. At a bounded z's ends the plane that arrives is not the
-/// neighbour of anything and the caller uses the boundary condition instead. Every rank calls
-/// it with the same `side` (it is one collective exchange).
-pub fn neighbour_plane(grid: &Grid, field: &Field, side: Side) -> Vec<f64> {
-    neighbour_planes(grid, field, side, 1)
+/// An axis the grid is split along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    Y,
+    Z,
 }
 
-/// [`neighbour_plane`] for the `count` planes next to this rank's (in plane order), as the
-/// delta kernel's interpolation needs; `count` is at most [`decomposition::MIN_PLANES_PER_RANK`].
+/// The halo exchange along `axis`: `outgoing` (this rank's values next to the neighbour on the
+/// other side) goes to the neighbour above (for `Side::Below`) or below (for `Side::Above`),
+/// the ranks taken cyclically, as a periodic axis needs; what arrives is the neighbour on
+/// `side`'s. At a bounded z's ends the values that arrive are not the neighbour of anything
+/// and the caller uses the boundary condition instead. Every rank calls it with the same
+/// `axis` and `side` (it is one collective exchange).
+pub fn exchange_along(grid: &Grid, axis: Axis, side: Side, outgoing: &[f64]) -> Vec<f64> {
+    let pencils = &grid.pencils;
+    let (layer, strip) = (pencils.layer(), pencils.strip());
+    let step = |forward: bool| match (axis, forward) {
+        (Axis::Z, true) => pencils.rank_at(layer + 1, strip),
+        (Axis::Z, false) => pencils.rank_at(layer + pencils.layout.along_z - 1, strip),
+        (Axis::Y, true) => pencils.rank_at(layer, strip + 1),
+        (Axis::Y, false) => pencils.rank_at(layer, strip + pencils.layout.along_y - 1),
+    };
+    let (to, from) = match side {
+        Side::Below => (step(true), step(false)),
+        Side::Above => (step(false), step(true)),
+    };
+    let mut incoming = vec![0.0; outgoing.len()];
+    pencils.ranks.exchange(to, outgoing, from, &mut incoming);
+    incoming
+}
+
+/// The `count` planes of `field` just below this rank's first plane (the last planes of the
+/// layer below) or just above its last (the first of the layer above), in plane order, over
+/// this rank's rows; `count` is at most [`decomposition::MIN_PLANES_PER_RANK`].
 pub fn neighbour_planes(grid: &Grid, field: &Field, side: Side, count: usize) -> Vec<f64> {
     debug_assert!(count <= decomposition::MIN_PLANES_PER_RANK);
-    let ranks = grid.slabs.ranks;
-    let (rank, size) = (ranks.rank(), ranks.size());
-    let (up, down) = ((rank + 1) % size, (rank + size - 1) % size);
-    let plane = field.plane_len();
-    let planes = field.shape[2];
-    let mut incoming = vec![0.0; count * plane];
-    match side {
-        Side::Below => ranks.exchange(up, &field.data[(planes - count) * plane..], down, &mut incoming),
-        Side::Above => ranks.exchange(down, &field.data[..count * plane], up, &mut incoming),
-    }
-    incoming
+    let (plane, planes) = (field.plane_len(), field.shape[2]);
+    let outgoing = match side {
+        Side::Below => &field.data[(planes - count) * plane..],
+        Side::Above => &field.data[..count * plane],
+    };
+    exchange_along(grid, Axis::Z, side, outgoing)
+}
+
+/// The `count` rows of `field` just below this rank's first row or just above its last (those
+/// of the strip below or above), for each plane of `field`, plane by plane; `count` is at most
+/// [`decomposition::MIN_ROWS_PER_RANK`].
+pub fn neighbour_rows(grid: &Grid, field: &Field, side: Side, count: usize) -> Vec<f64> {
+    debug_assert!(count <= decomposition::MIN_ROWS_PER_RANK);
+    let [nx, ny, _] = field.shape;
+    let first = match side {
+        Side::Below => ny - count,
+        Side::Above => 0,
+    };
+    let outgoing: Vec<f64> =
+        field.data.chunks_exact(nx * ny).flat_map(|plane| plane[first * nx..][..count * nx].iter().copied()).collect();
+    exchange_along(grid, Axis::Y, side, &outgoing)
 }

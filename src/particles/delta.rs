@@ -14,17 +14,20 @@
 //!   hardly depends on the point's sub-cell position; the trilinear kernel's sum phi^2 runs from 1
 //!   (on a node) to 1/2 (mid-cell). The implicit coupling needs that (`crate::coupling`).
 //!
-//! On a grid split into z slabs (`grid::decomposition`) every rank knows every point:
-//! [`interpolate_points`] has each value computed by the rank holding its stencil's first plane,
-//! which reads the kernel's halo (width - 1 planes) from the rank above, and gathers the values
-//! in point order; [`spread`] writes only the rank's own nodes. Both do the one-process
+//! On a grid split into pencils (`grid::decomposition`) every rank knows every point:
+//! [`interpolate_points`] has each value computed by the rank holding its stencil's first row
+//! and first plane, which reads the kernel's halo (width - 1 planes and rows) from the ranks
+//! above and beyond (and the corner between them, through the planes above), and gathers the
+//! values in point order; [`spread`] writes only the rank's own nodes. Both do the one-process
 //! arithmetic in the one-process order, so the split changes no bit.
 
 use std::ops::Range;
 
 use rayon::prelude::*;
 
-use crate::grid::{Field, Grid, Side, VELOCITY_LOCATIONS, VectorField, location_offset, neighbour_planes};
+use crate::grid::{
+    Field, Grid, Side, VELOCITY_LOCATIONS, VectorField, location_offset, neighbour_planes, neighbour_rows,
+};
 
 use crate::geometry::Vector;
 
@@ -81,12 +84,13 @@ fn axis_weights(grid: &Grid, kernel: Kernel, component: usize, point: Vector) ->
     (first, weights)
 }
 
-/// The nodes of a point's stencil for one component, each as its z plane of the whole grid and
-/// its index within the plane, and their weights: the first `count` entries. A node past a
+/// The nodes of a point's stencil for one component, each as its z plane and its y row of the
+/// whole grid and its x index, and their weights: the first `count` entries. A node past a
 /// bounded z has weight zero and stands at plane 0.
 struct Stencil {
     planes: [usize; 27],
-    in_plane: [usize; 27],
+    rows: [usize; 27],
+    columns: [usize; 27],
     weights: [f64; 27],
     count: usize,
 }
@@ -97,21 +101,21 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
     let width = kernel.width();
     let [nx, ny, planes] = grid.whole_shape(VELOCITY_LOCATIONS[component]).map(|n| n as i64);
     let periodic_z = grid.z_periodic();
-    let mut stencil = Stencil { planes: [0; 27], in_plane: [0; 27], weights: [0.0; 27], count: width * width * width };
+    let count = width * width * width;
+    let mut stencil = Stencil { planes: [0; 27], rows: [0; 27], columns: [0; 27], weights: [0.0; 27], count };
     for corner in 0..stencil.count {
         let step = [corner % width, (corner / width) % width, corner / (width * width)];
         let mut weight = 1.0;
         for axis in 0..3 {
             weight *= axis_weights[axis][step[axis]];
         }
-        let i = (first[0] + step[0] as i64).rem_euclid(nx);
-        let j = (first[1] + step[1] as i64).rem_euclid(ny);
         let (k, exists) = node_plane(periodic_z, planes, first[2] + step[2] as i64);
         if !exists {
             weight = 0.0;
         }
         stencil.planes[corner] = k;
-        stencil.in_plane[corner] = (i + nx * j) as usize;
+        stencil.rows[corner] = (first[1] + step[1] as i64).rem_euclid(ny) as usize;
+        stencil.columns[corner] = (first[0] + step[0] as i64).rem_euclid(nx) as usize;
         stencil.weights[corner] = weight;
     }
     stencil
@@ -130,63 +134,86 @@ fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
     }
 }
 
-/// Whether the stencil of component `component` at `point` has a node in the planes `own`:
-/// the z part of [`stencil`] alone, so that a rank skips the points of other slabs cheaply.
-fn reaches_planes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, own: Range<usize>) -> bool {
-    let first = first_plane(grid, kernel, component, point);
-    let planes = grid.whole_shape(VELOCITY_LOCATIONS[component])[2] as i64;
-    (0..kernel.width() as i64).any(|step| own.contains(&node_plane(grid.z_periodic(), planes, first + step).0))
+/// Whether the stencil of component `component` at `point` has a node in this rank's planes
+/// and rows: the y and z parts of [`stencil`] alone, so that a rank skips the points of other
+/// pencils cheaply.
+fn reaches_own_nodes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, own_planes: Range<usize>) -> bool {
+    let [first_row, first] = first_row_and_plane(grid, kernel, component, point);
+    let [_, rows, planes] = grid.whole_shape(VELOCITY_LOCATIONS[component]).map(|n| n as i64);
+    let steps = 0..kernel.width() as i64;
+    let own_rows = grid.pencils.own_rows();
+    steps.clone().any(|step| own_planes.contains(&node_plane(grid.z_periodic(), planes, first + step).0))
+        && steps.into_iter().any(|step| own_rows.contains(&((first_row + step).rem_euclid(rows) as usize)))
 }
 
-/// The first z node of the stencil of component `component` at `point` (as [`axis_weights`]
-/// finds it, before any wrap).
-fn first_plane(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> i64 {
-    kernel.weights(point[2] / grid.spacing - location_offset(VELOCITY_LOCATIONS[component])[2]).0
+/// The first y and z nodes of the stencil of component `component` at `point` (as
+/// [`axis_weights`] finds them, before any wrap).
+fn first_row_and_plane(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> [i64; 2] {
+    let offset = location_offset(VELOCITY_LOCATIONS[component]);
+    [1, 2].map(|axis| kernel.weights(point[axis] / grid.spacing - offset[axis]).0)
 }
 
-/// The rank that interpolates component `component` at `point`: the one holding the first z
-/// plane of its stencil (the nearest plane inside a bounded z), whose own planes and the
-/// kernel's halo above them hold every node of the stencil.
+/// The rank that interpolates component `component` at `point`: the one holding the first y
+/// row and the first z plane of its stencil (the nearest plane inside a bounded z), whose own
+/// rows and planes with the kernel's halo above them hold every node of the stencil.
 fn interpolating_rank(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> usize {
-    let total = grid.whole_shape(VELOCITY_LOCATIONS[component])[2];
-    let first = first_plane(grid, kernel, component, point);
+    let [_, rows, total] = grid.whole_shape(VELOCITY_LOCATIONS[component]);
+    let [first_row, first] = first_row_and_plane(grid, kernel, component, point);
     let plane = if grid.z_periodic() { first.rem_euclid(total as i64) } else { first.clamp(0, total as i64 - 1) };
-    grid.slabs.rank_of_plane(plane as usize, total)
+    let pencils = &grid.pencils;
+    let strip = pencils.strip_of_row(first_row.rem_euclid(rows as i64) as usize);
+    pencils.rank_at(pencils.layer_of_plane(plane as usize, total), strip)
 }
 
-/// The z planes of one component that a rank reads: its own, from plane `first` of the whole
-/// grid, and `above`, the planes that follow them (on the next rank, cyclically along a
-/// periodic z).
+/// The nodes of one component that a rank reads: its own, from plane `first` and row
+/// `first_row` of the whole grid; `above`, the planes that follow them over its rows (on the
+/// next layer, cyclically along a periodic z); and `beyond`, the rows that follow its rows
+/// (on the next strip, cyclically), over its planes and those of `above`.
 struct Readable<'a> {
     field: &'a Field,
     first: usize,
+    first_row: usize,
     above: Vec<f64>,
+    beyond: Vec<f64>,
+    halo: usize,
     total: usize,
+    rows: usize,
     periodic: bool,
 }
 
 impl<'a> Readable<'a> {
     /// A field of the whole grid (one rank).
     fn whole(grid: &Grid, field: &'a Field) -> Self {
-        debug_assert_eq!(grid.slabs.ranks.size(), 1, "a split field is read through interpolate_points");
-        Self { field, first: 0, above: Vec::new(), total: field.shape[2], periodic: grid.z_periodic() }
+        debug_assert_eq!(grid.pencils.ranks.size(), 1, "a split field is read through interpolate_points");
+        let (above, beyond) = (Vec::new(), Vec::new());
+        let (total, rows, periodic) = (field.shape[2], field.shape[1], grid.z_periodic());
+        Self { field, first: 0, first_row: 0, above, beyond, halo: 0, total, rows, periodic }
     }
 
-    /// This rank's planes of component `component` with the `halo` planes above them (one
-    /// exchange, which every rank makes).
+    /// This rank's nodes of component `component` with the `halo` planes above them and the
+    /// `halo` rows beyond them (exchanges that every rank makes, along each axis the grid is
+    /// split along).
     fn with_halo(grid: &Grid, field: &'a Field, component: usize, halo: usize) -> Self {
-        Self {
-            field,
-            first: grid.slabs.own().start,
-            above: neighbour_planes(grid, field, Side::Above, halo),
-            total: grid.whole_shape(VELOCITY_LOCATIONS[component])[2],
-            periodic: grid.z_periodic(),
-        }
+        let pencils = &grid.pencils;
+        let above =
+            if pencils.layout.along_z > 1 { neighbour_planes(grid, field, Side::Above, halo) } else { Vec::new() };
+        let beyond = if pencils.layout.along_y > 1 {
+            let [nx, ny, _] = field.shape;
+            let planes_above = Field { shape: [nx, ny, above.len() / (nx * ny)], data: above.clone() };
+            let mut beyond = neighbour_rows(grid, field, Side::Above, halo);
+            beyond.extend(neighbour_rows(grid, &planes_above, Side::Above, halo));
+            beyond
+        } else {
+            Vec::new()
+        };
+        let [_, rows, total] = grid.whole_shape(VELOCITY_LOCATIONS[component]);
+        let (first, first_row) = (pencils.own().start, pencils.own_rows().start);
+        Self { field, first, first_row, above, beyond, halo, total, rows, periodic: grid.z_periodic() }
     }
 
-    /// The value at index `in_plane` of plane `plane` of the whole grid, if this rank reads
-    /// that plane.
-    fn value(&self, plane: usize, in_plane: usize) -> Option<f64> {
+    /// The value at column `column` of row `row` of plane `plane` of the whole grid, if this
+    /// rank reads that node.
+    fn value(&self, plane: usize, row: usize, column: usize) -> Option<f64> {
         let past_first = if plane >= self.first {
             plane - self.first
         } else if self.periodic {
@@ -194,11 +221,19 @@ impl<'a> Readable<'a> {
         } else {
             return None;
         };
-        let (own, plane_len) = (self.field.shape[2], self.field.plane_len());
-        if past_first < own {
-            Some(self.field.data[past_first * plane_len + in_plane])
+        let past_first_row = (row + self.rows - self.first_row) % self.rows;
+        let [nx, own_rows, own] = self.field.shape;
+        if past_first_row < own_rows {
+            let in_plane = column + nx * past_first_row;
+            if past_first < own {
+                Some(self.field.data[past_first * nx * own_rows + in_plane])
+            } else {
+                self.above.get((past_first - own) * nx * own_rows + in_plane).copied()
+            }
+        } else if past_first_row < own_rows + self.halo && past_first < own + self.halo {
+            self.beyond.get((past_first * self.halo + past_first_row - own_rows) * nx + column).copied()
         } else {
-            self.above.get((past_first - own) * plane_len + in_plane).copied()
+            None
         }
     }
 }
@@ -209,7 +244,7 @@ fn interpolate_component(grid: &Grid, kernel: Kernel, readable: &Readable, compo
     let s = stencil(grid, kernel, component, point);
     let mut value = 0.0;
     for corner in 0..s.count {
-        match readable.value(s.planes[corner], s.in_plane[corner]) {
+        match readable.value(s.planes[corner], s.rows[corner], s.columns[corner]) {
             Some(node) => value += s.weights[corner] * node,
             None => debug_assert_eq!(s.weights[corner], 0.0, "a stencil node outside the rank's planes"),
         }
@@ -229,7 +264,7 @@ pub fn interpolate(grid: &Grid, kernel: Kernel, field: &VectorField, point: Vect
 /// ([`interpolating_rank`], reading the kernel's halo planes) and the values are gathered in
 /// point order, so each is the one-process value bit for bit. Every rank calls it.
 pub fn interpolate_points(grid: &Grid, kernel: Kernel, field: &VectorField, points: &[Vector]) -> Vec<Vector> {
-    let ranks = grid.slabs.ranks;
+    let ranks = grid.pencils.ranks;
     if ranks.size() == 1 {
         return points.par_iter().map(|point| interpolate(grid, kernel, field, *point)).collect();
     }
@@ -273,23 +308,26 @@ pub fn interpolate_points(grid: &Grid, kernel: Kernel, field: &VectorField, poin
 
 /// Add `amount` (a vector) times the delta kernel at `point` to `field`: the node values grow by
 /// amount * weight / dx^3, so the grid integral of what is spread equals `amount`. On a split
-/// grid every rank spreads every point whose stencil reaches its planes and writes its own nodes
-/// only: called for the points in one order, each node then receives the one-process sequence
-/// of additions.
+/// grid every rank spreads every point whose stencil reaches its rows and planes and writes its
+/// own nodes only: called for the points in one order, each node then receives the one-process
+/// sequence of additions.
 pub fn spread(grid: &Grid, kernel: Kernel, field: &mut VectorField, point: Vector, amount: Vector) {
     let inverse_volume = 1.0 / grid.cell_volume();
-    let first = grid.slabs.own().start;
-    let split = grid.slabs.ranks.size() > 1;
+    let (first, rows) = (grid.pencils.own().start, grid.pencils.own_rows());
+    let split = grid.pencils.ranks.size() > 1;
     for component in 0..3 {
         let data = &mut field.components[component];
-        let (plane_len, own) = (data.plane_len(), data.shape[2]);
-        if split && !reaches_planes(grid, kernel, component, point, first..first + own) {
+        let [nx, own_rows, own] = data.shape;
+        if split && !reaches_own_nodes(grid, kernel, component, point, first..first + own) {
             continue;
         }
         let s = stencil(grid, kernel, component, point);
         for corner in 0..s.count {
-            if let Some(k) = s.planes[corner].checked_sub(first).filter(|&k| k < own) {
-                data.data[s.in_plane[corner] + plane_len * k] += amount[component] * s.weights[corner] * inverse_volume;
+            let plane = s.planes[corner].checked_sub(first).filter(|&k| k < own);
+            let row = s.rows[corner].checked_sub(rows.start).filter(|&j| j < own_rows);
+            if let (Some(k), Some(j)) = (plane, row) {
+                data.data[s.columns[corner] + nx * (j + own_rows * k)] +=
+                    amount[component] * s.weights[corner] * inverse_volume;
             }
         }
     }

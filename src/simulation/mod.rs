@@ -28,7 +28,7 @@ use crate::config::{Boundary, Config, ConfigError, Coupling};
 use crate::coupling::response::PointResponse;
 use crate::coupling::{self, CouplingReport, CouplingSettings};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState, diagnostics};
-use crate::grid::{Grid, VectorField};
+use crate::grid::{Grid, RanksGrid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
@@ -104,14 +104,15 @@ pub struct Simulation {
 impl Simulation {
     /// The state at t = 0 of a validated configuration.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
-        Self::on_ranks(config, Ranks::SINGLE)
+        Self::on_ranks(config, Ranks::SINGLE, None)
     }
 
-    /// This rank's part of the state at t = 0: its slab of the fields (`grid::decomposition`;
-    /// all of them on one rank) and every body. Refused when the z planes do not go round the
-    /// ranks.
-    pub fn on_ranks(config: &Config, ranks: Ranks) -> Result<Self, ConfigError> {
-        let grid = if ranks.size() == 1 { grid_of(config) } else { grid_of(config).split(ranks)? };
+    /// This rank's part of the state at t = 0: its pencil of the fields (`grid::decomposition`,
+    /// in `layout` or the one it picks; all of them on one rank) and every body. Refused when
+    /// the layout is not the rank count or the rows and planes do not go round the ranks.
+    pub fn on_ranks(config: &Config, ranks: Ranks, layout: Option<RanksGrid>) -> Result<Self, ConfigError> {
+        let whole = ranks.size() == 1 && layout.is_none();
+        let grid = if whole { grid_of(config) } else { grid_of(config).split(ranks, layout)? };
         let initial = initial_bodies(config)?;
         let state = State {
             step: 0,
@@ -247,7 +248,7 @@ impl Simulation {
         let step = self.state.step;
         let mut speed_sum = 0.0;
         for (name, component) in ["u", "v", "w"].iter().zip(&self.state.fluid.velocity.components) {
-            let max = max_across(self.grid.slabs.ranks, max_abs(&component.data));
+            let max = max_across(self.grid.pencils.ranks, max_abs(&component.data));
             if !max.is_finite() {
                 return Err(BlowUp { step, quantity: format!("max |{name}|"), value: max });
             }
@@ -288,7 +289,7 @@ pub fn run_loop<O: Observer>(
     stop: &AtomicBool,
 ) -> Result<RunEnd, RunFailure<O::Error>> {
     while simulation.state.step < end_step {
-        if simulation.grid.slabs.ranks.any(stop.load(Ordering::Relaxed)) {
+        if simulation.grid.pencils.ranks.any(stop.load(Ordering::Relaxed)) {
             return Ok(RunEnd::Interrupted);
         }
         simulation.step().map_err(RunFailure::BlowUp)?;

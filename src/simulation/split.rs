@@ -1,10 +1,10 @@
-//! A simulation split over ranks (`grid::decomposition`) as the outside world sees it: the
+//! A simulation split over ranks (`grid::decomposition`: pencils) as the outside world sees it: the
 //! whole state gathered on rank 0, whose outputs (log records, field planes, checkpoints) are
 //! then made from it by the same code as on one process, and a rank's part cut from a whole
 //! state (a resumed checkpoint). On one rank the simulation is whole and nothing is gathered.
 //!
 //! Bodies, the clock and the contact count are the same on every rank; only the fields are
-//! gathered, plane by plane in rank order, so the gathered state is bit for bit the state one
+//! gathered, block by block in rank order, so the gathered state is bit for bit the state one
 //! process computes (the split changes no arithmetic).
 
 use super::outputs::OutputSchedule;
@@ -15,14 +15,14 @@ use crate::grid::{Field, Location, VELOCITY_LOCATIONS, VectorField};
 /// Collect every rank's fields into `whole` (rank 0's whole simulation; `None` on the others),
 /// with the clock, bodies and contacts of `local`. Every rank calls it.
 pub fn gather(local: &Simulation, mut whole: Option<&mut Simulation>) {
-    let (grid, slabs, fluid) = (&local.grid, local.grid.slabs, &local.state.fluid);
+    let (grid, pencils, fluid) = (&local.grid, local.grid.pencils, &local.state.fluid);
     let total = |location: Location| grid.whole_shape(location)[2];
     for (c, location) in VELOCITY_LOCATIONS.into_iter().enumerate() {
         let target = whole.as_deref_mut().map(|w| &mut w.state.fluid.velocity.components[c]);
-        slabs.gather(&fluid.velocity.components[c], total(location), target);
+        pencils.gather(&fluid.velocity.components[c], total(location), target);
     }
     let target = whole.as_deref_mut().map(|w| &mut w.state.fluid.pressure);
-    slabs.gather(&fluid.pressure, total(Location::Centre), target);
+    pencils.gather(&fluid.pressure, total(Location::Centre), target);
     if let Some(convection) = &fluid.previous_convection {
         for (c, location) in VELOCITY_LOCATIONS.into_iter().enumerate() {
             let target = whole.as_deref_mut().map(|w| {
@@ -30,7 +30,7 @@ pub fn gather(local: &Simulation, mut whole: Option<&mut Simulation>) {
                 &mut w.state.fluid.previous_convection.get_or_insert_with(|| VectorField::zeros(&whole_grid)).components
                     [c]
             });
-            slabs.gather(&convection.components[c], total(location), target);
+            pencils.gather(&convection.components[c], total(location), target);
         }
     }
     if let Some(whole) = whole {
@@ -45,10 +45,10 @@ pub fn gather(local: &Simulation, mut whole: Option<&mut Simulation>) {
 }
 
 /// This rank's part of `whole` (every rank read it, from the same checkpoint), for `local`'s
-/// slab.
+/// pencil.
 pub fn local_part(whole: &State, local: &Simulation) -> State {
-    let slabs = local.grid.slabs;
-    let cut = |field: &Field| slabs.local_part(field);
+    let pencils = local.grid.pencils;
+    let cut = |field: &Field| pencils.local_part(field);
     let cut_vector = |vector: &VectorField| VectorField { components: vector.components.each_ref().map(cut) };
     State {
         step: whole.step,

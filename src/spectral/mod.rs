@@ -37,7 +37,7 @@ pub use transforms::Store;
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location};
 use rustfft::num_complex::Complex64;
-use transforms::{LineSpectrum, Spectrum, Transforms};
+use transforms::{LineSpectrum, Spectrum, Transforms, TransposeBuffers};
 
 /// Second-difference eigenvalue of mode `wavenumber` of a periodic axis of `count` points:
 /// -(2/dx)^2 sin^2(pi k / n). `libm::sin` keeps it platform-independent.
@@ -193,7 +193,7 @@ pub struct SpectralSolver {
     operator: ZOperator,
     spectrum: Spectrum,
     lines: LineSpectrum,
-    transpose_buffer: Vec<Complex64>,
+    transpose_buffers: TransposeBuffers,
 }
 
 impl SpectralSolver {
@@ -210,7 +210,7 @@ impl SpectralSolver {
         let transforms = Transforms::new(grid, kernel);
         let spectrum = transforms.spectrum(grid.shape(location)[2]);
         let lines = transforms.line_spectrum(grid.whole_shape(location)[2]);
-        Self { operator: z_operator(grid, unknown), transforms, spectrum, lines, transpose_buffer: Vec::new() }
+        Self { operator: z_operator(grid, unknown), transforms, spectrum, lines, transpose_buffers: TransposeBuffers::default() }
     }
 
     /// Overwrite `field` (the right-hand side) with the solution.
@@ -219,8 +219,8 @@ impl SpectralSolver {
         let planes = self.lines.planes;
         let scale = transforms.normalization(planes);
         let operator = &self.operator;
-        transforms.forward_xy(field, &mut self.spectrum);
-        transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffer);
+        transforms.forward_xy(field, &mut self.spectrum, &mut self.transpose_buffers);
+        transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffers);
         transforms.for_each_line_block([&mut self.lines], [true], |first, [lines]| {
             with_real_buffer(planes, |modified_upper| {
                 for (offset, values) in lines.chunks_mut(planes).enumerate() {
@@ -231,8 +231,8 @@ impl SpectralSolver {
                 }
             })
         });
-        transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffer);
-        transforms.inverse_xy(&mut self.spectrum, field, Store::Overwrite);
+        transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffers);
+        transforms.inverse_xy(&mut self.spectrum, field, Store::Overwrite, &mut self.transpose_buffers);
     }
 }
 

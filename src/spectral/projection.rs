@@ -13,7 +13,7 @@
 use rustfft::num_complex::Complex64;
 
 use super::line_fft::FftKernel;
-use super::transforms::{LineSpectrum, Spectrum, Store, Transforms};
+use super::transforms::{LineSpectrum, Spectrum, Store, TransposeBuffers, Transforms};
 use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location, VELOCITY_LOCATIONS};
@@ -29,7 +29,7 @@ pub struct Projection {
     velocity_lines: [LineSpectrum; 3],
     pressure_lines: LineSpectrum,
     /// Scratch of the transposes (empty on one rank).
-    transpose_buffer: Vec<Complex64>,
+    transpose_buffers: TransposeBuffers,
     boundary_z: Boundary,
     spacing: f64,
 }
@@ -44,7 +44,7 @@ impl Projection {
         Self {
             velocity_lines,
             pressure_lines,
-            transpose_buffer: Vec::new(),
+            transpose_buffers: TransposeBuffers::default(),
             velocity_operators: VELOCITY_LOCATIONS.map(|location| z_operator(grid, Unknown::Velocity(location))),
             pressure_operator: z_operator(grid, Unknown::PressureIncrement),
             velocity_spectra,
@@ -60,7 +60,7 @@ impl Projection {
     pub fn workspace_bytes(&self) -> usize {
         let values: usize = self.velocity_spectra.iter().chain([&self.pressure_spectrum]).map(|s| s.data.len()).sum();
         let lines: usize = self.velocity_lines.iter().chain([&self.pressure_lines]).map(|s| s.len()).sum();
-        (values + lines + self.transpose_buffer.capacity()) * std::mem::size_of::<Complex64>()
+        (values + lines + self.transpose_buffers.capacity()) * std::mem::size_of::<Complex64>()
     }
 
     /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations
@@ -71,8 +71,8 @@ impl Projection {
         for ((field, spectrum), lines) in
             right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
         {
-            transforms.forward_xy(field, spectrum);
-            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffer);
+            transforms.forward_xy(field, spectrum, &mut self.transpose_buffers);
+            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
         }
         transforms.lines_for_output(&mut self.pressure_spectrum, &mut self.pressure_lines);
         let nz = self.pressure_lines.planes;
@@ -143,15 +143,16 @@ impl Projection {
     /// u* of the last [`Self::solve`] stored into (or added to) `velocity`.
     pub fn write_velocity(&mut self, velocity: &mut [Field; 3], how: Store) {
         for ((lines, spectrum), field) in self.velocity_lines.iter_mut().zip(&mut self.velocity_spectra).zip(velocity) {
-            self.transforms.lines_to_planes(lines, spectrum, &mut self.transpose_buffer);
-            self.transforms.inverse_xy(spectrum, field, how);
+            self.transforms.lines_to_planes(lines, spectrum, &mut self.transpose_buffers);
+            self.transforms.inverse_xy(spectrum, field, how, &mut self.transpose_buffers);
         }
     }
 
     /// p += phi of the last [`Self::solve`].
     pub fn add_pressure_increment(&mut self, pressure: &mut Field) {
         let transforms = &self.transforms;
-        transforms.lines_to_planes(&mut self.pressure_lines, &mut self.pressure_spectrum, &mut self.transpose_buffer);
-        transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add);
+        let buffers = &mut self.transpose_buffers;
+        transforms.lines_to_planes(&mut self.pressure_lines, &mut self.pressure_spectrum, buffers);
+        transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add, buffers);
     }
 }

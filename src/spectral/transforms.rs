@@ -3,13 +3,21 @@
 //! which gathers blocks of consecutive z-lines of every plane into contiguous lines, works on
 //! them and scatters them back.
 //!
-//! Over ranks (z slabs, `grid::decomposition`), the x/y transforms work on a rank's own planes,
-//! and the z stage on its own z-lines: whole blocks of `LINES_PER_BLOCK` lines, the blocks split
-//! over the ranks as evenly as they go. [`Transforms::planes_to_lines`] and [`Transforms::lines_to_planes`]
-//! are the global transposes between the two (one all-to-all each); on one rank they hand the
+//! Over ranks (pencils, `grid::decomposition`, P1 layers along z times P2 strips along y), the
+//! layouts are those of CaNS and 2DECOMP&FFT: the x transforms work on a rank's own rows and
+//! planes (x-pencils); the ranks of a layer then trade x wavenumbers for rows (one all-to-all),
+//! so that each holds every y of its share of the x wavenumbers (y-pencils), where the y
+//! transforms run; the ranks of a strip then trade planes for z-lines (one all-to-all,
+//! [`Transforms::planes_to_lines`] and [`Transforms::lines_to_planes`]), whole blocks of
+//! `LINES_PER_BLOCK` lines split over the strip's ranks as evenly as they go (z-pencils), where
+//! the z stage runs. The inverse goes back the same way. With P2 = 1 (slabs) the x and y
+//! transforms of a plane are one pass, as on one rank; with P1 = 1 the z transposes hand the
 //! same storage over without copying. Every line is transformed and solved by the same kernel
-//! with the same arithmetic whichever rank and block hold it, so results do not depend on the
-//! rank count.
+//! with the same arithmetic whichever rank, batch and block hold it (`batched_fft`: a line's
+//! bits do not depend on its lane or batch), so results do not depend on the rank count or the
+//! layout.
+
+use std::ops::Range;
 
 use rayon::prelude::*;
 use rustfft::FftDirection;
@@ -17,7 +25,8 @@ use rustfft::num_complex::Complex64;
 
 use super::line_fft::{FftKernel, LineFft, gather, scatter};
 use super::{difference_multiplier, periodic_eigenvalue};
-use crate::grid::{Field, Grid, Slabs};
+use crate::grid::decomposition::share;
+use crate::grid::{Field, Grid, Pencils};
 
 /// z-lines per block of the z stage (also the batch of one z-FFT call). Per thread the blocks
 /// of the four unknowns of the projection take 4 x 64 lines x 257 planes x 16 bytes = 1 MB at
@@ -46,8 +55,22 @@ pub(super) struct Transforms {
     pub difference_x: Vec<Complex64>,
     pub difference_y: Vec<Complex64>,
     pub difference_z: Vec<Complex64>,
-    /// The planes of each rank.
-    slabs: Slabs,
+    /// The rows and planes of each rank.
+    pencils: Pencils,
+}
+
+/// Scratch of the transposes, kept between steps (empty on one rank).
+#[derive(Default)]
+pub(super) struct TransposeBuffers {
+    send: Vec<Complex64>,
+    receive: Vec<Complex64>,
+}
+
+impl TransposeBuffers {
+    /// Values held.
+    pub fn capacity(&self) -> usize {
+        self.send.capacity() + self.receive.capacity()
+    }
 }
 
 impl Transforms {
@@ -76,48 +99,76 @@ impl Transforms {
             } else {
                 Vec::new()
             },
-            slabs: grid.slabs,
+            pencils: grid.pencils,
         }
     }
 
-    /// The z-lines (indices into a plane, `ky + ny * q`) whose z stage `rank` computes: whole
-    /// blocks, split evenly.
-    fn lines_of(&self, rank: usize) -> std::ops::Range<usize> {
+    /// The x wavenumbers whose y-lines and z-lines the ranks of `strip` hold.
+    fn wavenumbers_of(&self, strip: usize) -> Range<usize> {
+        share(self.half_x, self.pencils.layout.along_y, strip)
+    }
+
+    /// This rank's x wavenumbers.
+    fn own_wavenumbers(&self) -> Range<usize> {
+        self.wavenumbers_of(self.pencils.strip())
+    }
+
+    /// The z-lines (indices into a plane of the spectrum, `ky + ny * (q - first q)`) whose z
+    /// stage the rank of `layer` in this rank's strip computes: whole blocks, split evenly.
+    fn lines_of(&self, layer: usize) -> Range<usize> {
         let lines = self.plane_len();
         let blocks = lines.div_ceil(LINES_PER_BLOCK);
-        let size = self.slabs.ranks.size();
-        let first_block = |rank: usize| rank * (blocks / size) + rank.min(blocks % size);
-        (first_block(rank) * LINES_PER_BLOCK).min(lines)..(first_block(rank + 1) * LINES_PER_BLOCK).min(lines)
+        let first_block = share(blocks, self.pencils.layout.along_z, layer);
+        (first_block.start * LINES_PER_BLOCK).min(lines)..(first_block.end * LINES_PER_BLOCK).min(lines)
     }
 
     /// The z-lines of this rank, every plane of an unknown of `planes` planes, empty until
     /// [`Self::planes_to_lines`] fills it.
     pub fn line_spectrum(&self, planes: usize) -> LineSpectrum {
-        let own = self.lines_of(self.slabs.ranks.rank());
+        let own = self.lines_of(self.pencils.layer());
         LineSpectrum { planes, first_line: own.start, lines: own.len(), data: Vec::new() }
     }
 
-    /// The pieces of one transpose between `spectrum` (this rank's planes) and `lines` (this
-    /// rank's z-lines): per rank, its z-lines, the f64 values of this rank's planes of them, and
-    /// of its planes of this rank's lines.
+    /// f64 counts of an all-to-all among the ranks of one group, `members` giving each one's
+    /// world rank and count; zero for every rank outside the group.
+    fn world_counts(&self, members: impl Iterator<Item = (usize, usize)>) -> Vec<usize> {
+        let mut counts = vec![0; self.pencils.ranks.size()];
+        for (rank, count) in members {
+            counts[rank] = 2 * count;
+        }
+        counts
+    }
+
+    /// The pieces of one z transpose between `spectrum` (this rank's planes) and `lines` (this
+    /// rank's z-lines), among the ranks of this rank's strip: per layer, its z-lines, and per
+    /// world rank the f64 values of this rank's planes of its lines and of its planes of this
+    /// rank's lines.
     fn pieces(&self, spectrum: &Spectrum, lines: &LineSpectrum) -> TransposePieces {
-        let ranks = 0..self.slabs.ranks.size();
-        let lines_of: Vec<_> = ranks.clone().map(|rank| self.lines_of(rank)).collect();
-        let of_own_planes = lines_of.iter().map(|range| 2 * range.len() * spectrum.planes).collect();
+        let pencils = &self.pencils;
+        let layers = 0..pencils.layout.along_z;
+        let lines_of: Vec<_> = layers.clone().map(|layer| self.lines_of(layer)).collect();
+        let rank = |layer: usize| pencils.rank_at(layer, pencils.strip());
+        let of_own_planes = self.world_counts(layers.clone().map(|l| (rank(l), lines_of[l].len() * spectrum.planes)));
         let of_own_lines =
-            ranks.map(|rank| 2 * lines.lines * self.slabs.field_planes(rank, lines.planes).len()).collect();
+            self.world_counts(layers.map(|l| (rank(l), lines.lines * pencils.field_planes(l, lines.planes).len())));
         TransposePieces { lines_of, of_own_planes, of_own_lines }
     }
 
+    /// Whether the z transposes move data between ranks (more than one layer).
+    fn split_along_z(&self) -> bool {
+        self.pencils.layout.along_z > 1
+    }
+
     /// The global transpose from planes to lines: `lines` receives this rank's z-lines of every
-    /// plane from every rank's `spectrum` (one all-to-all; on one rank the storage moves over).
-    /// `spectrum` is left as scratch.
-    pub fn planes_to_lines(&self, spectrum: &mut Spectrum, lines: &mut LineSpectrum, buffer: &mut Vec<Complex64>) {
-        if self.slabs.ranks.size() == 1 {
+    /// plane from every rank of its strip (one all-to-all; with one layer the storage moves
+    /// over). `spectrum` is left as scratch.
+    pub fn planes_to_lines(&self, spectrum: &mut Spectrum, lines: &mut LineSpectrum, buffers: &mut TransposeBuffers) {
+        if !self.split_along_z() {
             std::mem::swap(&mut spectrum.data, &mut lines.data);
             return;
         }
         let pieces = self.pieces(spectrum, lines);
+        let buffer = &mut buffers.send;
         buffer.clear();
         for range in &pieces.lines_of {
             for plane in spectrum.data.chunks(self.plane_len()) {
@@ -126,30 +177,31 @@ impl Transforms {
         }
         lines.data.resize(lines.lines * lines.planes, Complex64::default());
         let (send, receive) = (&pieces.of_own_planes, &pieces.of_own_lines);
-        self.slabs.ranks.all_to_all(as_reals(buffer), send, as_reals_mut(&mut lines.data), receive);
+        self.pencils.ranks.all_to_all(as_reals(buffer), send, as_reals_mut(&mut lines.data), receive);
     }
 
-    /// Storage for `lines` of an unknown the z stage computes rather than reads (phi): on one
-    /// rank `spectrum`'s, lent as [`Self::planes_to_lines`] lends it, without its values.
+    /// Storage for `lines` of an unknown the z stage computes rather than reads (phi): with one
+    /// layer `spectrum`'s, lent as [`Self::planes_to_lines`] lends it, without its values.
     pub fn lines_for_output(&self, spectrum: &mut Spectrum, lines: &mut LineSpectrum) {
-        if self.slabs.ranks.size() == 1 {
-            std::mem::swap(&mut spectrum.data, &mut lines.data);
-        } else {
+        if self.split_along_z() {
             lines.data.resize(lines.lines * lines.planes, Complex64::default());
+        } else {
+            std::mem::swap(&mut spectrum.data, &mut lines.data);
         }
     }
 
     /// The inverse of [`Self::planes_to_lines`]: `spectrum` gets back this rank's planes of every
     /// rank's lines. `lines` is left as scratch.
-    pub fn lines_to_planes(&self, lines: &mut LineSpectrum, spectrum: &mut Spectrum, buffer: &mut Vec<Complex64>) {
-        if self.slabs.ranks.size() == 1 {
+    pub fn lines_to_planes(&self, lines: &mut LineSpectrum, spectrum: &mut Spectrum, buffers: &mut TransposeBuffers) {
+        if !self.split_along_z() {
             std::mem::swap(&mut spectrum.data, &mut lines.data);
             return;
         }
         let pieces = self.pieces(spectrum, lines);
+        let buffer = &mut buffers.receive;
         buffer.resize(self.plane_len() * spectrum.planes, Complex64::default());
         let (send, receive) = (&pieces.of_own_lines, &pieces.of_own_planes);
-        self.slabs.ranks.all_to_all(as_reals(&lines.data), send, as_reals_mut(buffer), receive);
+        self.pencils.ranks.all_to_all(as_reals(&lines.data), send, as_reals_mut(buffer), receive);
         let mut values = buffer.as_slice();
         for range in &pieces.lines_of {
             for plane in spectrum.data.chunks_mut(self.plane_len()) {
@@ -160,9 +212,9 @@ impl Transforms {
         }
     }
 
-    /// Values of one plane of a spectrum.
+    /// Values of one plane of a spectrum (this rank's x wavenumbers, every ky).
     pub fn plane_len(&self) -> usize {
-        self.half_x * self.ny
+        self.own_wavenumbers().len() * self.ny
     }
 
     /// The factor that makes forward then inverse transforms the identity: 1/(nx ny), times
@@ -174,7 +226,7 @@ impl Transforms {
 
     /// Wavenumbers (q, ky) of z-line `line` of a plane.
     pub fn wavenumbers(&self, line: usize) -> (usize, usize) {
-        (line / self.ny, line % self.ny)
+        (self.own_wavenumbers().start + line / self.ny, line % self.ny)
     }
 
     /// A spectrum of `planes` planes, zero, first touched in parallel (the threads that will
@@ -185,87 +237,190 @@ impl Transforms {
         Spectrum { planes, data }
     }
 
-    /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
-    /// is stored y-line by y-line (`ky + ny * q`). All FFTs of a plane go to rustfft in one
-    /// batched call.
-    pub fn forward_xy(&self, field: &Field, spectrum: &mut Spectrum) {
-        let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
-        let (fft_x, fft_y) = (&self.fft_x_forward, &self.fft_y_forward);
-        let plane_len = nx * ny;
-        let scratch_len = scratch_len(&[fft_x, fft_y]);
-        debug_assert_eq!(field.shape, [nx, ny, spectrum.planes]);
-        spectrum.data.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
-            with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
-                let source = &field.data[plane * plane_len..][..plane_len];
-                for pair in 0..ny / 2 {
-                    let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
-                    for (value, (a, b)) in rows[pair * nx..][..nx].iter_mut().zip(row_a.iter().zip(row_b)) {
-                        *value = Complex64::new(*a, *b);
+    /// This rank's rows (a strip of whole pairs).
+    fn rows(&self) -> usize {
+        self.pencils.own_rows().len()
+    }
+
+    /// The x transforms of one plane of `rows` real rows (`source`) into `out`, stored y-line by
+    /// y-line for every x wavenumber (`j + rows * q`): two real rows packed into one complex
+    /// line, one batched call.
+    fn forward_x(&self, source: &[f64], rows: usize, packed: &mut [Complex64], out: &mut [Complex64], scratch: &mut [Complex64]) {
+        let (nx, half_x) = (self.nx, self.half_x);
+        for pair in 0..rows / 2 {
+            let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
+            for (value, (a, b)) in packed[pair * nx..][..nx].iter_mut().zip(row_a.iter().zip(row_b)) {
+                *value = Complex64::new(*a, *b);
+            }
+        }
+        self.fft_x_forward.process(packed, scratch);
+        for pair in 0..rows / 2 {
+            let packed = &packed[pair * nx..][..nx];
+            for q in 0..half_x {
+                let z = packed[q];
+                let mirror = packed[(nx - q) % nx].conj();
+                out[2 * pair + rows * q] = (z + mirror) * 0.5;
+                out[2 * pair + 1 + rows * q] = (z - mirror) * Complex64::new(0.0, -0.5);
+            }
+        }
+    }
+
+    /// The inverse of [`Self::forward_x`] (unnormalized): `spectrum` (`j + rows * q`, every x
+    /// wavenumber) into the `rows` real rows of `target`, stored or added.
+    fn inverse_x(&self, spectrum: &[Complex64], rows: usize, packed: &mut [Complex64], target: &mut [f64], how: Store, scratch: &mut [Complex64]) {
+        let (nx, half_x) = (self.nx, self.half_x);
+        for pair in 0..rows / 2 {
+            let packed = &mut packed[pair * nx..][..nx];
+            let a = |q: usize| spectrum[2 * pair + rows * q];
+            let b = |q: usize| spectrum[2 * pair + 1 + rows * q];
+            for (q, value) in packed.iter_mut().enumerate() {
+                let (aq, bq) = if q < half_x {
+                    (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
+                } else {
+                    (a(nx - q).conj(), b(nx - q).conj())
+                };
+                *value = aq + Complex64::new(-bq.im, bq.re);
+            }
+        }
+        self.fft_x_inverse.process(packed, scratch);
+        for pair in 0..rows / 2 {
+            let packed = &packed[pair * nx..][..nx];
+            let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
+            let row_b = &mut rest[..nx];
+            match how {
+                Store::Overwrite => {
+                    for ((a, b), value) in row_a.iter_mut().zip(row_b.iter_mut()).zip(packed) {
+                        *a = value.re;
+                        *b = value.im;
                     }
                 }
-                fft_x.process(rows, scratch);
-                for pair in 0..ny / 2 {
-                    let packed = &rows[pair * nx..][..nx];
-                    for q in 0..half_x {
-                        let z = packed[q];
-                        let mirror = packed[(nx - q) % nx].conj();
-                        out[2 * pair + ny * q] = (z + mirror) * 0.5;
-                        out[2 * pair + 1 + ny * q] = (z - mirror) * Complex64::new(0.0, -0.5);
+                Store::Add => {
+                    for ((a, b), value) in row_a.iter_mut().zip(row_b.iter_mut()).zip(packed) {
+                        *a += value.re;
+                        *b += value.im;
                     }
                 }
-                fft_y.process(out, scratch);
+            }
+        }
+    }
+
+    /// The pieces of one y transpose among the ranks of this rank's layer, strip by strip: its
+    /// x wavenumbers, its rows, and the complex values per plane that this rank sends it (`x`
+    /// side: its wavenumbers of this rank's rows) and receives from it (`y` side: this rank's
+    /// wavenumbers of its rows).
+    fn strips(&self) -> Vec<Strip> {
+        let (rows, own_wavenumbers) = (self.rows(), self.own_wavenumbers().len());
+        (0..self.pencils.layout.along_y)
+            .map(|strip| {
+                let (wavenumbers, strip_rows) = (self.wavenumbers_of(strip), self.pencils.strip_rows(strip));
+                let rank = self.pencils.rank_at(self.pencils.layer(), strip);
+                let (x_side, y_side) = (wavenumbers.len() * rows, own_wavenumbers * strip_rows.len());
+                Strip { rank, wavenumbers, rows: strip_rows, x_side, y_side }
             })
+            .collect()
+    }
+
+    /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
+    /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. With
+    /// every row on this rank (one rank, slabs) both happen in one pass per plane; otherwise the
+    /// x transforms of this rank's rows go to the ranks of its layer by x wavenumber (one
+    /// all-to-all) before the y transforms.
+    pub fn forward_xy(&self, field: &Field, spectrum: &mut Spectrum, buffers: &mut TransposeBuffers) {
+        let (nx, ny, half_x, rows) = (self.nx, self.ny, self.half_x, self.rows());
+        let plane_len = nx * rows;
+        let scratch_len = scratch_len(&[&self.fft_x_forward, &self.fft_y_forward]);
+        debug_assert_eq!(field.shape, [nx, rows, spectrum.planes]);
+        let source = |plane: usize| &field.data[plane * plane_len..][..plane_len];
+        if self.pencils.layout.along_y == 1 {
+            spectrum.data.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
+                with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
+                    self.forward_x(source(plane), rows, packed, out, scratch);
+                    self.fft_y_forward.process(out, scratch);
+                })
+            });
+            return;
+        }
+        let strips = self.strips();
+        let planes = spectrum.planes;
+        let x_sides: Vec<usize> = strips.iter().map(|strip| strip.x_side).collect();
+        buffers.send.resize(planes * x_sides.iter().sum::<usize>(), Complex64::default());
+        pieces_per_plane(&mut buffers.send, planes, &x_sides).into_par_iter().enumerate().for_each(
+            |(plane, mut pieces)| {
+                with_buffers(plane_len / 2 + half_x * rows, scratch_len, |buffer, scratch| {
+                    let (packed, out) = buffer.split_at_mut(plane_len / 2);
+                    self.forward_x(source(plane), rows, packed, out, scratch);
+                    for (piece, strip) in pieces.iter_mut().zip(&strips) {
+                        piece.copy_from_slice(&out[strip.wavenumbers.start * rows..strip.wavenumbers.end * rows]);
+                    }
+                })
+            },
+        );
+        let y_sides: Vec<usize> = strips.iter().map(|strip| strip.y_side).collect();
+        buffers.receive.resize(planes * y_sides.iter().sum::<usize>(), Complex64::default());
+        let send = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.x_side)));
+        let receive = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.y_side)));
+        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+        let received = &buffers.receive;
+        let wavenumbers = self.own_wavenumbers().len();
+        spectrum.data.par_chunks_mut(wavenumbers * ny).enumerate().for_each(|(plane, out)| {
+            for (strip, start) in strips.iter().zip(piece_starts(planes, &y_sides, plane)) {
+                let (length, piece) = (strip.rows.len(), &received[start..][..strip.y_side]);
+                for (line, values) in out.chunks_exact_mut(ny).zip(piece.chunks_exact(length)) {
+                    line[strip.rows.clone()].copy_from_slice(values);
+                }
+            }
+            with_buffers(0, scratch_len, |_, scratch| self.fft_y_forward.process(out, scratch));
         });
     }
 
     /// Inverse of `forward_xy` (without the normalization, which the z stage applies), the
     /// result stored into or added to `field`. The spectrum is left as scratch.
-    pub fn inverse_xy(&self, spectrum: &mut Spectrum, field: &mut Field, how: Store) {
-        let (nx, ny, half_x) = (self.nx, self.ny, self.half_x);
-        let (fft_x, fft_y) = (&self.fft_x_inverse, &self.fft_y_inverse);
-        let plane_len = nx * ny;
-        let scratch_len = scratch_len(&[fft_x, fft_y]);
-        debug_assert_eq!(field.shape, [nx, ny, spectrum.planes]);
-        field.data.par_chunks_mut(plane_len).zip(spectrum.data.par_chunks_mut(half_x * ny)).for_each(
-            |(target, spectrum)| {
-                with_buffers(plane_len / 2, scratch_len, |rows, scratch| {
-                    fft_y.process(spectrum, scratch);
-                    for pair in 0..ny / 2 {
-                        let packed = &mut rows[pair * nx..][..nx];
-                        let a = |q: usize| spectrum[2 * pair + ny * q];
-                        let b = |q: usize| spectrum[2 * pair + 1 + ny * q];
-                        for (q, value) in packed.iter_mut().enumerate() {
-                            let (aq, bq) = if q < half_x {
-                                (hermitian_real_edge(a(q), q, nx), hermitian_real_edge(b(q), q, nx))
-                            } else {
-                                (a(nx - q).conj(), b(nx - q).conj())
-                            };
-                            *value = aq + Complex64::new(-bq.im, bq.re);
-                        }
-                    }
-                    fft_x.process(rows, scratch);
-                    for pair in 0..ny / 2 {
-                        let packed = &rows[pair * nx..][..nx];
-                        let (row_a, rest) = target[2 * pair * nx..].split_at_mut(nx);
-                        let row_b = &mut rest[..nx];
-                        match how {
-                            Store::Overwrite => {
-                                for ((a, b), value) in row_a.iter_mut().zip(row_b.iter_mut()).zip(packed) {
-                                    *a = value.re;
-                                    *b = value.im;
-                                }
-                            }
-                            Store::Add => {
-                                for ((a, b), value) in row_a.iter_mut().zip(row_b.iter_mut()).zip(packed) {
-                                    *a += value.re;
-                                    *b += value.im;
-                                }
-                            }
-                        }
-                    }
-                })
-            },
-        );
+    pub fn inverse_xy(&self, spectrum: &mut Spectrum, field: &mut Field, how: Store, buffers: &mut TransposeBuffers) {
+        let (nx, ny, half_x, rows) = (self.nx, self.ny, self.half_x, self.rows());
+        let plane_len = nx * rows;
+        let scratch_len = scratch_len(&[&self.fft_x_inverse, &self.fft_y_inverse]);
+        debug_assert_eq!(field.shape, [nx, rows, spectrum.planes]);
+        if self.pencils.layout.along_y == 1 {
+            field.data.par_chunks_mut(plane_len).zip(spectrum.data.par_chunks_mut(half_x * ny)).for_each(
+                |(target, spectrum)| {
+                    with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
+                        self.fft_y_inverse.process(spectrum, scratch);
+                        self.inverse_x(spectrum, rows, packed, target, how, scratch);
+                    })
+                },
+            );
+            return;
+        }
+        let strips = self.strips();
+        let planes = spectrum.planes;
+        let y_sides: Vec<usize> = strips.iter().map(|strip| strip.y_side).collect();
+        buffers.send.resize(planes * y_sides.iter().sum::<usize>(), Complex64::default());
+        let wavenumbers = self.own_wavenumbers().len();
+        let per_plane = pieces_per_plane(&mut buffers.send, planes, &y_sides);
+        spectrum.data.par_chunks_mut(wavenumbers * ny).zip(per_plane).for_each(|(plane, mut pieces)| {
+            with_buffers(0, scratch_len, |_, scratch| self.fft_y_inverse.process(plane, scratch));
+            for (piece, strip) in pieces.iter_mut().zip(&strips) {
+                for (values, line) in piece.chunks_exact_mut(strip.rows.len()).zip(plane.chunks_exact(ny)) {
+                    values.copy_from_slice(&line[strip.rows.clone()]);
+                }
+            }
+        });
+        let x_sides: Vec<usize> = strips.iter().map(|strip| strip.x_side).collect();
+        buffers.receive.resize(planes * x_sides.iter().sum::<usize>(), Complex64::default());
+        let send = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.y_side)));
+        let receive = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.x_side)));
+        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+        let received = &buffers.receive;
+        field.data.par_chunks_mut(plane_len).enumerate().for_each(|(plane, target)| {
+            with_buffers(plane_len / 2 + half_x * rows, scratch_len, |buffer, scratch| {
+                let (packed, spectrum) = buffer.split_at_mut(plane_len / 2);
+                for (strip, start) in strips.iter().zip(piece_starts(planes, &x_sides, plane)) {
+                    let range = strip.wavenumbers.start * rows..strip.wavenumbers.end * rows;
+                    spectrum[range].copy_from_slice(&received[start..][..strip.x_side]);
+                }
+                self.inverse_x(spectrum, rows, packed, target, how, scratch);
+            })
+        });
     }
 
     /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
@@ -327,13 +482,54 @@ pub(super) struct Spectrum {
     pub data: Vec<Complex64>,
 }
 
-/// Per rank of a transpose: its z-lines, and the values exchanged with it (f64 counts).
+/// One z transpose: per layer of the strip its z-lines, and per world rank the values
+/// exchanged with it (f64 counts, zero outside the strip).
 struct TransposePieces {
-    lines_of: Vec<std::ops::Range<usize>>,
+    lines_of: Vec<Range<usize>>,
     /// This rank's planes of that rank's lines.
     of_own_planes: Vec<usize>,
     /// That rank's planes of this rank's lines.
     of_own_lines: Vec<usize>,
+}
+
+/// One rank of this rank's layer in a y transpose ([`Transforms::strips`]).
+struct Strip {
+    rank: usize,
+    wavenumbers: Range<usize>,
+    rows: Range<usize>,
+    /// Complex values per plane of its wavenumbers of this rank's rows.
+    x_side: usize,
+    /// Complex values per plane of this rank's wavenumbers of its rows.
+    y_side: usize,
+}
+
+/// `buffer` holds, rank after rank of a transpose, `planes` pieces of `lengths[r]` values each:
+/// per plane, its piece of every rank, so that planes are packed in parallel.
+fn pieces_per_plane<'a>(buffer: &'a mut [Complex64], planes: usize, lengths: &[usize]) -> Vec<Vec<&'a mut [Complex64]>> {
+    let mut per_plane: Vec<Vec<&mut [Complex64]>> = (0..planes).map(|_| Vec::with_capacity(lengths.len())).collect();
+    let mut rest = buffer;
+    for &length in lengths {
+        let (pieces, tail) = rest.split_at_mut(planes * length);
+        rest = tail;
+        if length > 0 {
+            for (plane, piece) in per_plane.iter_mut().zip(pieces.chunks_exact_mut(length)) {
+                plane.push(piece);
+            }
+        } else {
+            per_plane.iter_mut().for_each(|plane| plane.push(&mut []));
+        }
+    }
+    per_plane
+}
+
+/// Where plane `plane`'s piece of each rank starts in a buffer laid out as
+/// [`pieces_per_plane`]'s.
+fn piece_starts(planes: usize, lengths: &[usize], plane: usize) -> impl Iterator<Item = usize> + '_ {
+    lengths.iter().scan(0, move |before, &length| {
+        let start = *before + plane * length;
+        *before += planes * length;
+        Some(start)
+    })
 }
 
 /// This rank's z-lines of one unknown, every plane: `line + lines * plane`, line counted from
