@@ -1,14 +1,17 @@
-//! Issue 14: a run split into z slabs over MPI ranks (`mpirun -n P squirm run`) is the run of
-//! one process bit for bit. For fluid runs with periodic, wall and far-field z, and for the
-//! regression cases with bodies (squirmers, obstacles, collisions) in the explicit and the
-//! implicit coupling, on P = 1 to 4, the last checkpoint's state hash (as `squirm hash` prints it) and the log's
-//! payload hash are those of the library's one-rank simulation, the threaded code path of the
-//! binary without MPI (for the regression cases also the golden hashes of
-//! `runs/regression/golden.json`); a checkpoint written on 3 ranks, with or without bodies,
-//! resumes on 2, and on one process, to the straight run's state; SIGTERM to `mpirun`, or to
-//! one rank alone, stops every rank after the same step with a checkpoint that verifies and
-//! resumes (on 3 ranks) to the straight run's state; a split that does not fit is refused
-//! with one `error:` line and exit 2.
+//! Issue 14: a run split over MPI ranks (`mpirun -n P squirm run`), in z slabs or in pencils
+//! (`--ranks-grid P1xP2`: P1 ranks along z, P2 along y), is the run of one process bit for bit.
+//! For fluid runs with periodic, wall and far-field z, and for the regression cases with bodies
+//! (squirmers, obstacles, collisions) in the explicit and the implicit coupling, on P = 1 to 4
+//! in slabs and on the pencils 1x2, 2x2, 1x3 and 1x4, the last checkpoint's state hash (as
+//! `squirm hash` prints it) and the log's payload hash are those of the library's one-rank
+//! simulation, the threaded code path of the binary without MPI (for the regression cases also
+//! the golden hashes of `runs/regression/golden.json`); a checkpoint written on 3 ranks, with
+//! or without bodies, resumes on 2, and on one process, and one written on 2x2 pencils resumes
+//! on 3 slabs and on one process, to the straight run's state; SIGTERM to `mpirun`, or to one
+//! rank alone, stops every rank after the same step with a checkpoint that verifies and resumes
+//! (on 3 ranks) to the straight run's state; a split that does not fit (pencils thinner than
+//! the halo, more ranks than x wavenumbers, a layout that is not the rank count, a malformed
+//! `--ranks-grid`) is refused with one `error:` line and exit 2.
 //!
 //! Built only with `--features mpi` (`.ci/run`); runs the real `mpirun` (Open MPI),
 //! oversubscribed, with one worker thread per rank.
@@ -83,10 +86,23 @@ fn payload_hash(run: &Path) -> String {
     PayloadHash::of_log(&read_run_log(run).expect("the log reads back")).to_hex().to_string()
 }
 
+/// Slabs on 1 to 4 ranks, the layout each rank count picks (`--ranks-grid` not given).
+const SLABS: [(usize, Option<&str>); 4] = [(1, None), (2, None), (3, None), (4, None)];
+
+/// Pencils split along y, or along y and z, with even and uneven shares of the rows.
+const PENCILS: [(usize, Option<&str>); 4] = [(2, Some("1x2")), (4, Some("2x2")), (3, Some("1x3")), (4, Some("1x4"))];
+
 #[test]
 fn fluid_runs_on_1_to_4_ranks_match_one_process() {
     for (name, overrides) in CASES {
-        assert_runs_on_1_to_4_ranks_match_one_process(name, CASE, overrides, name == "periodic");
+        assert_runs_match_one_process(name, CASE, overrides, name == "periodic", &SLABS);
+    }
+}
+
+#[test]
+fn fluid_runs_on_pencils_match_one_process() {
+    for (name, overrides) in CASES {
+        assert_runs_match_one_process(name, CASE, overrides, name == "periodic", &PENCILS);
     }
 }
 
@@ -122,14 +138,58 @@ const IMPLICIT_CASES: [(&str, &str, &[&str], bool); 2] = [
 #[test]
 fn runs_with_bodies_on_1_to_4_ranks_match_one_process() {
     for (name, case, overrides, golden) in BODY_CASES {
-        assert_runs_on_1_to_4_ranks_match_one_process(name, case, overrides, golden);
+        assert_runs_match_one_process(name, case, overrides, golden, &SLABS);
     }
 }
 
-/// `case` with `overrides` run by `mpirun` on 1 to 4 ranks ends on the state hash and log
-/// payload hash of the library's one-rank simulation (and, if `golden`, those of
-/// `runs/regression/golden.json`, which the binary without MPI is held to).
-fn assert_runs_on_1_to_4_ranks_match_one_process(name: &str, case: &str, overrides: &[&str], golden: bool) {
+/// The regression cases with bodies on pencils (each point's value computed by the rank of its
+/// stencil's first row and plane, reading the kernel's halo rows, planes and the corner between
+/// them); and a squirmer across both seams of a periodic box, on the rank holding row 0 and
+/// plane 0, whose stencils reach the last strip's rows and the last layer's planes.
+const PENCIL_BODY_CASES: [(&str, &str, &[&str], bool, &[(usize, Option<&str>)]); 4] = [
+    ("monolayer_wedge_pencils", "runs/regression/monolayer_wedge.toml", &[], true, &[(4, Some("2x2")), (3, Some("1x3"))]),
+    ("free_3d_far_field_pencils", "runs/regression/free_3d_far_field.toml", &[], true, &[(4, Some("2x2")), (4, Some("1x4"))]),
+    (
+        "free_3d_across_both_seams",
+        "runs/regression/free_3d_far_field.toml",
+        &["domain.boundary=[\"periodic\",\"periodic\",\"periodic\"]", "squirmers.list.0.position=[2.5,0.3,0.3]"],
+        false,
+        &[(4, Some("2x2"))],
+    ),
+    (
+        "monolayer_wedge_implicit_pencils",
+        "runs/regression/monolayer_wedge.toml",
+        &["forcing.coupling=\"implicit\""],
+        true,
+        &[(4, Some("2x2"))],
+    ),
+];
+
+#[test]
+fn runs_with_bodies_on_pencils_match_one_process() {
+    for (name, case, overrides, golden, layouts) in PENCIL_BODY_CASES {
+        assert_runs_match_one_process(name, case, overrides, golden, layouts);
+    }
+}
+
+/// `--ranks-grid LAYOUT` after `args`, if a layout is given.
+fn with_layout<'a>(mut args: Vec<&'a str>, layout: Option<&'a str>) -> Vec<&'a str> {
+    if let Some(layout) = layout {
+        args.extend(["--ranks-grid", layout]);
+    }
+    args
+}
+
+/// `case` with `overrides` run by `mpirun` on each of `layouts` (ranks and `--ranks-grid`)
+/// ends on the state hash and log payload hash of the library's one-rank simulation (and, if
+/// `golden`, those of `runs/regression/golden.json`, which the binary without MPI is held to).
+fn assert_runs_match_one_process(
+    name: &str,
+    case: &str,
+    overrides: &[&str],
+    golden: bool,
+    layouts: &[(usize, Option<&str>)],
+) {
     let config = load_case(case, overrides);
     let mut simulation = Simulation::new(&config).unwrap();
     let mut payloads = PayloadHash::new();
@@ -139,56 +199,74 @@ fn assert_runs_on_1_to_4_ranks_match_one_process(name: &str, case: &str, overrid
         let golden = std::fs::read_to_string(common::repo_path("runs/regression/golden.json")).unwrap();
         assert!(golden.contains(&expected_state) && golden.contains(&expected_payload), "{name}: golden hashes");
     }
-    for ranks in 1..=4 {
-        let out = scratch("split_runs", &format!("{name}-{ranks}"));
+    for &(ranks, layout) in layouts {
+        let split = layout.map_or(format!("{ranks} ranks"), |layout| format!("{layout} ranks"));
+        let out = scratch("split_runs", &format!("{name}-{}", layout.unwrap_or(&ranks.to_string())));
         let case = common::repo_path(case);
         let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides);
-        let run = mpirun(ranks, &args);
-        assert!(run.status.success(), "{name} on {ranks} ranks: {}", stderr(&run));
-        assert_eq!(state_hash(&out), expected_state, "{name} on {ranks} ranks: state hash");
-        assert_eq!(payload_hash(&out), expected_payload, "{name} on {ranks} ranks: log payload hash");
+        let run = mpirun(ranks, &with_layout(args, layout));
+        assert!(run.status.success(), "{name} on {split}: {}", stderr(&run));
+        assert_eq!(state_hash(&out), expected_state, "{name} on {split}: state hash");
+        assert_eq!(payload_hash(&out), expected_payload, "{name} on {split}: log payload hash");
     }
 }
 
 #[test]
 fn runs_with_bodies_in_the_implicit_coupling_on_1_to_4_ranks_match_one_process() {
     for (name, case, overrides, golden) in IMPLICIT_CASES {
-        assert_runs_on_1_to_4_ranks_match_one_process(name, case, overrides, golden);
+        assert_runs_match_one_process(name, case, overrides, golden, &SLABS);
     }
 }
+
+/// Where a checkpoint is written (ranks and layout), and where it is resumed (`None`: the
+/// binary on one process, without `mpirun`).
+type Moves = ((usize, Option<&'static str>), [(&'static str, Option<(usize, Option<&'static str>)>); 2]);
+
+/// Written on 3 slabs, resumed on 2 and on one process.
+const FROM_3_SLABS: Moves = ((3, None), [("on-2-ranks", Some((2, None))), ("on-one-process", None)]);
+
+/// Written on 2x2 pencils, resumed on 3 slabs and on one process.
+const FROM_2X2_PENCILS: Moves =
+    ((4, Some("2x2")), [("from-2x2-on-3x1", Some((3, Some("3x1")))), ("from-2x2-on-one-process", None)]);
 
 #[test]
 fn a_checkpoint_of_3_ranks_resumes_on_2_and_on_one_process() {
     let (_, overrides) = CASES[1];
-    assert_checkpoint_of_3_ranks_resumes("fluid", CASE, overrides);
+    assert_checkpoint_resumes("fluid", CASE, overrides, FROM_3_SLABS);
+}
+
+#[test]
+fn a_checkpoint_of_2x2_pencils_with_bodies_resumes_on_3_slabs_and_on_one_process() {
+    assert_checkpoint_resumes("bodies", "runs/regression/monolayer_wedge.toml", &[], FROM_2X2_PENCILS);
 }
 
 #[test]
 fn a_checkpoint_of_3_ranks_with_bodies_resumes_on_2_and_on_one_process() {
-    assert_checkpoint_of_3_ranks_resumes("bodies", "runs/regression/monolayer_wedge.toml", &[]);
+    assert_checkpoint_resumes("bodies", "runs/regression/monolayer_wedge.toml", &[], FROM_3_SLABS);
     // The implicit coupling resumes with lambda from the checkpoint and re-measures its point
     // responses on every rank.
     let implicit = ["forcing.coupling=\"implicit\""];
-    assert_checkpoint_of_3_ranks_resumes("implicit", "runs/regression/monolayer_wedge.toml", &implicit);
+    assert_checkpoint_resumes("implicit", "runs/regression/monolayer_wedge.toml", &implicit, FROM_3_SLABS);
 }
 
-/// `case` run for 11 steps on 3 ranks (a checkpoint at step 10 and at the end), then resumed on
-/// 2 ranks, and on one process, to its end: the straight run's state.
-fn assert_checkpoint_of_3_ranks_resumes(name: &str, case: &str, overrides: &[&str]) {
+/// `case` run for 11 steps where `moves` says (a checkpoint at step 10 and at the end), then
+/// resumed where it says, to its end: the straight run's state.
+fn assert_checkpoint_resumes(name: &str, case: &str, overrides: &[&str], moves: Moves) {
+    let ((first_ranks, first_layout), resumes) = moves;
     let config = load_case(case, overrides);
     let mut simulation = Simulation::new(&config).unwrap();
     let straight = run_and_hash(&mut simulation, config.time.steps, &mut PayloadHash::new());
     let remaining = (config.time.steps - 11).to_string();
     let case = common::repo_path(case);
-    for (resumed, resume_on) in [("on-2-ranks", Some(2)), ("on-one-process", None)] {
+    for (resumed, resume_on) in resumes {
         let out = scratch("split_runs", &format!("resume-{name}-{resumed}"));
         let out_text = out.to_str().unwrap();
         let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out_text, "--steps", "11"], overrides);
-        let first = mpirun(3, &args);
-        assert!(first.status.success(), "{name}: first half on 3 ranks: {}", stderr(&first));
-        let resume_args = ["resume", out_text, "--steps", &remaining];
+        let first = mpirun(first_ranks, &with_layout(args, first_layout));
+        assert!(first.status.success(), "{name}: first half on {first_ranks} ranks: {}", stderr(&first));
+        let resume_args = vec!["resume", out_text, "--steps", &remaining];
         let second = match resume_on {
-            Some(ranks) => mpirun(ranks, &resume_args),
+            Some((ranks, layout)) => mpirun(ranks, &with_layout(resume_args, layout)),
             None => squirm(&[&resume_args[..], &["--quiet"]].concat()),
         };
         assert!(second.status.success(), "{name}: resume {resumed}: {}", stderr(&second));
@@ -260,21 +338,45 @@ fn stop_and_resume(whom: Signalled) {
 #[test]
 fn a_split_thinner_than_the_halo_is_refused() {
     let thin = ["domain.cells=[32,32,6]", "domain.length=[6.283185307179586,6.283185307179586,1.1780972450961724]"];
-    assert_refused_on_4_ranks("thin", CASE, &thin, &["domain.cells", "6 z planes"]);
+    assert_refused_on_4_ranks("thin", CASE, &thin, Some("4x1"), &["domain.cells", "6 z planes", "at most 3 ranks"]);
+    let narrow = ["domain.cells=[32,6,8]", "domain.length=[6.283185307179586,1.1780972450961724,1.5707963267948966]"];
+    assert_refused_on_4_ranks("narrow", CASE, &narrow, Some("1x4"), &["domain.cells", "6 y rows", "at most 3 ranks"]);
 }
 
-/// `squirm run CASE` with `overrides` on 4 ranks: exit 2, one `error:` line (rank 0's) naming
-/// every one of `needles`, nothing written.
-fn assert_refused_on_4_ranks(name: &str, case: &str, overrides: &[&str], needles: &[&str]) {
+#[test]
+fn more_ranks_along_y_than_x_wavenumbers_are_refused() {
+    let short = ["domain.cells=[4,32,8]", "domain.length=[0.7853981633974483,6.283185307179586,1.5707963267948966]"];
+    assert_refused_on_4_ranks("short", CASE, &short, Some("1x4"), &["domain.cells", "3 x wavenumbers"]);
+}
+
+#[test]
+fn a_layout_that_is_not_the_rank_count_or_malformed_is_refused() {
+    assert_refused_on_4_ranks("layout", CASE, &[], Some("2x3"), &["--ranks-grid", "2x3 is 6 ranks", "has 4"]);
+    assert_refused_on_4_ranks("malformed", CASE, &[], Some("2by2"), &["--ranks-grid", "'2by2' is not P1xP2"]);
+    let out = scratch("split_runs", "refused-one-process");
+    let case = common::repo_path(CASE);
+    let run = squirm(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ranks-grid", "2x1"]);
+    assert_one_error_line(&run, &["--ranks-grid", "2x1 is 2 ranks, the job has 1"]);
+    assert!(!out.join("run.toml").exists(), "nothing written");
+}
+
+/// `squirm run CASE` with `overrides` (and `--ranks-grid LAYOUT`) on 4 ranks: exit 2, one
+/// `error:` line (rank 0's) naming every one of `needles`, nothing written.
+fn assert_refused_on_4_ranks(name: &str, case: &str, overrides: &[&str], layout: Option<&str>, needles: &[&str]) {
     let out = scratch("split_runs", &format!("refused-{name}"));
     let case = common::repo_path(case);
-    let run =
-        mpirun(4, &with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides));
-    let text = stderr(&run);
+    let args = with_overrides(vec!["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()], overrides);
+    let run = mpirun(4, &with_layout(args, layout));
+    assert_one_error_line(&run, needles);
+    assert!(!out.join("run.toml").exists(), "nothing written");
+}
+
+/// Exit 2, one `error:` line naming every one of `needles`, no panic.
+fn assert_one_error_line(run: &Output, needles: &[&str]) {
+    let text = stderr(run);
     assert_eq!(run.status.code(), Some(2), "{text}");
     let errors: Vec<&str> = text.lines().filter(|line| line.starts_with("error:")).collect();
     assert_eq!(errors.len(), 1, "one error line, from rank 0: {text}");
     assert!(needles.iter().all(|needle| errors[0].contains(needle)), "{needles:?} named: {text}");
     assert!(!text.contains("panicked") && !text.contains("internal error"), "{text}");
-    assert!(!out.join("run.toml").exists(), "nothing written");
 }
