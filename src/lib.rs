@@ -6,7 +6,7 @@
 //! transposes), `fluid` (Eqs. 16-20), `particles` (squirmers, collocation points, delta function,
 //! direct forcing, Eqs. 1-3 and 21-29), `coupling` (the implicit particle-fluid coupling),
 //! `collisions` (Eq. 4), `rigid_motion` (Eqs. 25-26 and 29 over the collision sub-steps),
-//! `reduce` (fixed-order reductions), `ranks` (the MPI processes of a run split into slabs), `simulation` (state, workspace, the step
+//! `reduce` (fixed-order reductions), `ranks` (the MPI processes of a run split into pencils), `simulation` (state, workspace, the step
 //! and the run loop), `log` (MCAP), `checkpoint`, `export` (VTK files for ParaView), `replay`
 //! (the statistics of Sec. III), `diff` (where two runs part), `config` and `cli`; `random` is
 //! the seeded generator of the random placement.

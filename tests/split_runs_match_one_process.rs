@@ -86,11 +86,14 @@ fn payload_hash(run: &Path) -> String {
     PayloadHash::of_log(&read_run_log(run).expect("the log reads back")).to_hex().to_string()
 }
 
+/// Where a run goes: the ranks `mpirun` starts and the `--ranks-grid` it is given, if any.
+type Layout = (usize, Option<&'static str>);
+
 /// Slabs on 1 to 4 ranks, the layout each rank count picks (`--ranks-grid` not given).
-const SLABS: [(usize, Option<&str>); 4] = [(1, None), (2, None), (3, None), (4, None)];
+const SLABS: [Layout; 4] = [(1, None), (2, None), (3, None), (4, None)];
 
 /// Pencils split along y, or along y and z, with even and uneven shares of the rows.
-const PENCILS: [(usize, Option<&str>); 4] = [(2, Some("1x2")), (4, Some("2x2")), (3, Some("1x3")), (4, Some("1x4"))];
+const PENCILS: [Layout; 4] = [(2, Some("1x2")), (4, Some("2x2")), (3, Some("1x3")), (4, Some("1x4"))];
 
 #[test]
 fn fluid_runs_on_1_to_4_ranks_match_one_process() {
@@ -142,13 +145,29 @@ fn runs_with_bodies_on_1_to_4_ranks_match_one_process() {
     }
 }
 
+/// A case of `PENCIL_BODY_CASES`: name, configuration, overrides, whether the golden hashes hold
+/// it, and its layouts.
+type PencilCase = (&'static str, &'static str, &'static [&'static str], bool, &'static [Layout]);
+
 /// The regression cases with bodies on pencils (each point's value computed by the rank of its
 /// stencil's first row and plane, reading the kernel's halo rows, planes and the corner between
 /// them); and a squirmer across both seams of a periodic box, on the rank holding row 0 and
 /// plane 0, whose stencils reach the last strip's rows and the last layer's planes.
-const PENCIL_BODY_CASES: [(&str, &str, &[&str], bool, &[(usize, Option<&str>)]); 4] = [
-    ("monolayer_wedge_pencils", "runs/regression/monolayer_wedge.toml", &[], true, &[(4, Some("2x2")), (3, Some("1x3"))]),
-    ("free_3d_far_field_pencils", "runs/regression/free_3d_far_field.toml", &[], true, &[(4, Some("2x2")), (4, Some("1x4"))]),
+const PENCIL_BODY_CASES: [PencilCase; 4] = [
+    (
+        "monolayer_wedge_pencils",
+        "runs/regression/monolayer_wedge.toml",
+        &[],
+        true,
+        &[(4, Some("2x2")), (3, Some("1x3"))],
+    ),
+    (
+        "free_3d_far_field_pencils",
+        "runs/regression/free_3d_far_field.toml",
+        &[],
+        true,
+        &[(4, Some("2x2")), (4, Some("1x4"))],
+    ),
     (
         "free_3d_across_both_seams",
         "runs/regression/free_3d_far_field.toml",
@@ -183,13 +202,7 @@ fn with_layout<'a>(mut args: Vec<&'a str>, layout: Option<&'a str>) -> Vec<&'a s
 /// `case` with `overrides` run by `mpirun` on each of `layouts` (ranks and `--ranks-grid`)
 /// ends on the state hash and log payload hash of the library's one-rank simulation (and, if
 /// `golden`, those of `runs/regression/golden.json`, which the binary without MPI is held to).
-fn assert_runs_match_one_process(
-    name: &str,
-    case: &str,
-    overrides: &[&str],
-    golden: bool,
-    layouts: &[(usize, Option<&str>)],
-) {
+fn assert_runs_match_one_process(name: &str, case: &str, overrides: &[&str], golden: bool, layouts: &[Layout]) {
     let config = load_case(case, overrides);
     let mut simulation = Simulation::new(&config).unwrap();
     let mut payloads = PayloadHash::new();
@@ -220,7 +233,7 @@ fn runs_with_bodies_in_the_implicit_coupling_on_1_to_4_ranks_match_one_process()
 
 /// Where a checkpoint is written (ranks and layout), and where it is resumed (`None`: the
 /// binary on one process, without `mpirun`).
-type Moves = ((usize, Option<&'static str>), [(&'static str, Option<(usize, Option<&'static str>)>); 2]);
+type Moves = (Layout, [(&'static str, Option<Layout>); 2]);
 
 /// Written on 3 slabs, resumed on 2 and on one process.
 const FROM_3_SLABS: Moves = ((3, None), [("on-2-ranks", Some((2, None))), ("on-one-process", None)]);

@@ -17,8 +17,8 @@ use std::sync::atomic::AtomicBool;
 
 use crate::checkpoint;
 use crate::config::{Config, ConfigError, QUICKSTART_TOML};
-use crate::log::{ChannelSequences, segment_paths};
 use crate::grid::RanksGrid;
+use crate::log::{ChannelSequences, segment_paths};
 use crate::ranks::Ranks;
 use crate::simulation::outputs::OutputSchedule;
 use crate::simulation::serialize::restore;

@@ -104,7 +104,7 @@ impl Pencils {
             )),
             Some(layout) => of(layout).fits(cells).map(|()| of(layout)),
             None => {
-                let layouts = (1..=size).rev().filter(|along_z| size % along_z == 0);
+                let layouts = (1..=size).rev().filter(|along_z| size.is_multiple_of(*along_z));
                 let mut candidates = layouts.map(|along_z| of(RanksGrid { along_z, along_y: size / along_z }));
                 match candidates.clone().find(|pencils| pencils.fits(cells).is_ok()) {
                     Some(pencils) => Ok(pencils),

@@ -1,7 +1,8 @@
 //! The processes (ranks) one run is spread over, and the few exchanges the domain split needs:
-//! a neighbour exchange (the halo planes of `grid`), an all-to-all (the transposes of
-//! `spectral`), a gather to rank 0 (outputs), a gather to every rank (values at collocation
-//! points) and the agreement on exact values (maxima, flags).
+//! a neighbour exchange (the halo rows and planes of `grid`), an all-to-all (the transposes of
+//! `spectral`, each among the ranks of one z layer or one y strip of the pencils: the others'
+//! pieces are empty), a gather to rank 0 (outputs), a gather to every rank (values at
+//! collocation points) and the agreement on exact values (maxima, flags).
 //!
 //! The threaded build has one rank and every exchange is a copy; with the cargo feature `mpi`
 //! and `mpirun -n P`, each is one MPI call on `MPI_COMM_WORLD`. No floating-point sum ever
@@ -47,7 +48,8 @@ impl Ranks {
         self.rank == 0
     }
 
-    /// Send `outgoing` to rank `to` while receiving `incoming` from rank `from` (a halo plane).
+    /// Send `outgoing` to rank `to` while receiving `incoming` from rank `from` (halo rows or
+    /// planes).
     pub fn exchange(&self, to: usize, outgoing: &[f64], from: usize, incoming: &mut [f64]) {
         if to == self.rank && from == self.rank {
             incoming.copy_from_slice(outgoing);

@@ -210,7 +210,13 @@ impl SpectralSolver {
         let transforms = Transforms::new(grid, kernel);
         let spectrum = transforms.spectrum(grid.shape(location)[2]);
         let lines = transforms.line_spectrum(grid.whole_shape(location)[2]);
-        Self { operator: z_operator(grid, unknown), transforms, spectrum, lines, transpose_buffers: TransposeBuffers::default() }
+        Self {
+            operator: z_operator(grid, unknown),
+            transforms,
+            spectrum,
+            lines,
+            transpose_buffers: TransposeBuffers::default(),
+        }
     }
 
     /// Overwrite `field` (the right-hand side) with the solution.

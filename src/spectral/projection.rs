@@ -13,7 +13,7 @@
 use rustfft::num_complex::Complex64;
 
 use super::line_fft::FftKernel;
-use super::transforms::{LineSpectrum, Spectrum, Store, TransposeBuffers, Transforms};
+use super::transforms::{LineSpectrum, Spectrum, Store, Transforms, TransposeBuffers};
 use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location, VELOCITY_LOCATIONS};

@@ -245,7 +245,14 @@ impl Transforms {
     /// The x transforms of one plane of `rows` real rows (`source`) into `out`, stored y-line by
     /// y-line for every x wavenumber (`j + rows * q`): two real rows packed into one complex
     /// line, one batched call.
-    fn forward_x(&self, source: &[f64], rows: usize, packed: &mut [Complex64], out: &mut [Complex64], scratch: &mut [Complex64]) {
+    fn forward_x(
+        &self,
+        source: &[f64],
+        rows: usize,
+        packed: &mut [Complex64],
+        out: &mut [Complex64],
+        scratch: &mut [Complex64],
+    ) {
         let (nx, half_x) = (self.nx, self.half_x);
         for pair in 0..rows / 2 {
             let (row_a, row_b) = (&source[2 * pair * nx..][..nx], &source[(2 * pair + 1) * nx..][..nx]);
@@ -267,7 +274,15 @@ impl Transforms {
 
     /// The inverse of [`Self::forward_x`] (unnormalized): `spectrum` (`j + rows * q`, every x
     /// wavenumber) into the `rows` real rows of `target`, stored or added.
-    fn inverse_x(&self, spectrum: &[Complex64], rows: usize, packed: &mut [Complex64], target: &mut [f64], how: Store, scratch: &mut [Complex64]) {
+    fn inverse_x(
+        &self,
+        spectrum: &[Complex64],
+        rows: usize,
+        packed: &mut [Complex64],
+        target: &mut [f64],
+        how: Store,
+        scratch: &mut [Complex64],
+    ) {
         let (nx, half_x) = (self.nx, self.half_x);
         for pair in 0..rows / 2 {
             let packed = &mut packed[pair * nx..][..nx];
@@ -505,7 +520,11 @@ struct Strip {
 
 /// `buffer` holds, rank after rank of a transpose, `planes` pieces of `lengths[r]` values each:
 /// per plane, its piece of every rank, so that planes are packed in parallel.
-fn pieces_per_plane<'a>(buffer: &'a mut [Complex64], planes: usize, lengths: &[usize]) -> Vec<Vec<&'a mut [Complex64]>> {
+fn pieces_per_plane<'a>(
+    buffer: &'a mut [Complex64],
+    planes: usize,
+    lengths: &[usize],
+) -> Vec<Vec<&'a mut [Complex64]>> {
     let mut per_plane: Vec<Vec<&mut [Complex64]>> = (0..planes).map(|_| Vec::with_capacity(lengths.len())).collect();
     let mut rest = buffer;
     for &length in lengths {
