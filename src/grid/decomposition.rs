@@ -118,21 +118,18 @@ impl Pencils {
     fn fits(&self, cells: [usize; 3]) -> Result<(), ConfigError> {
         let RanksGrid { along_z, along_y } = self.layout;
         let refuse = |message: String| Err(ConfigError::new("domain.cells", message));
-        if cells[2] < MIN_PLANES_PER_RANK * along_z {
-            return refuse(format!(
-                "{} z planes cannot be split over {along_z} ranks along z (each needs at least \
-                 {MIN_PLANES_PER_RANK} planes for the stencils' halo); use at most {} ranks along z or more z cells",
-                cells[2],
-                cells[2] / MIN_PLANES_PER_RANK
-            ));
-        }
-        if cells[1] < MIN_ROWS_PER_RANK * along_y {
-            return refuse(format!(
-                "{} y rows cannot be split over {along_y} ranks along y (each needs at least \
-                 {MIN_ROWS_PER_RANK} rows for the stencils' halo); use at most {} ranks along y or more y cells",
-                cells[1],
-                cells[1] / MIN_ROWS_PER_RANK
-            ));
+        let axes = [
+            ("z", "planes", cells[2], along_z, MIN_PLANES_PER_RANK),
+            ("y", "rows", cells[1], along_y, MIN_ROWS_PER_RANK),
+        ];
+        for (axis, unit, count, ranks, least) in axes {
+            if count < least * ranks {
+                return refuse(format!(
+                    "{count} {axis} {unit} cannot be split over {ranks} ranks along {axis} (each needs at least \
+                     {least} {unit} for the stencils' halo); use at most {} ranks along {axis} or more {axis} cells",
+                    count / least
+                ));
+            }
         }
         let wavenumbers = cells[0] / 2 + 1;
         if wavenumbers < along_y {

@@ -335,6 +335,25 @@ impl Transforms {
             .collect()
     }
 
+    /// One y transpose among the ranks of this rank's layer: `buffers.send` holds, strip by
+    /// strip, `planes` pieces of `sent[strip]` values; `buffers.receive` gets the strips' pieces
+    /// for this rank, `planes` of `received[strip]` values each, in the same order.
+    fn trade_within_layer(
+        &self,
+        strips: &[Strip],
+        planes: usize,
+        sent: &[usize],
+        received: &[usize],
+        buffers: &mut TransposeBuffers,
+    ) {
+        buffers.receive.resize(planes * received.iter().sum::<usize>(), Complex64::default());
+        let counts = |sides: &[usize]| {
+            self.world_counts(strips.iter().zip(sides).map(|(strip, side)| (strip.rank, planes * side)))
+        };
+        let (send, receive) = (counts(sent), counts(received));
+        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+    }
+
     /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
     /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. With
     /// every row on this rank (one rank, slabs) both happen in one pass per plane; otherwise the
@@ -371,10 +390,7 @@ impl Transforms {
             },
         );
         let y_sides: Vec<usize> = strips.iter().map(|strip| strip.y_side).collect();
-        buffers.receive.resize(planes * y_sides.iter().sum::<usize>(), Complex64::default());
-        let send = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.x_side)));
-        let receive = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.y_side)));
-        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+        self.trade_within_layer(&strips, planes, &x_sides, &y_sides, buffers);
         let received = &buffers.receive;
         let wavenumbers = self.own_wavenumbers().len();
         spectrum.data.par_chunks_mut(wavenumbers * ny).enumerate().for_each(|(plane, out)| {
@@ -421,10 +437,7 @@ impl Transforms {
             }
         });
         let x_sides: Vec<usize> = strips.iter().map(|strip| strip.x_side).collect();
-        buffers.receive.resize(planes * x_sides.iter().sum::<usize>(), Complex64::default());
-        let send = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.y_side)));
-        let receive = self.world_counts(strips.iter().map(|strip| (strip.rank, planes * strip.x_side)));
-        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+        self.trade_within_layer(&strips, planes, &y_sides, &x_sides, buffers);
         let received = &buffers.receive;
         field.data.par_chunks_mut(plane_len).enumerate().for_each(|(plane, target)| {
             with_buffers(plane_len / 2 + half_x * rows, scratch_len, |buffer, scratch| {
