@@ -302,7 +302,7 @@ fn whole_view(config: &Config, ranks: Ranks) -> Result<Option<Simulation>, CliEr
         .transpose()
 }
 
-/// A rank other than 0 of a split run: it steps its slab and takes part in the exchanges and
+/// A rank other than 0 of a split run: it steps its pencil and takes part in the exchanges and
 /// gathers, and writes nothing.
 fn follow(simulation: &mut Simulation, end_step: u64, stop: &AtomicBool) -> Result<(), CliError> {
     let mut outputs = Gathered::<Session>::follower(OutputSchedule::new(&simulation.config));

@@ -158,7 +158,7 @@ fn pressure_gradient_row(grid: &Grid, terms: &ExplicitTerms, c: usize, j: usize,
         _ => {
             let periodic = grid.boundary_z == Boundary::Periodic;
             let global_k = grid.pencils.own().start + k;
-            // Below the slab's first face: the neighbour's plane (periodic z, or an inner rank).
+            // Below the pencil's first face: the neighbour's plane (periodic z, or an inner rank).
             let below = match k {
                 0 if periodic || global_k > 0 => Some(&terms.pressure_below[j * nx..][..nx]),
                 0 => None,

@@ -83,6 +83,13 @@ pub(crate) fn share(count: usize, parts: usize, index: usize) -> Range<usize> {
     first(index)..first(index + 1)
 }
 
+/// The part of [`share`]'s `parts` that holds `index` (< `count`).
+fn part_holding(count: usize, parts: usize, index: usize) -> usize {
+    let (base, extra) = (count / parts, count % parts);
+    let longer = extra * (base + 1);
+    if index < longer { index / (base + 1) } else { extra + (index - longer) / base }
+}
+
 impl Pencils {
     /// One rank owning the whole grid of `cells`.
     pub fn whole(cells: [usize; 3]) -> Self {
@@ -182,13 +189,13 @@ impl Pencils {
     /// The layer that holds plane `plane` of a field of `total` planes ([`Pencils::field_planes`]).
     pub fn layer_of_plane(&self, plane: usize, total: usize) -> usize {
         debug_assert!(plane < total);
-        let layers = self.layout.along_z;
-        (0..layers).find(|&layer| self.field_planes(layer, total).contains(&plane)).expect("every plane has a layer")
+        // Planes past nz (w along a bounded z) go with the last layer.
+        part_holding(self.planes, self.layout.along_z, plane.min(self.planes - 1))
     }
 
     /// The strip that holds row `row`.
     pub fn strip_of_row(&self, row: usize) -> usize {
-        (0..self.layout.along_y).find(|&strip| self.strip_rows(strip).contains(&row)).expect("every row has a strip")
+        part_holding(self.rows / 2, self.layout.along_y, row / 2)
     }
 
     /// Cell planes of this rank.
@@ -288,6 +295,16 @@ mod tests {
                         assert_eq!(split.rank_at(split.layer(), split.strip()), rank);
                         let (planes, rows) = split.block_of(rank, total);
                         assert_eq!(rows.start % 2, 0, "rows in pairs");
+                        let own = split.own();
+                        assert!(
+                            own.len() >= cells[2] / along_z && own.len() <= cells[2].div_ceil(along_z),
+                            "even planes"
+                        );
+                        let pairs = split.own_rows().len() / 2;
+                        assert!(
+                            pairs >= cells[1] / 2 / along_y && pairs <= (cells[1] / 2).div_ceil(along_y),
+                            "even rows"
+                        );
                         for k in planes {
                             assert_eq!(split.layer_of_plane(k, total), split.layer());
                             for j in rows.clone() {

@@ -129,8 +129,8 @@ impl Transforms {
         LineSpectrum { planes, first_line: own.start, lines: own.len(), data: Vec::new() }
     }
 
-    /// f64 counts of an all-to-all among the ranks of one group, `members` giving each one's
-    /// world rank and count; zero for every rank outside the group.
+    /// The f64 counts of an all-to-all among the ranks of one group, `members` giving each
+    /// one's world rank and its count of complex values; zero for every rank outside the group.
     fn world_counts(&self, members: impl Iterator<Item = (usize, usize)>) -> Vec<usize> {
         let mut counts = vec![0; self.pencils.ranks.size()];
         for (rank, count) in members {
