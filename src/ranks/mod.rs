@@ -1,7 +1,7 @@
 //! The processes (ranks) one run is spread over, and the few exchanges the domain split needs:
-//! a neighbour exchange (the halo rows and planes of `grid`), an all-to-all (the transposes of
-//! `spectral`, each among the ranks of one z layer or one y strip of the pencils: the others'
-//! pieces are empty), a gather to rank 0 (outputs), a gather to every rank (values at
+//! a neighbour exchange (the halo rows and planes of `grid`), an all-to-all among a group (the
+//! transposes of `spectral`, each among the ranks of one z layer or one y strip of the
+//! pencils), a gather to rank 0 (outputs), a gather to every rank (values at
 //! collocation points) and the agreement on exact values (maxima, flags).
 //!
 //! The threaded build has one rank and every exchange is a copy; with the cargo feature `mpi`
@@ -58,14 +58,26 @@ impl Ranks {
         }
     }
 
-    /// Every rank sends the consecutive pieces of `outgoing`, `send_counts[r]` values for rank
-    /// r, and receives rank r's piece for it into `incoming`, consecutively, `receive_counts[r]`
-    /// values each.
-    pub fn all_to_all(&self, outgoing: &[f64], send_counts: &[usize], incoming: &mut [f64], receive_counts: &[usize]) {
-        if self.size == 1 {
+    /// Every rank of the group `members` (world ranks in increasing order, this one among them;
+    /// every member calls it, and every rank of the world makes the same sequence of calls for
+    /// groups of the same kind) sends the consecutive pieces of `outgoing`, `send_counts[m]`
+    /// values for member m, and receives member m's piece for it into `incoming`,
+    /// consecutively, `receive_counts[m]` values each. Over MPI on a communicator of the members
+    /// (`MPI_Comm_split`, made at the group's first use), so that a message goes to each member
+    /// only.
+    pub fn all_to_all_among(
+        &self,
+        members: &[usize],
+        outgoing: &[f64],
+        send_counts: &[usize],
+        incoming: &mut [f64],
+        receive_counts: &[usize],
+    ) {
+        debug_assert!(members.contains(&self.rank));
+        if members.len() == 1 {
             incoming.copy_from_slice(&outgoing[..send_counts[0]]);
         } else {
-            backend::all_to_all(outgoing, send_counts, incoming, receive_counts);
+            backend::all_to_all_among(members, outgoing, send_counts, incoming, receive_counts);
         }
     }
 
@@ -120,9 +132,12 @@ pub fn end_job_after_panic() {
 /// The exchanges between processes, over `MPI_COMM_WORLD`.
 #[cfg(feature = "mpi")]
 mod backend {
+    use std::cell::RefCell;
+    use std::mem::ManuallyDrop;
+
     use mpi::collective::{CommunicatorCollectives, Root};
     use mpi::datatype::{Partition, PartitionMut};
-    use mpi::topology::{Communicator, SimpleCommunicator};
+    use mpi::topology::{Color, Communicator, SimpleCommunicator};
 
     pub fn exchange(to: usize, outgoing: &[f64], from: usize, incoming: &mut [f64]) {
         let world = SimpleCommunicator::world();
@@ -130,12 +145,41 @@ mod backend {
         mpi::point_to_point::send_receive_into(outgoing, &to, incoming, &from);
     }
 
-    pub fn all_to_all(outgoing: &[f64], send_counts: &[usize], incoming: &mut [f64], receive_counts: &[usize]) {
+    thread_local! {
+        /// The communicator of each group used so far, by its members. Never freed: a group
+        /// lives as long as the job, and freeing after `MPI_Finalize` (this thread's locals
+        /// are dropped after the universe) is an error.
+        static GROUPS: RefCell<Vec<(Vec<usize>, ManuallyDrop<SimpleCommunicator>)>> = const { RefCell::new(Vec::new()) };
+    }
+
+    pub fn all_to_all_among(
+        members: &[usize],
+        outgoing: &[f64],
+        send_counts: &[usize],
+        incoming: &mut [f64],
+        receive_counts: &[usize],
+    ) {
         let (send_counts, send_displacements) = counts_and_displacements(send_counts);
         let (receive_counts, receive_displacements) = counts_and_displacements(receive_counts);
         let send = Partition::new(outgoing, send_counts, send_displacements);
         let mut receive = PartitionMut::new(incoming, receive_counts, receive_displacements);
-        SimpleCommunicator::world().all_to_all_varcount_into(&send, &mut receive);
+        let world = SimpleCommunicator::world();
+        if members.len() == world.size() as usize {
+            return world.all_to_all_varcount_into(&send, &mut receive);
+        }
+        GROUPS.with(|groups| {
+            let mut groups = groups.borrow_mut();
+            if !groups.iter().any(|(known, _)| known == members) {
+                // Every rank of the world meets its first group of this kind here, together:
+                // the split is collective. The groups of one kind are disjoint, so the first
+                // member names one; ranks keep their world order within it.
+                let color = Color::with_value(i32::try_from(members[0]).expect("a rank fits MPI's int"));
+                let communicator = world.split_by_color(color).expect("this rank is a member of its group");
+                groups.push((members.to_vec(), ManuallyDrop::new(communicator)));
+            }
+            let (_, communicator) = groups.iter().find(|(known, _)| known == members).expect("made above");
+            communicator.all_to_all_varcount_into(&send, &mut receive);
+        });
     }
 
     pub fn gather_to_root(is_root: bool, outgoing: &[f64], counts: &[usize], incoming: &mut [f64]) {
@@ -181,7 +225,7 @@ mod backend {
     pub fn exchange(_: usize, _: &[f64], _: usize, _: &mut [f64]) {
         unreachable!("one rank exchanges with itself only")
     }
-    pub fn all_to_all(_: &[f64], _: &[usize], _: &mut [f64], _: &[usize]) {
+    pub fn all_to_all_among(_: &[usize], _: &[f64], _: &[usize], _: &mut [f64], _: &[usize]) {
         unreachable!("one rank exchanges with itself only")
     }
     pub fn gather_to_root(_: bool, _: &[f64], _: &[usize], _: &mut [f64]) {

@@ -129,29 +129,18 @@ impl Transforms {
         LineSpectrum { planes, first_line: own.start, lines: own.len(), data: Vec::new() }
     }
 
-    /// The f64 counts of an all-to-all among the ranks of one group, `members` giving each
-    /// one's world rank and its count of complex values; zero for every rank outside the group.
-    fn world_counts(&self, members: impl Iterator<Item = (usize, usize)>) -> Vec<usize> {
-        let mut counts = vec![0; self.pencils.ranks.size()];
-        for (rank, count) in members {
-            counts[rank] = 2 * count;
-        }
-        counts
-    }
-
     /// The pieces of one z transpose between `spectrum` (this rank's planes) and `lines` (this
-    /// rank's z-lines), among the ranks of this rank's strip: per layer, its z-lines, and per
-    /// world rank the f64 values of this rank's planes of its lines and of its planes of this
-    /// rank's lines.
+    /// rank's z-lines), among the ranks of this rank's strip: per layer, its rank, its z-lines,
+    /// and the f64 values of this rank's planes of its lines and of its planes of this rank's
+    /// lines.
     fn pieces(&self, spectrum: &Spectrum, lines: &LineSpectrum) -> TransposePieces {
         let pencils = &self.pencils;
         let layers = 0..pencils.layout.along_z;
+        let members = layers.clone().map(|layer| pencils.rank_at(layer, pencils.strip())).collect();
         let lines_of: Vec<_> = layers.clone().map(|layer| self.lines_of(layer)).collect();
-        let rank = |layer: usize| pencils.rank_at(layer, pencils.strip());
-        let of_own_planes = self.world_counts(layers.clone().map(|l| (rank(l), lines_of[l].len() * spectrum.planes)));
-        let of_own_lines =
-            self.world_counts(layers.map(|l| (rank(l), lines.lines * pencils.field_planes(l, lines.planes).len())));
-        TransposePieces { lines_of, of_own_planes, of_own_lines }
+        let of_own_planes = lines_of.iter().map(|range| 2 * range.len() * spectrum.planes).collect();
+        let of_own_lines = layers.map(|l| 2 * lines.lines * pencils.field_planes(l, lines.planes).len()).collect();
+        TransposePieces { members, lines_of, of_own_planes, of_own_lines }
     }
 
     /// Whether the z transposes move data between ranks (more than one layer).
@@ -177,7 +166,8 @@ impl Transforms {
         }
         lines.data.resize(lines.lines * lines.planes, Complex64::default());
         let (send, receive) = (&pieces.of_own_planes, &pieces.of_own_lines);
-        self.pencils.ranks.all_to_all(as_reals(buffer), send, as_reals_mut(&mut lines.data), receive);
+        let ranks = self.pencils.ranks;
+        ranks.all_to_all_among(&pieces.members, as_reals(buffer), send, as_reals_mut(&mut lines.data), receive);
     }
 
     /// Storage for `lines` of an unknown the z stage computes rather than reads (phi): with one
@@ -201,7 +191,8 @@ impl Transforms {
         let buffer = &mut buffers.receive;
         buffer.resize(self.plane_len() * spectrum.planes, Complex64::default());
         let (send, receive) = (&pieces.of_own_lines, &pieces.of_own_planes);
-        self.pencils.ranks.all_to_all(as_reals(&lines.data), send, as_reals_mut(buffer), receive);
+        let ranks = self.pencils.ranks;
+        ranks.all_to_all_among(&pieces.members, as_reals(&lines.data), send, as_reals_mut(buffer), receive);
         let mut values = buffer.as_slice();
         for range in &pieces.lines_of {
             for plane in spectrum.data.chunks_mut(self.plane_len()) {
@@ -347,11 +338,11 @@ impl Transforms {
         buffers: &mut TransposeBuffers,
     ) {
         buffers.receive.resize(planes * received.iter().sum::<usize>(), Complex64::default());
-        let counts = |sides: &[usize]| {
-            self.world_counts(strips.iter().zip(sides).map(|(strip, side)| (strip.rank, planes * side)))
-        };
-        let (send, receive) = (counts(sent), counts(received));
-        self.pencils.ranks.all_to_all(as_reals(&buffers.send), &send, as_reals_mut(&mut buffers.receive), &receive);
+        let members: Vec<usize> = strips.iter().map(|strip| strip.rank).collect();
+        let reals = |sides: &[usize]| sides.iter().map(|side| 2 * planes * side).collect::<Vec<_>>();
+        let (send, receive) = (reals(sent), reals(received));
+        let (outgoing, incoming) = (as_reals(&buffers.send), as_reals_mut(&mut buffers.receive));
+        self.pencils.ranks.all_to_all_among(&members, outgoing, &send, incoming, &receive);
     }
 
     /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
@@ -510,9 +501,10 @@ pub(super) struct Spectrum {
     pub data: Vec<Complex64>,
 }
 
-/// One z transpose: per layer of the strip its z-lines, and per world rank the values
-/// exchanged with it (f64 counts, zero outside the strip).
+/// One z transpose: per layer of the strip its rank, its z-lines, and the values exchanged with
+/// it (f64 counts).
 struct TransposePieces {
+    members: Vec<usize>,
     lines_of: Vec<Range<usize>>,
     /// This rank's planes of that rank's lines.
     of_own_planes: Vec<usize>,
