@@ -371,6 +371,14 @@ fn a_layout_that_is_not_the_rank_count_or_malformed_is_refused() {
     let run = squirm(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ranks-grid", "2x1"]);
     assert_one_error_line(&run, &["--ranks-grid", "2x1 is 2 ranks, the job has 1"]);
     assert!(!out.join("run.toml").exists(), "nothing written");
+    // `resume` refuses alike, and the folder resumes afterwards.
+    let out = scratch("split_runs", "refused-resume");
+    let out_text = out.to_str().unwrap();
+    assert!(squirm(&["run", case.to_str().unwrap(), "--out", out_text, "--quiet"]).status.success());
+    let resume = mpirun(4, &["resume", out_text, "--steps", "5", "--ranks-grid", "2x3"]);
+    assert_one_error_line(&resume, &["--ranks-grid", "2x3 is 6 ranks", "has 4"]);
+    let resumed = mpirun(4, &["resume", out_text, "--steps", "5", "--ranks-grid", "1x4"]);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
 }
 
 /// `squirm run CASE` with `overrides` (and `--ranks-grid LAYOUT`) on 4 ranks: exit 2, one
