@@ -16,7 +16,8 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use crate::checkpoint;
-use crate::config::{Config, Coupling, QUICKSTART_TOML};
+use crate::config::{Config, ConfigError, Coupling, QUICKSTART_TOML};
+use crate::grid::RanksGrid;
 use crate::log::{ChannelSequences, segment_paths};
 use crate::ranks::Ranks;
 use crate::simulation::outputs::OutputSchedule;
@@ -248,12 +249,19 @@ fn load_config(args: &RunArgs) -> Result<(Config, String), CliError> {
     Ok((config, source))
 }
 
+/// The layout of `--ranks-grid`, if given; refused alike on every rank.
+fn ranks_grid(text: Option<&str>) -> Result<Option<RanksGrid>, CliError> {
+    text.map(|text| RanksGrid::parse(text).map_err(|e| CliError::Usage(format!("--ranks-grid: {e}")).on_every_rank()))
+        .transpose()
+}
+
 fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     let stop = stop_flag()?;
     set_threads(args.threads)?;
     let (config, _) = load_config(&args).map_err(CliError::on_every_rank)?;
+    let layout = ranks_grid(args.ranks_grid.as_deref())?;
     if !ranks.is_root() {
-        let built = Simulation::on_ranks(&config, ranks);
+        let built = Simulation::on_ranks(&config, ranks, layout);
         let mut simulation = built.map_err(|e| CliError::Usage(e.to_string()).on_every_rank())?;
         return follow(&mut simulation, config.time.steps, &stop);
     }
@@ -276,7 +284,7 @@ fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     }
     // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
-    let built = Simulation::on_ranks(&config, ranks);
+    let built = Simulation::on_ranks(&config, ranks, layout);
     // A signal during a long placement is answered as a stop, whatever the placement found.
     stop_if_interrupted(&stop, "nothing was written")?;
     let mut simulation = built.map_err(|e| CliError::Usage(format!("configuration: {e}")).on_every_rank())?;
@@ -317,7 +325,7 @@ fn whole_view(config: &Config, ranks: Ranks) -> Result<Option<Simulation>, CliEr
         .transpose()
 }
 
-/// A rank other than 0 of a split run: it steps its slab and takes part in the exchanges and
+/// A rank other than 0 of a split run: it steps its pencil and takes part in the exchanges and
 /// gathers, and writes nothing.
 fn follow(simulation: &mut Simulation, end_step: u64, stop: &AtomicBool) -> Result<(), CliError> {
     let mut outputs = Gathered::<Session>::follower(OutputSchedule::new(&simulation.config));
@@ -433,12 +441,16 @@ fn restore_on_ranks(
     config: &Config,
     state_parts: Vec<(String, Vec<u8>)>,
     ranks: Ranks,
+    layout: Option<RanksGrid>,
 ) -> Result<(Simulation, Option<Simulation>), CliError> {
     let whole = restore(config, state_parts).map_err(|e| CliError::Failure(format!("checkpoint: {e}")))?;
+    let refused = |e: ConfigError| CliError::Usage(format!("configuration: {e}")).on_every_rank();
     if ranks.size() == 1 {
+        // A layout of one rank is checked, and the whole simulation is this rank's.
+        crate::simulation::grid_of(config).split(ranks, layout).map_err(refused)?;
         return Ok((whole, None));
     }
-    let mut local = Simulation::on_ranks(config, ranks).map_err(|e| CliError::Usage(format!("configuration: {e}")))?;
+    let mut local = Simulation::on_ranks(config, ranks, layout).map_err(refused)?;
     local.state = local_part(&whole.state, &local);
     Ok((local, ranks.is_root().then_some(whole)))
 }
@@ -451,7 +463,7 @@ fn follow_resume(args: &ResumeArgs, config_text: &str, ranks: Ranks, stop: &Atom
     let loaded =
         checkpoint::read(&checkpoint::path_of(&args.dir, step)).map_err(|e| CliError::Failure(e.to_string()))?;
     let state_parts: Vec<_> = loaded.parts.into_iter().filter(|(name, _)| name != LOG_SEQUENCES_PART).collect();
-    let (mut simulation, _) = restore_on_ranks(&config, state_parts, ranks)?;
+    let (mut simulation, _) = restore_on_ranks(&config, state_parts, ranks, ranks_grid(args.ranks_grid.as_deref())?)?;
     let end_step = resume_end(args.steps, simulation.state.step, &config)?;
     follow(&mut simulation, end_step, stop)
 }
@@ -487,7 +499,8 @@ fn resume(args: ResumeArgs, ranks: Ranks) -> Result<(), CliError> {
         Some((_, bytes)) => ChannelSequences::from_bytes(bytes).map_err(|e| CliError::Failure(e.to_string()))?,
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
-    let (mut simulation, whole) = restore_on_ranks(&config, state_parts, ranks)?;
+    let layout = ranks_grid(args.ranks_grid.as_deref())?;
+    let (mut simulation, whole) = restore_on_ranks(&config, state_parts, ranks, layout)?;
     let start = simulation.state.step;
     let end_step = resume_end(args.steps, start, &config)?;
     stop_if_interrupted(&stop, "nothing new was written")?;
