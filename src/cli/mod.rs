@@ -187,24 +187,47 @@ fn estimated_points(config: &Config) -> f64 {
     config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles
 }
 
-/// Bytes of the implicit coupling's point responses (`coupling::response`): a dense K of
-/// (3 N)^2 numbers per distinct point set (the squirmers share one, each obstacle has its own),
-/// with half as much again for the values read while it is assembled.
-fn point_response_bytes(config: &Config) -> f64 {
+/// The implicit coupling's distinct point sets (the squirmers share one, each obstacle has its
+/// own), by their estimated number of points; none in the explicit scheme.
+fn response_point_sets(config: &Config) -> Vec<f64> {
     if config.forcing.coupling != Coupling::Implicit {
-        return 0.0;
+        return Vec::new();
     }
     let point_volume = (config.forcing.spacing() * config.dx()).powi(3);
     let squirmer =
         (config.requested_squirmers() > 0).then(|| 4.0 / 3.0 * std::f64::consts::PI * config.squirmers.radius.powi(3));
     let obstacles = config.obstacles.iter().map(|obstacle| obstacle.shape.body_shape().volume());
-    squirmer
+    squirmer.into_iter().chain(obstacles).map(|volume| volume / point_volume).collect()
+}
+
+/// Bytes of the implicit coupling's point responses (`coupling::response`): a dense K of
+/// (3 N)^2 numbers per point set that gets one, with half as much again for the values read
+/// while it is assembled.
+fn point_response_bytes(config: &Config) -> f64 {
+    response_point_sets(config)
         .into_iter()
-        .chain(obstacles)
-        .map(|volume| volume / point_volume)
         .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
         .map(|points| 1.5 * 8.0 * (3.0 * points).powi(2))
         .sum()
+}
+
+/// Point sets above this many points make the start-up long enough to say so (the paper's
+/// circular cylinder, 2900 points, takes about 3 minutes: the factorization grows as N^3).
+const LONG_SET_UP_POINTS: f64 = 1000.0;
+
+/// Say, unless `quiet`, that the start-up will take a while, and why.
+fn announce_long_set_up(config: &Config, quiet: bool) {
+    let largest = response_point_sets(config)
+        .into_iter()
+        .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
+        .fold(0.0, f64::max);
+    if !quiet && largest > LONG_SET_UP_POINTS {
+        eprintln!(
+            "setting up: the implicit coupling's point response of a body of about {largest:.0} points \
+             (about {:.0} s on 2 cores)",
+            180.0 * (largest / 2900.0).powi(3)
+        );
+    }
 }
 
 /// Refuse a run whose grid and bodies cannot fit in this machine's memory, before allocating
@@ -284,6 +307,7 @@ fn run(args: RunArgs, ranks: Ranks) -> Result<(), CliError> {
     }
     // Everything that can fail on the configuration runs before the folder is touched.
     check_memory(&config)?;
+    announce_long_set_up(&config, args.quiet);
     let built = Simulation::on_ranks(&config, ranks, layout);
     // A signal during a long placement is answered as a stop, whatever the placement found.
     stop_if_interrupted(&stop, "nothing was written")?;
@@ -500,6 +524,7 @@ fn resume(args: ResumeArgs, ranks: Ranks) -> Result<(), CliError> {
         None => return Err(CliError::Failure("checkpoint has no log sequence counters".into())),
     };
     let layout = ranks_grid(args.ranks_grid.as_deref())?;
+    announce_long_set_up(&config, args.quiet);
     let (mut simulation, whole) = restore_on_ranks(&config, state_parts, ranks, layout)?;
     let start = simulation.state.step;
     let end_step = resume_end(args.steps, start, &config)?;
