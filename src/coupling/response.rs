@@ -274,7 +274,8 @@ mod tests {
     /// The translation invariance the assembly rests on: for points that share the sub-cell
     /// position of the force (whole cells apart) the assembled K is the measured one to
     /// round-off, the blocks above the diagonal (the transposes) included; points scattered
-    /// within their cells differ by the few percent the module doc names.
+    /// within their cells differ by the few percent the module doc names (measured: 1.1e-16
+    /// and 2.2%).
     #[test]
     fn the_assembled_response_is_the_measured_one_for_points_whole_cells_apart() {
         let whole_cells = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, -2.0, 1.0], [-1.0, 1.0, -2.0], [3.0, 2.0, 0.0]];
@@ -283,6 +284,6 @@ mod tests {
         let scattered = [[0.0, 0.0, 0.0], [1.6, 0.3, -0.2], [-0.4, -1.7, 0.9], [-1.2, 0.8, -1.5], [2.3, 1.4, 0.45]];
         let off_nodes = mismatch(&scattered);
         eprintln!("relative difference: whole cells apart {on_nodes:.1e}, scattered {off_nodes:.3}");
-        assert!(off_nodes > 1e-6 && off_nodes < 0.1, "scattered points: relative difference {off_nodes}");
+        assert!(off_nodes > 1e-6 && off_nodes < 0.05, "scattered points: relative difference {off_nodes}");
     }
 }
