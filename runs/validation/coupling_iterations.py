@@ -1,18 +1,20 @@
-"""Iterations of the implicit coupling per step of a run folder, and the residual they left,
-from the /diagnostics channel (coupling_iterations, coupling_residual).
+"""Iterations of the implicit coupling per step of one run folder (all its log segments), and
+the residual they left, from the /diagnostics channel (coupling_iterations, coupling_residual);
+runs/paper/monolayers/coupling_iterations.py tabulates the monolayer suite's runs.
 
 python3 runs/validation/coupling_iterations.py RUN [ROWS]   (needs the Python `mcap` package)
 """
-import json, sys
+import glob, json, sys
 from mcap.reader import make_reader
 
 run = sys.argv[1]
 shown = int(sys.argv[2]) if len(sys.argv) > 2 else 20
 rows = []
-with open(f"{run}/log/segment-0000.mcap", "rb") as f:
-    for _schema, _channel, message in make_reader(f).iter_messages(topics=["/diagnostics"]):
-        record = json.loads(message.data)
-        rows.append((record["step"], record["coupling_iterations"], record["coupling_residual"]))
+for segment in sorted(glob.glob(f"{run}/log/segment-*.mcap")):
+    with open(segment, "rb") as f:
+        for _schema, _channel, message in make_reader(f).iter_messages(topics=["/diagnostics"]):
+            record = json.loads(message.data)
+            rows.append((record["step"], record["coupling_iterations"], record["coupling_residual"]))
 if not rows:
     sys.exit(f"{run}: no /diagnostics messages")
 iterations = [r[1] for r in rows]
