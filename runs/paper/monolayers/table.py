@@ -16,6 +16,7 @@ table per figure:
 python3 runs/paper/monolayers/table.py OUTDIR
 """
 import csv
+import json
 import math
 import os
 import re
@@ -33,7 +34,13 @@ def cases(stat, reynolds, beta):
     rows = defaultdict(list)
     with open(path) as f:
         for row in csv.DictReader(f):
-            phi = re.search(r"phi([0-9.]+?)/?$", row["case"]).group(1)
+            if "case" in row:
+                phi = re.search(r"phi([0-9.]+?)/?$", row["case"]).group(1)
+            else:
+                # A panel of one run (no --compare) has no case column: its summary names the
+                # area fraction placed, which rounds to the nominal one.
+                with open(os.path.dirname(path) + "/summary.json") as summary:
+                    phi = f"{json.load(summary)['concentration']:.2f}"
             rows[phi].append(row)
     return rows
 
