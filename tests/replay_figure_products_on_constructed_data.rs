@@ -320,3 +320,35 @@ fn migration_of_a_gliding_wedge_is_ballistic_at_its_speed() {
     close(value(&rows[0][speed]), 1.0, "the wide wedge at twice the speed");
     assert_eq!((rows[1][case].as_str(), value(&rows[1][angle])), ("narrow", 60.0));
 }
+
+/// Runs overlaid by `--compare`: each run's own curve is named by the run; a curve every run has
+/// alike (pdf_u's Gaussian) is drawn once under its own label, and one that differs between runs
+/// (msd's slope guides start at each run's first point) stays once per run.
+#[test]
+fn an_overlay_draws_a_curve_common_to_every_run_once() {
+    use squirm::replay::plot::{LinePanel, Series, SeriesStyle};
+    let series = |label: &str, scale: f64, style| Series {
+        label: label.into(),
+        points: (0..5).map(|i| [i as f64, scale * i as f64]).collect(),
+        style,
+    };
+    let figure = |data: f64, guide: f64| {
+        Figure::Lines(vec![LinePanel {
+            title: "constructed".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_log: false,
+            y_log: false,
+            series: vec![
+                series("fluid", data, SeriesStyle::LineMarkers),
+                series("Gaussian", 0.5, SeriesStyle::Dashed),
+                series("guide", guide, SeriesStyle::Dashed),
+            ],
+            join_runs: false,
+        }])
+    };
+    let overlaid = Figure::overlay(&[("dilute".into(), figure(1.0, 2.0)), ("dense".into(), figure(3.0, 4.0))]);
+    let Figure::Lines(panels) = overlaid else { panic!("an overlay of line figures is a line figure") };
+    let labels: Vec<&str> = panels[0].series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["dilute: fluid", "dilute: guide", "dense: fluid", "dense: guide", "Gaussian"]);
+}

@@ -107,6 +107,24 @@ impl Figure {
                 let mut merged = panels.clone();
                 for (index, panel) in merged.iter_mut().enumerate() {
                     panel.series.clear();
+                    let case_panels: Vec<&LinePanel> = cases
+                        .iter()
+                        .filter_map(|(_, figure)| match figure {
+                            Figure::Lines(panels) => panels.get(index),
+                            _ => None,
+                        })
+                        .collect();
+                    // A curve every run has alike (an analytic reference, such as the Gaussian
+                    // of pdf_u) is drawn once, under its own label.
+                    let shared: Vec<Series> = match case_panels.as_slice() {
+                        [first, _, ..] if !panel.join_runs => first
+                            .series
+                            .iter()
+                            .filter(|series| case_panels.iter().all(|other| other.series.contains(series)))
+                            .cloned()
+                            .collect(),
+                        _ => Vec::new(),
+                    };
                     for (case, figure) in cases {
                         let Figure::Lines(case_panels) = figure else {
                             continue;
@@ -120,8 +138,8 @@ impl Figure {
                                     Some(joined) => joined.points.extend_from_slice(&series.points),
                                     None => panel.series.push(series.clone()),
                                 }
-                            } else {
-                                let label = if case_panel.series.len() == 1 {
+                            } else if !shared.contains(series) {
+                                let label = if case_panel.series.len() - shared.len() == 1 {
                                     case.clone()
                                 } else {
                                     format!("{case}: {}", series.label)
@@ -130,6 +148,7 @@ impl Figure {
                             }
                         }
                     }
+                    panel.series.extend(shared);
                     if panel.join_runs {
                         for series in &mut panel.series {
                             series.points.sort_by(|a, b| a[0].total_cmp(&b[0]));
