@@ -10,7 +10,8 @@
 //! lateral speed and |omega| at round-off (7e-16, 5e-16: the mirrored shells); explicit 0.651 at
 //! step 30. Since the point response is assembled from six fluid responses (2026-12-22) the
 //! lateral speed and |omega| are 1.2e-8 and 2.8e-9: the assembled K is mirror-symmetric only to
-//! round-off, and the iteration, which stops at the tolerance, does not remove what grows from it. Checked to fail: with the active stretch removed (s = 1) the box-corrected U/U0
+//! round-off, and the iteration, which stops at the tolerance, does not remove what grows from
+//! it. Checked to fail: with the active stretch removed (s = 1) the box-corrected U/U0
 //! reads 0.709.
 
 mod common;

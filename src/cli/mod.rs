@@ -176,8 +176,7 @@ const BYTES_PER_POINT: f64 = 128.0;
 /// per (point_spacing dx)^3, obstacles one per dx^2 times the smaller of dx and height/3.
 fn estimated_points(config: &Config) -> f64 {
     let dx = config.dx();
-    let radius = config.squirmers.radius;
-    let squirmer = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / (config.forcing.spacing() * dx).powi(3);
+    let squirmer = squirmer_points(config);
     let obstacles: f64 = config
         .obstacles
         .iter()
@@ -187,28 +186,34 @@ fn estimated_points(config: &Config) -> f64 {
     config.requested_squirmers() as f64 * (squirmer + 1.0) + obstacles
 }
 
-/// The implicit coupling's distinct point sets (the squirmers share one, each obstacle has its
-/// own), by their estimated number of points; none in the explicit scheme.
+/// Collocation points of one squirmer: one per (point_spacing dx)^3 of its volume.
+fn squirmer_points(config: &Config) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * config.squirmers.radius.powi(3)
+        / (config.forcing.spacing() * config.dx()).powi(3)
+}
+
+/// The implicit coupling's distinct point sets that get a point response (the squirmers share
+/// one, each obstacle has its own; none above `coupling::response::MAX_POINTS`), by their
+/// estimated number of points; none in the explicit scheme.
 fn response_point_sets(config: &Config) -> Vec<f64> {
     if config.forcing.coupling != Coupling::Implicit {
         return Vec::new();
     }
     let point_volume = (config.forcing.spacing() * config.dx()).powi(3);
-    let squirmer =
-        (config.requested_squirmers() > 0).then(|| 4.0 / 3.0 * std::f64::consts::PI * config.squirmers.radius.powi(3));
-    let obstacles = config.obstacles.iter().map(|obstacle| obstacle.shape.body_shape().volume());
-    squirmer.into_iter().chain(obstacles).map(|volume| volume / point_volume).collect()
+    let squirmer = (config.requested_squirmers() > 0).then(|| squirmer_points(config));
+    let obstacles = config.obstacles.iter().map(|obstacle| obstacle.shape.body_shape().volume() / point_volume);
+    squirmer
+        .into_iter()
+        .chain(obstacles)
+        .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
+        .collect()
 }
 
 /// Bytes of the implicit coupling's point responses (`coupling::response`): a dense K of
-/// (3 N)^2 numbers per point set that gets one, with half as much again for the values read
-/// while it is assembled.
+/// (3 N)^2 numbers per point set, with half as much again for the values read while it is
+/// assembled.
 fn point_response_bytes(config: &Config) -> f64 {
-    response_point_sets(config)
-        .into_iter()
-        .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
-        .map(|points| 1.5 * 8.0 * (3.0 * points).powi(2))
-        .sum()
+    response_point_sets(config).into_iter().map(|points| 1.5 * 8.0 * (3.0 * points).powi(2)).sum()
 }
 
 /// Point sets above this many points make the start-up long enough to say so (the paper's
@@ -217,10 +222,7 @@ const LONG_SET_UP_POINTS: f64 = 1000.0;
 
 /// Say, unless `quiet`, that the start-up will take a while, and why.
 fn announce_long_set_up(config: &Config, quiet: bool) {
-    let largest = response_point_sets(config)
-        .into_iter()
-        .filter(|&points| points <= crate::coupling::response::MAX_POINTS as f64)
-        .fold(0.0, f64::max);
+    let largest = response_point_sets(config).into_iter().fold(0.0, f64::max);
     if !quiet && largest > LONG_SET_UP_POINTS {
         eprintln!(
             "setting up: the implicit coupling's point response of a body of about {largest:.0} points \

@@ -15,11 +15,11 @@
 //! and torque balance of every body (Eqs. 23-24). Each iteration evaluates both residuals on the
 //! current iterate, takes every body's Newton step with its point response
 //! ([`response::PointResponse`]: exact for a lone body whose points sit at one sub-cell
-//! position, and nearly so anywhere, with Roma's kernel), and combines the iterates by Anderson acceleration (Walker & Ni, SIAM J.
-//! Numer. Anal. 49, 1715, 2011; for linear problems it is equivalent to GMRES), which takes care
-//! of what the per-body steps neglect: the other bodies, walls, the box. A body whose point set
-//! is too large for a response ([`response::MAX_POINTS`]) takes the paper's step instead: lambda += mismatch/dt, U and omega
-//! from Eqs. (25)-(26). One fluid response per iteration. The iteration stops when the largest
+//! position, and nearly so anywhere, with Roma's kernel), and combines the iterates by Anderson
+//! acceleration (Walker & Ni, SIAM J. Numer. Anal. 49, 1715, 2011; for linear problems it is
+//! equivalent to GMRES), which takes care of what the per-body steps neglect: the other bodies,
+//! walls, the box. A body whose point set is too large for a response ([`response::MAX_POINTS`])
+//! takes the paper's step instead: lambda += mismatch/dt, U and omega from Eqs. (25)-(26). One fluid response per iteration. The iteration stops when the largest
 //! mismatch at any point is below `forcing.tolerance`, or after `forcing.max_iterations`.
 //!
 //! The caller then runs the paper's particle sub-problem on (u_K, lambda_K): Eqs. (25)-(26),

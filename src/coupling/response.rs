@@ -31,7 +31,7 @@
 //! 1e-4 (7 against 4-5), and it keeps the mirror symmetry of an aligned swimmer's iterates to
 //! 1e-8 instead of round-off; the paper's circular cylinder (2900 points) takes 4.5 iterations a
 //! step with it and 19 without (docs/validation.md).
-
+//!
 //! Kallemov, Bhalla, Griffith & Donev (CAMCoS 11, 79, 2016) precondition the same saddle-point
 //! problem with a dense mobility of each body; it is measured here with the solver's own step.
 
@@ -95,12 +95,15 @@ impl PointResponse {
         for source in [0.5 * length, 0.5 * length + 0.5 * dx] {
             add_translated_response(&mut response, 0.5, &grid, &mut solver, kernel, &points.offsets, [source; 3]);
         }
-        // K is symmetric up to round-off; factorize its symmetric part.
-        for row in 0..n {
-            for column in row + 1..n {
-                let mean = 0.5 * (response[(row, column)] + response[(column, row)]);
-                response[(row, column)] = mean;
-                response[(column, row)] = mean;
+        // The blocks off the diagonal are symmetric as assembled; each point's own 3 x 3 block
+        // up to round-off: factorize the symmetric part.
+        for block in (0..n).step_by(3) {
+            for row in block..block + 3 {
+                for column in row + 1..block + 3 {
+                    let mean = 0.5 * (response[(row, column)] + response[(column, row)]);
+                    response[(row, column)] = mean;
+                    response[(column, row)] = mean;
+                }
             }
         }
         let factor = Cholesky::new(response)?;
@@ -202,8 +205,8 @@ fn add_translated_response(
             })
             .collect();
         for (j, column) in columns.iter().enumerate() {
-            for (i, value) in (j..).zip(column) {
-                for (d, value) in value.iter().enumerate() {
+            for (i, moved) in (j..).zip(column) {
+                for (d, value) in moved.iter().enumerate() {
                     response[(3 * i + d, 3 * j + c)] += weight * value;
                     if i != j {
                         response[(3 * j + c, 3 * i + d)] += weight * value;
