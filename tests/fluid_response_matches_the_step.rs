@@ -1,7 +1,9 @@
 //! `FluidSolver::respond` is what the implicit coupling iterates on: the change a change of the
 //! body force makes to the fluid step. The step is affine in the body force, so advancing with
 //! a force f must give, to round-off, what advancing without it and then responding to f gives,
-//! for every z boundary kind.
+//! for every z boundary kind. The coupling computes that response in two parts, near the
+//! points (where it iterates) and beyond them (once a step): together they must be the whole
+//! response, bit for bit, whatever the change holds on the planes it is not read on.
 
 use squirm::config::{Boundary, InitialFlow};
 use squirm::fluid::{FluidParameters, FluidSolver, FluidState};
@@ -51,5 +53,57 @@ fn advance_with_a_force_equals_advance_then_respond() {
         let pressure = max_abs_difference(&forced.pressure, &responded.pressure);
         eprintln!("{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
         assert!(velocity < 1e-12 && pressure < 1e-10, "{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
+    }
+}
+
+#[test]
+fn the_response_near_and_beyond_is_the_whole_response_bit_for_bit() {
+    for boundary in [Boundary::Periodic, Boundary::FarField, Boundary::Wall] {
+        let cells = [8, 6, 10];
+        let grid = Grid::new(cells, cells.map(|n| n as f64 * 0.25), boundary);
+        let parameters = FluidParameters { reynolds: 2.0, dt: 0.01, body_force: [0.0; 3] };
+        let mut solver = FluidSolver::new(&grid, parameters);
+        let mut start = FluidState::initial(&grid, InitialFlow::TaylorGreen);
+        solver.advance(&mut start, &random_vector_field(&grid, 3));
+        // A change on planes 3-6 of every component, and the mask of planes 2-7.
+        let near: Vec<bool> = (0..=cells[2]).map(|k| (2..8).contains(&k)).collect();
+        let mut change = random_vector_field(&grid, 5);
+        for component in &mut change.components {
+            let plane_len = component.plane_len();
+            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
+                if !(3..7).contains(&k) {
+                    plane.fill(0.0);
+                }
+            }
+        }
+        let mut whole = start.clone();
+        solver.respond(&mut whole, &mut change.clone());
+
+        // What the planes outside the mask hold must not be read.
+        let mut unread = change.clone();
+        for component in &mut unread.components {
+            let plane_len = component.plane_len();
+            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
+                if !near[k] {
+                    plane.fill(f64::NAN);
+                }
+            }
+        }
+        let mut parts = start.clone();
+        solver.respond_near(&mut parts, &mut unread.clone(), &near);
+        assert_eq!(parts.pressure, start.pressure, "{boundary:?}: the response near must leave p");
+        for (c, (after, before)) in parts.velocity.components.iter().zip(&start.velocity.components).enumerate() {
+            let plane_len = after.plane_len();
+            let planes = after.data.chunks(plane_len).zip(before.data.chunks(plane_len));
+            for (k, (after, before)) in planes.enumerate() {
+                assert_eq!(after == before, !near[k], "{boundary:?}: component {c}, plane {k}");
+            }
+        }
+        solver.respond_beyond(&mut parts, &mut unread, &near);
+        let velocity = (0..3)
+            .map(|c| max_abs_difference(&parts.velocity.components[c], &whole.velocity.components[c]))
+            .fold(0.0, f64::max);
+        let pressure = max_abs_difference(&parts.pressure, &whole.pressure);
+        assert!(parts == whole, "{boundary:?}: near and beyond together differ by {velocity:e} (u), {pressure:e} (p)");
     }
 }

@@ -19,8 +19,18 @@
 //! acceleration (Walker & Ni, SIAM J. Numer. Anal. 49, 1715, 2011; for linear problems it is
 //! equivalent to GMRES), which takes care of what the per-body steps neglect: the other bodies,
 //! walls, the box. A body whose point set is too large for a response ([`response::MAX_POINTS`])
-//! takes the paper's step instead: lambda += mismatch/dt, U and omega from Eqs. (25)-(26). One fluid response per iteration. The iteration stops when the largest
-//! mismatch at any point is below `forcing.tolerance`, or after `forcing.max_iterations`.
+//! takes the paper's step instead: lambda += mismatch/dt, U and omega from Eqs. (25)-(26).
+//! The iteration stops when the largest mismatch at any point is below `forcing.tolerance`, or
+//! after `forcing.max_iterations`.
+//!
+//! One fluid response per iteration, where the iteration needs it: the change of lambda lives
+//! on the planes the points' kernels reach, and the iteration reads u there only, so each
+//! iteration's response is computed on those planes ([`FluidSolver::respond_near`], which skips
+//! the x and y transforms of every other plane: in a monolayer of a/dx 5 they are 15 planes of
+//! 256). The rest of the field, u on the other planes and p everywhere, takes the response to
+//! the step's whole change of lambda once, when the iteration ends
+//! ([`FluidSolver::respond_beyond`]): the response is linear, so the field is the one the
+//! iterations' responses would have made everywhere, to round-off.
 //!
 //! The caller then runs the paper's particle sub-problem on (u_K, lambda_K): Eqs. (25)-(26),
 //! the collision sub-steps, Eqs. (27)-(28) for what is left (the residual and the collision
@@ -38,7 +48,7 @@ use rayon::prelude::*;
 
 use crate::fluid::{FluidParameters, FluidSolver, FluidState};
 use crate::geometry::{Vector, scale, sub};
-use crate::grid::VectorField;
+use crate::grid::{Grid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters, PointSamples};
 use crate::particles::{Body, PointSet, delta};
 use crate::rigid_motion;
@@ -124,6 +134,8 @@ pub fn solve_implicit(
         .collect();
     let mut acceleration = Anderson::new(weights);
     let mut report = CouplingReport::default();
+    let near = delta::reached_planes(grid, kernel, samples.iter().flat_map(|sample| &sample.positions));
+    let lambda_of_the_step: Vec<Vec<Vector>> = bodies.iter().map(|body| body.lambda.clone()).collect();
     loop {
         // U + omega x r + u_a - u at every point (a velocity).
         let mismatches: Vec<Vec<Vector>> = samples
@@ -142,7 +154,7 @@ pub fn solve_implicit(
             || report.iterations >= settings.max_iterations
             || !report.residual.is_finite()
         {
-            return report;
+            break;
         }
         let steps: Vec<response::NewtonStep> = bodies
             .par_iter()
@@ -172,23 +184,13 @@ pub fn solve_implicit(
         let mut f: Vec<f64> = steps.iter().flat_map(|step| step.lambda.iter().flatten().copied()).collect();
         f.extend(steps.iter().flat_map(|step| step.velocity.iter().chain(&step.angular_velocity).copied()));
         let next = acceleration.next(&x, &f);
-        // lambda_{k+1} - lambda_k, point by point, spread, and the fluid's response to it.
-        for component in &mut scratch.components {
-            component.fill(0.0);
-        }
+        // lambda_{k+1} - lambda_k, spread, and the fluid's response to it near the points.
+        let lambda_before: Vec<Vec<Vector>> = bodies.iter().map(|body| body.lambda.clone()).collect();
         let mut offset = 0;
-        for (body, sample) in bodies.iter_mut().zip(samples) {
+        for body in bodies.iter_mut() {
             for (l, lambda) in body.lambda.iter_mut().enumerate() {
                 let at = offset + 3 * l;
-                let new = [next[at], next[at + 1], next[at + 2]];
-                delta::spread(
-                    grid,
-                    kernel,
-                    scratch,
-                    sample.positions[l],
-                    scale(sub(new, *lambda), body.points.volumes[l]),
-                );
-                *lambda = new;
+                *lambda = [next[at], next[at + 1], next[at + 2]];
             }
             offset += 3 * body.lambda.len();
         }
@@ -197,9 +199,43 @@ pub fn solve_implicit(
             *motion = (value(0), value(3));
             offset += 6;
         }
-        fluid_solver.respond(fluid, scratch);
+        spread_lambda_change(grid, kernel, bodies, samples, &lambda_before, &near, scratch);
+        fluid_solver.respond_near(fluid, scratch, &near);
         sampled = forcing::velocities_at_points(grid, kernel, &fluid.velocity, samples, |_| false);
         report.iterations += 1;
+    }
+    if report.iterations > 0 {
+        spread_lambda_change(grid, kernel, bodies, samples, &lambda_of_the_step, &near, scratch);
+        fluid_solver.respond_beyond(fluid, scratch, &near);
+    }
+    report
+}
+
+/// Spread every point's lambda less its value in `before`, times its volume, into `change`,
+/// which is zeroed first on the planes `near` marks (where the points' kernels reach; the
+/// other planes are left as they are, unread by the response near).
+fn spread_lambda_change(
+    grid: &Grid,
+    kernel: delta::Kernel,
+    bodies: &[Body],
+    samples: &[PointSamples],
+    before: &[Vec<Vector>],
+    near: &[bool],
+    change: &mut VectorField,
+) {
+    for component in &mut change.components {
+        let plane_len = component.plane_len();
+        for (plane, values) in component.data.chunks_mut(plane_len).enumerate() {
+            if near.get(plane).copied().unwrap_or(false) {
+                values.fill(0.0);
+            }
+        }
+    }
+    for ((body, sample), before) in bodies.iter().zip(samples).zip(before) {
+        for (l, (lambda, old)) in body.lambda.iter().zip(before).enumerate() {
+            let amount = scale(sub(*lambda, *old), body.points.volumes[l]);
+            delta::spread(grid, kernel, change, sample.positions[l], amount);
+        }
     }
 }
 

@@ -29,9 +29,10 @@ mod operators;
 
 use crate::config::{Config, InitialFlow};
 use crate::grid::{
-    Field, Grid, Location, Padded, Side, VELOCITY_LOCATIONS, VectorField, fill_padded, neighbour_planes, neighbour_rows,
+    Field, Grid, Location, Padded, Planes, Side, VELOCITY_LOCATIONS, VectorField, fill_padded, neighbour_planes,
+    neighbour_rows,
 };
-use crate::spectral::{Projection, Store};
+use crate::spectral::{Pressure, Projection, Store};
 use rayon::prelude::*;
 
 /// Everything of the fluid that the next step needs: the state a restart saves.
@@ -114,8 +115,9 @@ impl FluidSolver {
     /// particles (the spread lambda^n), added to the uniform body force.
     pub fn advance(&mut self, state: &mut FluidState, forcing: &VectorField) {
         self.momentum_right_hand_side(state, forcing);
-        self.projection.solve(&state.velocity.components, self.helmholtz_coefficient(), self.parameters.dt);
-        self.projection.write_velocity(&mut state.velocity.components, Store::Overwrite);
+        let coefficient = self.helmholtz_coefficient();
+        self.projection.solve(&state.velocity.components, Planes::All, Pressure::Keep, coefficient, self.parameters.dt);
+        self.projection.write_velocity(&mut state.velocity.components, Planes::All, Store::Overwrite);
         self.projection.add_pressure_increment(&mut state.pressure);
     }
 
@@ -124,14 +126,49 @@ impl FluidSolver {
     /// boundary conditions are homogeneous, so the difference obeys them too). The change is
     /// overwritten with scratch.
     pub fn respond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField) {
+        self.respond_on(state, forcing_change, Planes::All, Planes::All, Pressure::Keep);
+    }
+
+    /// [`Self::respond`] to a change that is zero outside the planes `near` marks (this rank's
+    /// planes, local indices), added to u* on those planes only; p is left as it is. Together
+    /// with [`Self::respond_beyond`] for the same change it is [`Self::respond`], bit for bit,
+    /// at about a third of the cost of each when the marked planes are few (the x and y
+    /// transforms of the others are skipped). Every rank of a layer passes the same planes.
+    pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
+        self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Marked(near), Pressure::Drop);
+    }
+
+    /// The rest of [`Self::respond_near`]'s response: u* on the planes `near` does not mark,
+    /// and p everywhere.
+    pub fn respond_beyond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
+        self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Unmarked(near), Pressure::Keep);
+    }
+
+    /// The response to the change on the planes `forced` (zero elsewhere), added to u* on the
+    /// planes `written`, and to p if `pressure` keeps it.
+    fn respond_on(
+        &mut self,
+        state: &mut FluidState,
+        forcing_change: &mut VectorField,
+        forced: Planes,
+        written: Planes,
+        pressure: Pressure,
+    ) {
         let dt = self.parameters.dt;
         for component in &mut forcing_change.components {
-            component.data.par_iter_mut().for_each(|value| *value *= dt);
+            let plane_len = component.plane_len();
+            component.data.par_chunks_mut(plane_len).enumerate().for_each(|(plane, values)| {
+                if forced.contains(plane) {
+                    values.iter_mut().for_each(|value| *value *= dt);
+                }
+            });
         }
         self.hold_wall_faces(&mut forcing_change.components[2]);
-        self.projection.solve(&forcing_change.components, self.helmholtz_coefficient(), dt);
-        self.projection.write_velocity(&mut state.velocity.components, Store::Add);
-        self.projection.add_pressure_increment(&mut state.pressure);
+        self.projection.solve(&forcing_change.components, forced, pressure, self.helmholtz_coefficient(), dt);
+        self.projection.write_velocity(&mut state.velocity.components, written, Store::Add);
+        if pressure == Pressure::Keep {
+            self.projection.add_pressure_increment(&mut state.pressure);
+        }
     }
 
     /// The Crank-Nicolson operator of Eq. (18) is 1 + coefficient L.

@@ -140,6 +140,26 @@ impl Field {
     }
 }
 
+/// Some of a rank's planes of a field, by local index: every one, those a mask marks, or those
+/// it does not (planes past the mask's end are unmarked).
+#[derive(Debug, Clone, Copy)]
+pub enum Planes<'a> {
+    All,
+    Marked(&'a [bool]),
+    Unmarked(&'a [bool]),
+}
+
+impl Planes<'_> {
+    pub fn contains(self, plane: usize) -> bool {
+        let marked = |mask: &[bool]| mask.get(plane).copied().unwrap_or(false);
+        match self {
+            Planes::All => true,
+            Planes::Marked(mask) => marked(mask),
+            Planes::Unmarked(mask) => !marked(mask),
+        }
+    }
+}
+
 /// The three staggered velocity (or force) components.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VectorField {

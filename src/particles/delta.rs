@@ -102,6 +102,11 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
     let [nx, ny, planes] = grid.whole_shape(VELOCITY_LOCATIONS[component]).map(|n| n as i64);
     let periodic_z = grid.z_periodic();
     let count = width * width * width;
+    // The wrapped indices along each axis, once per axis (not per node).
+    let columns: [usize; 3] = std::array::from_fn(|step| (first[0] + step as i64).rem_euclid(nx) as usize);
+    let rows: [usize; 3] = std::array::from_fn(|step| (first[1] + step as i64).rem_euclid(ny) as usize);
+    let node_planes: [(usize, bool); 3] =
+        std::array::from_fn(|step| node_plane(periodic_z, planes, first[2] + step as i64));
     let mut stencil = Stencil { planes: [0; 27], rows: [0; 27], columns: [0; 27], weights: [0.0; 27], count };
     for corner in 0..stencil.count {
         let step = [corner % width, (corner / width) % width, corner / (width * width)];
@@ -109,13 +114,13 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
         for axis in 0..3 {
             weight *= axis_weights[axis][step[axis]];
         }
-        let (k, exists) = node_plane(periodic_z, planes, first[2] + step[2] as i64);
+        let (k, exists) = node_planes[step[2]];
         if !exists {
             weight = 0.0;
         }
         stencil.planes[corner] = k;
-        stencil.rows[corner] = (first[1] + step[1] as i64).rem_euclid(ny) as usize;
-        stencil.columns[corner] = (first[0] + step[0] as i64).rem_euclid(nx) as usize;
+        stencil.rows[corner] = rows[step[1]];
+        stencil.columns[corner] = columns[step[0]];
         stencil.weights[corner] = weight;
     }
     stencil
@@ -132,6 +137,28 @@ fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
     } else {
         (0, false)
     }
+}
+
+/// The planes of this rank (local indices, as many as its largest velocity component has) that
+/// the stencil of any velocity component at any of `points` reaches: the only planes where
+/// spreading at them writes and where interpolating at them reads.
+pub fn reached_planes<'a>(grid: &Grid, kernel: Kernel, points: impl IntoIterator<Item = &'a Vector>) -> Vec<bool> {
+    let first_own = grid.pencils.own().start;
+    let own = VELOCITY_LOCATIONS.iter().map(|location| grid.shape(*location)[2]).max().unwrap_or(0);
+    let mut reached = vec![false; own];
+    for point in points {
+        for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
+            let planes = grid.whole_shape(*location)[2] as i64;
+            let first = first_row_and_plane(grid, kernel, component, *point)[1];
+            for step in 0..kernel.width() as i64 {
+                let (plane, exists) = node_plane(grid.z_periodic(), planes, first + step);
+                if let Some(local) = plane.checked_sub(first_own).filter(|&k| exists && k < own) {
+                    reached[local] = true;
+                }
+            }
+        }
+    }
+    reached
 }
 
 /// Whether the stencil of component `component` at `point` has a node in this rank's planes

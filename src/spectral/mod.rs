@@ -31,11 +31,11 @@ mod projection;
 mod transforms;
 
 pub use line_fft::FftKernel;
-pub use projection::Projection;
+pub use projection::{Pressure, Projection};
 pub use transforms::Store;
 
 use crate::config::Boundary;
-use crate::grid::{Field, Grid, Location};
+use crate::grid::{Field, Grid, Location, Planes};
 use rustfft::num_complex::Complex64;
 use transforms::{LineSpectrum, Spectrum, Transforms, TransposeBuffers};
 
@@ -225,9 +225,9 @@ impl SpectralSolver {
         let planes = self.lines.planes;
         let scale = transforms.normalization(planes);
         let operator = &self.operator;
-        transforms.forward_xy(field, &mut self.spectrum, &mut self.transpose_buffers);
+        transforms.forward_xy(field, Planes::All, &mut self.spectrum, &mut self.transpose_buffers);
         transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffers);
-        transforms.for_each_line_block([&mut self.lines], [true], |first, [lines]| {
+        transforms.for_each_line_block([&mut self.lines], [true], [true], |first, [lines]| {
             with_real_buffer(planes, |modified_upper| {
                 for (offset, values) in lines.chunks_mut(planes).enumerate() {
                     let (q, ky) = transforms.wavenumbers(first + offset);
@@ -238,7 +238,7 @@ impl SpectralSolver {
             })
         });
         transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffers);
-        transforms.inverse_xy(&mut self.spectrum, field, Store::Overwrite, &mut self.transpose_buffers);
+        transforms.inverse_xy(&mut self.spectrum, field, Planes::All, Store::Overwrite, &mut self.transpose_buffers);
     }
 }
 

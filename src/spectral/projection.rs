@@ -16,7 +16,14 @@ use super::line_fft::FftKernel;
 use super::transforms::{LineSpectrum, Spectrum, Store, Transforms, TransposeBuffers};
 use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
-use crate::grid::{Field, Grid, Location, VELOCITY_LOCATIONS};
+use crate::grid::{Field, Grid, Location, Planes, VELOCITY_LOCATIONS};
+
+/// Whether a solve keeps phi for the pressure, or only uses it to project u.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pressure {
+    Keep,
+    Drop,
+}
 
 /// Plans, line operators and the spectra of u, v, w and phi (never saved): in plane order for
 /// the x/y transforms of this rank's planes, and this rank's z-lines for the z stage.
@@ -65,13 +72,22 @@ impl Projection {
 
     /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations
     /// (1 + coefficient L) u# = rhs, coefficient = -dt/(2 Re): u* and phi are left in spectral
-    /// form for [`Self::write_velocity`] and [`Self::add_pressure_increment`].
-    pub fn solve(&mut self, right_hand_side: &[Field; 3], coefficient: f64, dt: f64) {
+    /// form for [`Self::write_velocity`] and, if `pressure` keeps it, phi for
+    /// [`Self::add_pressure_increment`]. The right-hand sides are read on `planes` only and taken
+    /// as zero elsewhere.
+    pub fn solve(
+        &mut self,
+        right_hand_side: &[Field; 3],
+        planes: Planes,
+        pressure: Pressure,
+        coefficient: f64,
+        dt: f64,
+    ) {
         let transforms = &self.transforms;
         for ((field, spectrum), lines) in
             right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
         {
-            transforms.forward_xy(field, spectrum, &mut self.transpose_buffers);
+            transforms.forward_xy(field, planes, spectrum, &mut self.transpose_buffers);
             transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
         }
         transforms.lines_for_output(&mut self.pressure_spectrum, &mut self.pressure_lines);
@@ -85,66 +101,76 @@ impl Projection {
         let spectra = [u, v, w, &mut self.pressure_lines];
         // phi is computed, not read: only u, v and w are gathered (and transformed along a
         // periodic z); all four are scattered back.
-        transforms.for_each_line_block(spectra, [true, true, true, false], |first, [u, v, w, phi]| {
-            with_real_buffer(w_planes, |modified_upper| {
-                for (offset, phi) in phi.chunks_mut(nz).enumerate() {
-                    let (q, ky) = transforms.wavenumbers(first + offset);
-                    let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
-                    let mean_mode = q == 0 && ky == 0;
-                    let (u, v) = (&mut u[offset * nz..][..nz], &mut v[offset * nz..][..nz]);
-                    let w = &mut w[offset * w_planes..][..w_planes];
-                    // Eq. (18).
-                    let helmholtz =
-                        LineParameters { in_plane, mean_mode, shift: 1.0, coefficient, scale: helmholtz_scale };
-                    for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
-                        operator.solve_line(values, helmholtz, modified_upper);
-                    }
-                    // Eq. (19): lap(phi) = div(u#)/dt.
-                    let (along_x, along_y) = (transforms.difference_x[q], transforms.difference_y[ky]);
-                    if transforms.fft_z.is_some() {
+        let keep = pressure == Pressure::Keep;
+        transforms.for_each_line_block(
+            spectra,
+            [true, true, true, false],
+            [true, true, true, keep],
+            |first, [u, v, w, phi]| {
+                with_real_buffer(w_planes, |modified_upper| {
+                    for (offset, phi) in phi.chunks_mut(nz).enumerate() {
+                        let (q, ky) = transforms.wavenumbers(first + offset);
+                        let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
+                        let mean_mode = q == 0 && ky == 0;
+                        let (u, v) = (&mut u[offset * nz..][..nz], &mut v[offset * nz..][..nz]);
+                        let w = &mut w[offset * w_planes..][..w_planes];
+                        // Eq. (18).
+                        let helmholtz =
+                            LineParameters { in_plane, mean_mode, shift: 1.0, coefficient, scale: helmholtz_scale };
+                        for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
+                            operator.solve_line(values, helmholtz, modified_upper);
+                        }
+                        // Eq. (19): lap(phi) = div(u#)/dt.
+                        let (along_x, along_y) = (transforms.difference_x[q], transforms.difference_y[ky]);
+                        if transforms.fft_z.is_some() {
+                            for k in 0..nz {
+                                let along_z = transforms.difference_z[k];
+                                phi[k] = (along_x * u[k] + along_y * v[k] + along_z * w[k]) * inverse_dt;
+                            }
+                        } else {
+                            for k in 0..nz {
+                                phi[k] = (along_x * u[k] + along_y * v[k] + (w[k + 1] - w[k]) * inverse_spacing)
+                                    * inverse_dt;
+                            }
+                        }
+                        let poisson = LineParameters { in_plane, mean_mode, shift: 0.0, coefficient: 1.0, scale: 1.0 };
+                        pressure_operator.solve_line(phi, poisson, modified_upper);
+                        // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
+                        let (gradient_x, gradient_y) = (along_x.conj() * dt, along_y.conj() * dt);
                         for k in 0..nz {
-                            let along_z = transforms.difference_z[k];
-                            phi[k] = (along_x * u[k] + along_y * v[k] + along_z * w[k]) * inverse_dt;
+                            u[k] += gradient_x * phi[k];
+                            v[k] += gradient_y * phi[k];
                         }
-                    } else {
-                        for k in 0..nz {
-                            phi[k] =
-                                (along_x * u[k] + along_y * v[k] + (w[k + 1] - w[k]) * inverse_spacing) * inverse_dt;
-                        }
-                    }
-                    let poisson = LineParameters { in_plane, mean_mode, shift: 0.0, coefficient: 1.0, scale: 1.0 };
-                    pressure_operator.solve_line(phi, poisson, modified_upper);
-                    // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
-                    let (gradient_x, gradient_y) = (along_x.conj() * dt, along_y.conj() * dt);
-                    for k in 0..nz {
-                        u[k] += gradient_x * phi[k];
-                        v[k] += gradient_y * phi[k];
-                    }
-                    if transforms.fft_z.is_some() {
-                        for k in 0..nz {
-                            w[k] += transforms.difference_z[k].conj() * dt * phi[k];
-                        }
-                    } else {
-                        // Interior faces; a wall's faces keep w = 0, a far field's see phi = 0 on
-                        // the boundary face (ghost -phi).
-                        for k in 1..nz {
-                            w[k] -= (phi[k] - phi[k - 1]) * gradient_factor;
-                        }
-                        if far_field {
-                            w[0] -= phi[0] * (2.0 * gradient_factor);
-                            w[nz] += phi[nz - 1] * (2.0 * gradient_factor);
+                        if transforms.fft_z.is_some() {
+                            for k in 0..nz {
+                                w[k] += transforms.difference_z[k].conj() * dt * phi[k];
+                            }
+                        } else {
+                            // Interior faces; a wall's faces keep w = 0, a far field's see phi = 0 on
+                            // the boundary face (ghost -phi).
+                            for k in 1..nz {
+                                w[k] -= (phi[k] - phi[k - 1]) * gradient_factor;
+                            }
+                            if far_field {
+                                w[0] -= phi[0] * (2.0 * gradient_factor);
+                                w[nz] += phi[nz - 1] * (2.0 * gradient_factor);
+                            }
                         }
                     }
-                }
-            })
-        });
+                })
+            },
+        );
+        if !keep {
+            transforms.return_output_lines(&mut self.pressure_lines, &mut self.pressure_spectrum);
+        }
     }
 
-    /// u* of the last [`Self::solve`] stored into (or added to) `velocity`.
-    pub fn write_velocity(&mut self, velocity: &mut [Field; 3], how: Store) {
+    /// u* of the last [`Self::solve`] stored into (or added to) the planes of `velocity` that
+    /// `planes` selects.
+    pub fn write_velocity(&mut self, velocity: &mut [Field; 3], planes: Planes, how: Store) {
         for ((lines, spectrum), field) in self.velocity_lines.iter_mut().zip(&mut self.velocity_spectra).zip(velocity) {
             self.transforms.lines_to_planes(lines, spectrum, &mut self.transpose_buffers);
-            self.transforms.inverse_xy(spectrum, field, how, &mut self.transpose_buffers);
+            self.transforms.inverse_xy(spectrum, field, planes, how, &mut self.transpose_buffers);
         }
     }
 
@@ -153,6 +179,6 @@ impl Projection {
         let transforms = &self.transforms;
         let buffers = &mut self.transpose_buffers;
         transforms.lines_to_planes(&mut self.pressure_lines, &mut self.pressure_spectrum, buffers);
-        transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Store::Add, buffers);
+        transforms.inverse_xy(&mut self.pressure_spectrum, pressure, Planes::All, Store::Add, buffers);
     }
 }

@@ -26,7 +26,7 @@ use rustfft::num_complex::Complex64;
 use super::line_fft::{FftKernel, LineFft, gather, scatter};
 use super::{difference_multiplier, periodic_eigenvalue};
 use crate::grid::decomposition::share;
-use crate::grid::{Field, Grid, Pencils};
+use crate::grid::{Field, Grid, Pencils, Planes};
 
 /// z-lines per block of the z stage (also the batch of one z-FFT call). Per thread the blocks
 /// of the four unknowns of the projection take 4 x 64 lines x 257 planes x 16 bytes = 1 MB at
@@ -176,6 +176,14 @@ impl Transforms {
         if self.split_along_z() {
             lines.data.resize(lines.lines * lines.planes, Complex64::default());
         } else {
+            std::mem::swap(&mut spectrum.data, &mut lines.data);
+        }
+    }
+
+    /// Give back to `spectrum` the storage [`Self::lines_for_output`] lent to `lines`, without
+    /// transposing its values (for lines that are not wanted; over layers each keeps its own).
+    pub fn return_output_lines(&self, lines: &mut LineSpectrum, spectrum: &mut Spectrum) {
+        if !self.split_along_z() {
             std::mem::swap(&mut spectrum.data, &mut lines.data);
         }
     }
@@ -346,11 +354,13 @@ impl Transforms {
     }
 
     /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
-    /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. With
+    /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. Only the
+    /// planes of `planes` are read: the others are taken as zero, their spectra set without a
+    /// transform (the same on every rank of a layer, which must pass the same planes). With
     /// every row on this rank (one rank, slabs) both happen in one pass per plane; otherwise the
     /// x transforms of this rank's rows go to the ranks of its layer by x wavenumber (one
     /// all-to-all) before the y transforms.
-    pub fn forward_xy(&self, field: &Field, spectrum: &mut Spectrum, buffers: &mut TransposeBuffers) {
+    pub fn forward_xy(&self, field: &Field, planes: Planes, spectrum: &mut Spectrum, buffers: &mut TransposeBuffers) {
         let (nx, ny, half_x, rows) = (self.nx, self.ny, self.half_x, self.rows());
         let plane_len = nx * rows;
         let scratch_len = scratch_len(&[&self.fft_x_forward, &self.fft_y_forward]);
@@ -358,6 +368,10 @@ impl Transforms {
         let source = |plane: usize| &field.data[plane * plane_len..][..plane_len];
         if self.pencils.layout.along_y == 1 {
             spectrum.data.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
+                if !planes.contains(plane) {
+                    out.fill(Complex64::default());
+                    return;
+                }
                 with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
                     self.forward_x(source(plane), rows, packed, out, scratch);
                     self.fft_y_forward.process(out, scratch);
@@ -366,11 +380,15 @@ impl Transforms {
             return;
         }
         let strips = self.strips();
-        let planes = spectrum.planes;
+        let (selected, planes) = (planes, spectrum.planes);
         let x_sides: Vec<usize> = strips.iter().map(|strip| strip.x_side).collect();
         buffers.send.resize(planes * x_sides.iter().sum::<usize>(), Complex64::default());
         pieces_per_plane(&mut buffers.send, planes, &x_sides).into_par_iter().enumerate().for_each(
             |(plane, mut pieces)| {
+                if !selected.contains(plane) {
+                    pieces.iter_mut().for_each(|piece| piece.fill(Complex64::default()));
+                    return;
+                }
                 with_buffers(plane_len / 2 + half_x * rows, scratch_len, |buffer, scratch| {
                     let (packed, out) = buffer.split_at_mut(plane_len / 2);
                     self.forward_x(source(plane), rows, packed, out, scratch);
@@ -385,6 +403,10 @@ impl Transforms {
         let received = &buffers.receive;
         let wavenumbers = self.own_wavenumbers().len();
         spectrum.data.par_chunks_mut(wavenumbers * ny).enumerate().for_each(|(plane, out)| {
+            if !selected.contains(plane) {
+                out.fill(Complex64::default());
+                return;
+            }
             for (strip, start) in strips.iter().zip(piece_starts(planes, &y_sides, plane)) {
                 let (length, piece) = (strip.rows.len(), &received[start..][..strip.y_side]);
                 for (line, values) in out.chunks_exact_mut(ny).zip(piece.chunks_exact(length)) {
@@ -396,15 +418,27 @@ impl Transforms {
     }
 
     /// Inverse of `forward_xy` (without the normalization, which the z stage applies), the
-    /// result stored into or added to `field`. The spectrum is left as scratch.
-    pub fn inverse_xy(&self, spectrum: &mut Spectrum, field: &mut Field, how: Store, buffers: &mut TransposeBuffers) {
+    /// result stored into or added to the planes of `field` that `planes` selects (the others
+    /// are left as they are; every rank of a layer must pass the same planes). The spectrum is
+    /// left as scratch.
+    pub fn inverse_xy(
+        &self,
+        spectrum: &mut Spectrum,
+        field: &mut Field,
+        planes: Planes,
+        how: Store,
+        buffers: &mut TransposeBuffers,
+    ) {
         let (nx, ny, half_x, rows) = (self.nx, self.ny, self.half_x, self.rows());
         let plane_len = nx * rows;
         let scratch_len = scratch_len(&[&self.fft_x_inverse, &self.fft_y_inverse]);
         debug_assert_eq!(field.shape, [nx, rows, spectrum.planes]);
         if self.pencils.layout.along_y == 1 {
-            field.data.par_chunks_mut(plane_len).zip(spectrum.data.par_chunks_mut(half_x * ny)).for_each(
-                |(target, spectrum)| {
+            field.data.par_chunks_mut(plane_len).zip(spectrum.data.par_chunks_mut(half_x * ny)).enumerate().for_each(
+                |(plane, (target, spectrum))| {
+                    if !planes.contains(plane) {
+                        return;
+                    }
                     with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
                         self.fft_y_inverse.process(spectrum, scratch);
                         self.inverse_x(spectrum, rows, packed, target, how, scratch);
@@ -414,23 +448,31 @@ impl Transforms {
             return;
         }
         let strips = self.strips();
-        let planes = spectrum.planes;
+        let (selected, planes) = (planes, spectrum.planes);
         let y_sides: Vec<usize> = strips.iter().map(|strip| strip.y_side).collect();
         buffers.send.resize(planes * y_sides.iter().sum::<usize>(), Complex64::default());
         let wavenumbers = self.own_wavenumbers().len();
         let per_plane = pieces_per_plane(&mut buffers.send, planes, &y_sides);
-        spectrum.data.par_chunks_mut(wavenumbers * ny).zip(per_plane).for_each(|(plane, mut pieces)| {
-            with_buffers(0, scratch_len, |_, scratch| self.fft_y_inverse.process(plane, scratch));
-            for (piece, strip) in pieces.iter_mut().zip(&strips) {
-                for (values, line) in piece.chunks_exact_mut(strip.rows.len()).zip(plane.chunks_exact(ny)) {
-                    values.copy_from_slice(&line[strip.rows.clone()]);
+        spectrum.data.par_chunks_mut(wavenumbers * ny).zip(per_plane).enumerate().for_each(
+            |(index, (plane, mut pieces))| {
+                if !selected.contains(index) {
+                    return;
                 }
-            }
-        });
+                with_buffers(0, scratch_len, |_, scratch| self.fft_y_inverse.process(plane, scratch));
+                for (piece, strip) in pieces.iter_mut().zip(&strips) {
+                    for (values, line) in piece.chunks_exact_mut(strip.rows.len()).zip(plane.chunks_exact(ny)) {
+                        values.copy_from_slice(&line[strip.rows.clone()]);
+                    }
+                }
+            },
+        );
         let x_sides: Vec<usize> = strips.iter().map(|strip| strip.x_side).collect();
         self.trade_within_layer(&strips, planes, &y_sides, &x_sides, buffers);
         let received = &buffers.receive;
         field.data.par_chunks_mut(plane_len).enumerate().for_each(|(plane, target)| {
+            if !selected.contains(plane) {
+                return;
+            }
             with_buffers(plane_len / 2 + half_x * rows, scratch_len, |buffer, scratch| {
                 let (packed, spectrum) = buffer.split_at_mut(plane_len / 2);
                 for (strip, start) in strips.iter().zip(piece_starts(planes, &x_sides, plane)) {
@@ -445,14 +487,16 @@ impl Transforms {
     /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
     /// to `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
     /// line after the other) where `read` says so, handed to `work` with the plane index of the
-    /// block's first line, and scattered back. Where z is periodic the lines are z-spectra: the
-    /// gather transforms them forward and the scatter back (unnormalized). Each line is handled
+    /// block's first line, and scattered back where `written` says so (an unknown that is not
+    /// keeps whatever it held). Where z is periodic the lines are z-spectra: the gather
+    /// transforms them forward and the scatter back (unnormalized). Each line is handled
     /// by one thread with the same arithmetic whatever the block, so the thread count never
     /// changes a bit.
     pub fn for_each_line_block<const N: usize>(
         &self,
         spectra: [&mut LineSpectrum; N],
         read: [bool; N],
+        written: [bool; N],
         work: impl Fn(usize, [&mut [Complex64]; N]) + Sync,
     ) {
         let (plane_len, first_line) = (spectra[0].lines, spectra[0].first_line);
@@ -484,7 +528,9 @@ impl Transforms {
                 }
                 let mut gathered: [&mut [Complex64]; N] = gathered.try_into().expect("N spectra");
                 work(first_line + block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines));
-                for (pieces, lines_of) in pieces.iter_mut().zip(gathered) {
+                for ((pieces, lines_of), _) in
+                    pieces.iter_mut().zip(gathered).zip(written).filter(|(_, written)| *written)
+                {
                     match &self.fft_z {
                         Some((_, inverse)) => inverse.scatter(lines_of, pieces, scratch),
                         None => scatter(lines_of, pieces),
