@@ -30,7 +30,9 @@
 //! 256). The rest of the field, u on the other planes and p everywhere, takes the response to
 //! the step's whole change of lambda once, when the iteration ends
 //! ([`FluidSolver::respond_beyond`]): the response is linear, so the field is the one the
-//! iterations' responses would have made everywhere, to round-off.
+//! iterations' responses would have made everywhere, to round-off. Where the points reach every
+//! plane (a suspension filling the box) this costs what a whole response per iteration did: the
+//! responses near then skip only p's inverse transform, which the one response beyond makes up.
 //!
 //! The caller then runs the paper's particle sub-problem on (u_K, lambda_K): Eqs. (25)-(26),
 //! the collision sub-steps, Eqs. (27)-(28) for what is left (the residual and the collision
@@ -67,7 +69,8 @@ pub struct CouplingSettings<'a> {
 /// What the iteration of one step did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CouplingReport {
-    /// Fluid responses computed (each about one fluid solve).
+    /// Fluid responses near the points computed ([`FluidSolver::respond_near`]; one response
+    /// beyond them follows when there was any).
     pub iterations: u32,
     /// Largest point mismatch |U + omega x r + u_a - u| left, a velocity.
     pub residual: f64,
