@@ -80,3 +80,28 @@ fn restore_refuses_a_state_of_another_configuration() {
     let error = restore(&other, parts).err().expect("must refuse");
     assert!(error.contains("shape") || error.contains("bodies"), "{error}");
 }
+
+/// The implicit coupling's history (what its iteration learnt in the last steps) is part of the
+/// state: saved after a step with iterations, absent before; a history whose vectors do not fit
+/// the configuration's bodies is refused, not used.
+#[test]
+fn the_coupling_history_is_saved_and_checked_on_restore() {
+    let config = load_case(CASES[0], &IMPLICIT);
+    let mut simulation = Simulation::new(&config).unwrap();
+    let names = |simulation: &Simulation| -> Vec<&str> {
+        state_parts(&simulation.state).into_iter().map(|(name, _)| name).collect()
+    };
+    assert!(!names(&simulation).contains(&"coupling_history"), "no history before the first step");
+    run_and_hash(&mut simulation, 2, &mut PayloadHash::new());
+    assert!(simulation.coupling.iterations > 0, "the case must iterate");
+    assert_eq!(names(&simulation).last(), Some(&"coupling_history"));
+
+    let mut parts: Vec<(String, Vec<u8>)> =
+        state_parts(&simulation.state).into_iter().map(|(n, b)| (n.to_string(), b)).collect();
+    // The first difference's length, after the count: one unknown more than the bodies have.
+    let history = &mut parts.last_mut().unwrap().1;
+    let length = u64::from_le_bytes(history[8..16].try_into().unwrap());
+    history[8..16].copy_from_slice(&(length + 1).to_le_bytes());
+    let error = restore(&config, parts).err().expect("must refuse");
+    assert!(error.contains("coupling_history") && error.contains("unknowns"), "{error}");
+}

@@ -116,6 +116,19 @@ pub fn compare_checkpoints(
                 summary.text(step, Site::default(), &format!("{} bodies", ba.len()), &format!("{} bodies", bb.len()));
                 parts.push(numbers("bodies", summary));
             }
+            (Part::History(ha), Part::History(hb)) if ha.len() == hb.len() => {
+                for (index, (a, b)) in ha.iter().zip(&hb).enumerate() {
+                    for (label, (u, v)) in ["iterates", "steps"].iter().zip(a.iter().zip(b)) {
+                        parts.push(field(&format!("{name}.{index}.{label}"), step, tolerance, u, v));
+                    }
+                }
+            }
+            (Part::History(ha), Part::History(hb)) => {
+                let mut summary = QuantitySummary::new("checkpoint", name);
+                let describe = |count: usize| format!("{count} differences");
+                summary.text(step, Site::default(), &describe(ha.len()), &describe(hb.len()));
+                parts.push(numbers(name, summary));
+            }
             (Part::Fields(fa), Part::Fields(fb)) => {
                 let mut summary = QuantitySummary::new("checkpoint", name);
                 let describe = |count: usize| format!("{count} fields");
@@ -237,6 +250,9 @@ enum Part<'a> {
     /// (label suffix, field), e.g. (".u", velocity u).
     Fields(Vec<(&'static str, FieldBytes<'a>)>),
     Bodies(Vec<BodyBytes<'a>>),
+    /// The implicit coupling's history: per difference its iterates' and its steps' vector,
+    /// each as a field of shape (unknowns, 1, 1).
+    History(Vec<[FieldBytes<'a>; 2]>),
     /// Compared as bytes.
     Opaque,
 }
@@ -310,6 +326,21 @@ impl<'a> Part<'a> {
                 }
                 Part::Bodies(bodies)
             }
+            "coupling_history" => {
+                let count = reader.u64()?;
+                let mut differences = Vec::new();
+                for _ in 0..count {
+                    let length = reader.u64()?;
+                    let bytes = length
+                        .checked_mul(8)
+                        .ok_or_else(|| "state part `coupling_history` has an impossible length".to_string())?;
+                    let mut vector = || -> Result<FieldBytes<'a>, String> {
+                        Ok(FieldBytes { shape: [length, 1, 1], values: reader.take(bytes)? })
+                    };
+                    differences.push([vector()?, vector()?]);
+                }
+                Part::History(differences)
+            }
             _ => return Ok(Part::Opaque),
         };
         reader.finish()?;
@@ -328,7 +359,8 @@ mod tests {
     #[test]
     fn forged_lengths_are_errors_not_panics_or_allocations() {
         // A shape whose product overflows, a shape larger than the bytes, a truncated clock,
-        // a body count far beyond the bytes, a point count that overflows, trailing bytes.
+        // a body count far beyond the bytes, a point count that overflows, trailing bytes, a
+        // coupling history of more differences or longer vectors than its bytes hold.
         let cases = [
             ("velocity", u64s(&[u64::MAX, u64::MAX, 2])),
             ("pressure", u64s(&[1 << 20, 1 << 20, 1 << 20])),
@@ -337,6 +369,9 @@ mod tests {
             ("bodies", [u64s(&[1]), vec![0; 200], u64s(&[u64::MAX])].concat()),
             ("pressure", [u64s(&[1, 1, 1, 7]), vec![0]].concat()),
             ("previous_convection", u64s(&[2])),
+            ("coupling_history", u64s(&[u64::MAX, 0])),
+            ("coupling_history", u64s(&[1, u64::MAX])),
+            ("coupling_history", u64s(&[1, 1 << 40])),
         ];
         for (name, bytes) in cases {
             assert!(Part::parse(name, &bytes).is_err(), "{name}: {bytes:?}");

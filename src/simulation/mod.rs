@@ -48,6 +48,9 @@ pub struct State {
     pub bodies: Vec<Body>,
     /// Contacts at the end of the last step.
     pub contacts: u64,
+    /// What the implicit coupling's iteration learnt in the last steps (empty in the explicit
+    /// coupling).
+    pub coupling_history: coupling::History,
 }
 
 /// Wall time of the stages of one step.
@@ -120,6 +123,7 @@ impl Simulation {
             fluid: FluidState::initial(&grid, config.fluid.initial),
             bodies: initial.bodies,
             contacts: 0,
+            coupling_history: coupling::History::default(),
         };
         let squirmers = &config.squirmers;
         let squirmer = SquirmerModel {
@@ -200,6 +204,7 @@ impl Simulation {
                     max_iterations: settings.max_iterations,
                     responses: &self.point_responses,
                 },
+                &mut state.coupling_history,
                 &mut self.forcing_field,
             );
         }

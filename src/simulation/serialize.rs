@@ -4,6 +4,7 @@
 //! collocation point offsets and volumes, body kinds) is rebuilt from it, not stored.
 
 use crate::config::Config;
+use crate::coupling::{self, HISTORY, History};
 use crate::geometry::Vector;
 use crate::grid::{Field, VectorField};
 
@@ -11,6 +12,11 @@ use super::{Simulation, State};
 
 /// Part names, in serialization order.
 pub const PART_NAMES: [&str; 5] = ["clock", "velocity", "pressure", "previous_convection", "bodies"];
+
+/// The part after [`PART_NAMES`] that only a state with a coupling history has (the implicit
+/// coupling's, `coupling::History`), so that the states of the explicit coupling, and of runs
+/// before the history existed, keep their bytes and hashes.
+pub const COUPLING_HISTORY_PART: &str = "coupling_history";
 
 /// Where canonical parts go: each announced by its name and length, then its bytes in pieces
 /// ([`write_parts`] hands over at most 64 KiB at a time). The state hash and the checkpoint
@@ -144,13 +150,37 @@ fn bodies(state: &State, out: &mut dyn Encode) {
     }
 }
 
-/// Encoders of the parts, in [`PART_NAMES`] order.
-const PART_ENCODERS: [fn(&State, &mut dyn Encode); 5] = [clock, velocity, pressure, previous_convection, bodies];
+/// The differences count, then per difference its length and the two vectors.
+fn coupling_history(state: &State, out: &mut dyn Encode) {
+    let differences = &state.coupling_history.differences;
+    out.u64(differences.len() as u64);
+    for (iterates, steps) in differences {
+        out.u64(iterates.len() as u64);
+        out.f64s(iterates);
+        out.f64s(steps);
+    }
+}
 
-/// Feed the canonical parts of a state to `sink`, in [`PART_NAMES`] order, a piece at a time.
+/// Writes one part of a state.
+type PartEncoder = fn(&State, &mut dyn Encode);
+
+/// Encoders of the parts, in [`PART_NAMES`] order.
+const PART_ENCODERS: [PartEncoder; 5] = [clock, velocity, pressure, previous_convection, bodies];
+
+/// The names and encoders of a state's parts: [`PART_NAMES`], then the coupling history's if
+/// it has one.
+fn parts_of(state: &State) -> Vec<(&'static str, PartEncoder)> {
+    let mut parts: Vec<_> = PART_NAMES.into_iter().zip(PART_ENCODERS).collect();
+    if !state.coupling_history.differences.is_empty() {
+        parts.push((COUPLING_HISTORY_PART, coupling_history));
+    }
+    parts
+}
+
+/// Feed the canonical parts of a state to `sink`, in [`parts_of`] order, a piece at a time.
 pub fn write_parts(state: &State, sink: &mut dyn PartSink) {
     let mut piece = Vec::with_capacity(PIECE_BYTES);
-    for (name, encode) in PART_NAMES.into_iter().zip(PART_ENCODERS) {
+    for (name, encode) in parts_of(state) {
         let mut length = Length(0);
         encode(state, &mut length);
         sink.begin_part(name, length.0);
@@ -173,13 +203,14 @@ impl PartSink for Collect {
     }
 }
 
-/// The canonical parts of a state as byte buffers, in [`PART_NAMES`] order (a copy of the
+/// The canonical parts of a state as byte buffers, in [`write_parts`] order (a copy of the
 /// whole state: for comparing states part by part and for restart tests; hashing and
 /// checkpoints use [`write_parts`]).
 pub fn state_parts(state: &State) -> Vec<(&'static str, Vec<u8>)> {
-    let mut parts = Collect(Vec::with_capacity(PART_NAMES.len()));
+    let names: Vec<&'static str> = parts_of(state).into_iter().map(|(name, _)| name).collect();
+    let mut parts = Collect(Vec::with_capacity(names.len()));
     write_parts(state, &mut parts);
-    PART_NAMES.into_iter().zip(parts.0).collect()
+    names.into_iter().zip(parts.0).collect()
 }
 
 /// Reader over one part; every read is bounds-checked.
@@ -190,7 +221,7 @@ struct Reader<'a> {
 
 /// A reader over part `index` of `parts`.
 fn part(parts: &[(String, Vec<u8>)], index: usize) -> Reader<'_> {
-    Reader { bytes: &parts[index].1, part: PART_NAMES[index] }
+    Reader { bytes: &parts[index].1, part: PART_NAMES.get(index).copied().unwrap_or(COUPLING_HISTORY_PART) }
 }
 
 impl Reader<'_> {
@@ -234,8 +265,11 @@ impl Reader<'_> {
 pub fn restore(config: &Config, mut parts: Vec<(String, Vec<u8>)>) -> Result<Simulation, String> {
     let mut simulation = Simulation::new(config).map_err(|e| e.to_string())?;
     let names: Vec<&str> = parts.iter().map(|(name, _)| name.as_str()).collect();
-    if names != PART_NAMES {
-        return Err(format!("state parts are {names:?}, expected {PART_NAMES:?}"));
+    let with_history: Vec<&str> = PART_NAMES.iter().copied().chain([COUPLING_HISTORY_PART]).collect();
+    if names != PART_NAMES && names != with_history {
+        return Err(format!(
+            "state parts are {names:?}, expected {PART_NAMES:?}, then `{COUPLING_HISTORY_PART}` or not"
+        ));
     }
     let state = &mut simulation.state;
     let mut clock = part(&parts, 0);
@@ -295,5 +329,31 @@ pub fn restore(config: &Config, mut parts: Vec<(String, Vec<u8>)>) -> Result<Sim
         }
     }
     bodies.finish()?;
+    if parts.len() > PART_NAMES.len() {
+        state.coupling_history = read_coupling_history(&mut part(&parts, PART_NAMES.len()), &state.bodies)?;
+    }
     Ok(simulation)
+}
+
+/// The coupling history of a state of `bodies`: at most `coupling::HISTORY` differences, each
+/// of two vectors of the bodies' unknowns.
+fn read_coupling_history(reader: &mut Reader, bodies: &[crate::particles::Body]) -> Result<History, String> {
+    let count = reader.u64()?;
+    if count > HISTORY as u64 {
+        return Err(format!("state part `{COUPLING_HISTORY_PART}` holds {count} differences, at most {HISTORY}"));
+    }
+    let unknowns = coupling::unknowns(bodies);
+    let mut differences = Vec::new();
+    for _ in 0..count {
+        let length = reader.u64()?;
+        if length != unknowns as u64 {
+            return Err(format!(
+                "state part `{COUPLING_HISTORY_PART}` has vectors of {length} unknowns, run.toml gives {unknowns}"
+            ));
+        }
+        let mut vector = || -> Result<Vec<f64>, String> { (0..unknowns).map(|_| reader.f64()).collect() };
+        differences.push((vector()?, vector()?));
+    }
+    reader.finish()?;
+    Ok(History { differences })
 }

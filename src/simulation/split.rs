@@ -3,7 +3,7 @@
 //! then made from it by the same code as on one process, and a rank's part cut from a whole
 //! state (a resumed checkpoint). On one rank the simulation is whole and nothing is gathered.
 //!
-//! Bodies, the clock and the contact count are the same on every rank; only the fields are
+//! Bodies, the clock, the contact count and the coupling's history are the same on every rank; only the fields are
 //! gathered, block by block in rank order, so the gathered state is bit for bit the state one
 //! process computes (the split changes no arithmetic).
 
@@ -40,6 +40,7 @@ pub fn gather(local: &Simulation, mut whole: Option<&mut Simulation>) {
         }
         (state.step, state.time, state.contacts) = (source.step, source.time, source.contacts);
         state.bodies.clone_from(&source.bodies);
+        state.coupling_history.clone_from(&source.coupling_history);
         whole.coupling = local.coupling;
     }
 }
@@ -60,6 +61,7 @@ pub fn local_part(whole: &State, local: &Simulation) -> State {
         },
         bodies: whole.bodies.clone(),
         contacts: whole.contacts,
+        coupling_history: whole.coupling_history.clone(),
     }
 }
 
