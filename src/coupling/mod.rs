@@ -39,8 +39,8 @@
 //! cell at the paper's parameters), so the secant pairs of the last steps' iterations, the
 //! Anderson acceleration's differences of iterates and of Newton steps, still describe it, and
 //! the first iteration of a step takes the step that the earlier ones learnt (recycling a
-//! Krylov space, in GMRES terms). At the paper's parameters a lone pusher then takes 1.55
-//! iterations a step (3.99 when each step starts afresh) and a 24% monolayer 1.85 (4.96); the
+//! Krylov space, in GMRES terms). At the paper's parameters a lone pusher then takes 1.54
+//! iterations a step (3.98 when each step starts afresh) and a 24% monolayer 1.85 (4.96); the
 //! history is part of the state, so a resumed run goes on bit for bit.
 //!
 //! The caller then runs the paper's particle sub-problem on (u_K, lambda_K): Eqs. (25)-(26),

@@ -131,9 +131,10 @@ impl FluidSolver {
 
     /// [`Self::respond`] to a change that is zero outside the planes `near` marks (this rank's
     /// planes, local indices), added to u* on those planes only; p is left as it is. Together
-    /// with [`Self::respond_beyond`] for the same change it is [`Self::respond`], bit for bit,
-    /// at about a third of the cost of each when the marked planes are few (the x and y
-    /// transforms of the others are skipped). Every rank of a layer passes the same planes.
+    /// with [`Self::respond_beyond`] for the same change it is [`Self::respond`], bit for bit.
+    /// When the marked planes are few it costs about half a whole response (the x and y
+    /// transforms of the other planes are skipped; the z stage of every line is not). Every
+    /// rank of a layer passes the same planes.
     pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
         self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Marked(near), Pressure::Drop);
     }
