@@ -9,7 +9,8 @@
 //! - startup: the paper's monolayer case built and stepped twice, each part timed.
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
-//!   cost per collocation point per step.
+//!   cost per collocation point per step: three steps timed after `SQUIRM_BENCH_WARM_UP` untimed
+//!   ones (default 1; the implicit coupling's iteration settles over its first ten or so).
 //! - logging: observation and MCAP writing cost at the default cadence, as a share of the step.
 //! - checkpoint: write and read throughput and size per cell, 128^3 with 200 squirmers.
 //! - scaling: on 2 threads, time per step against cells (fluid only, 64^3 to 256^3), divided
@@ -158,6 +159,7 @@ fn coupling_table() -> String {
 
 fn squirmers() {
     let config = monolayer_config();
+    let warm_up: usize = std::env::var("SQUIRM_BENCH_WARM_UP").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
     println!(
         "| threads | step ms | fluid ms | particles ms | collisions ms | health check ms | particle+collision share | ns per collocation point |"
     );
@@ -165,10 +167,13 @@ fn squirmers() {
     for threads in [1, 2] {
         let (elapsed, stages, points) = pool(threads).install(|| {
             let mut simulation = Simulation::new(&config).unwrap();
-            time_steps(&mut simulation, 1);
+            time_steps(&mut simulation, warm_up);
             let points: usize = simulation.state.bodies.iter().map(|b| b.lambda.len()).sum();
             let (elapsed, stages) = time_steps(&mut simulation, 3);
-            eprintln!("coupling iterations in the last step: {}", simulation.coupling.iterations);
+            eprintln!(
+                "coupling iterations in the last step: {} (after {warm_up} untimed)",
+                simulation.coupling.iterations
+            );
             (elapsed, stages, points)
         });
         let per = |d: Duration| d.as_secs_f64() * 1e3 / 3.0;
