@@ -1,0 +1,87 @@
+"""The numbers docs/paper.md quotes for Figs. 12-13 from one wedge run's replay tables
+(`squirm replay RUN --stats p_theta,density`, which writes p_theta.csv and density.csv):
+
+- per distribution of p_theta (U, F_H, F_C, F_S): its weight on the apex side, theta in
+  [pi/2, 3pi/2] (the paper's U_cyl at 12% is biased there, 0.5 for no bias), and its circular
+  mean direction (the angle of the mean unit vector) with that vector's length (0 for no bias);
+- the time-averaged density n/n0 of density.csv, outside the body, near the inner cusp and near
+  the outer apex (bins within RADIUS of those vertices; RADIUS 2.5 a by default, a squirmer radius
+  plus one and a half), against its mean over every bin outside the body (1 for a uniform map).
+
+The wedge's vertices are those of src/geometry/shape.rs (apex at body -x, the cusp thickness /
+sin(gamma/2) in front of it, the cross section's centroid at the origin), from run.toml's
+arm_length, thickness and opening_angle.
+
+python3 runs/paper/obstacles/numbers.py RUN [STATS] [RADIUS]   (STATS default RUN/stats)
+"""
+import csv
+import math
+import sys
+import tomllib
+
+run = sys.argv[1]
+stats = sys.argv[2] if len(sys.argv) > 2 else f"{run}/stats"
+radius = float(sys.argv[3]) if len(sys.argv) > 3 else 2.5
+
+with open(f"{run}/run.toml", "rb") as f:
+    wedge = tomllib.load(f)["obstacles"][0]
+half = math.radians(wedge["opening_angle"]) / 2
+length, thickness = wedge["arm_length"], wedge["thickness"]
+
+
+def along(direction, inward, depth):
+    return (direction[0] * length + inward[0] * depth, direction[1] * length + inward[1] * depth)
+
+
+upper, lower = (math.cos(half), math.sin(half)), (math.cos(half), -math.sin(half))
+upper_inward, lower_inward = (math.sin(half), -math.cos(half)), (math.sin(half), math.cos(half))
+outline = [
+    (0.0, 0.0),
+    along(lower, lower_inward, 0.0),
+    along(lower, lower_inward, thickness),
+    (thickness / math.sin(half), 0.0),
+    along(upper, upper_inward, thickness),
+    along(upper, upper_inward, 0.0),
+]
+# Polygon centroid (shoelace), as the body frame's origin.
+area = cx = cy = 0.0
+for (x0, y0), (x1, y1) in zip(outline, outline[1:] + outline[:1]):
+    cross = x0 * y1 - x1 * y0
+    area += cross / 2
+    cx += (x0 + x1) * cross
+    cy += (y0 + y1) * cross
+cx, cy = cx / (6 * area), cy / (6 * area)
+apex = (outline[0][0] - cx, outline[0][1] - cy)
+cusp = (outline[3][0] - cx, outline[3][1] - cy)
+
+with open(f"{stats}/p_theta.csv") as f:
+    rows = list(csv.DictReader(f))
+width = 2 * math.pi / len(rows)
+print("| distribution | weight on theta in [pi/2, 3pi/2] | circular mean direction (rad) | its length |")
+print("|---|---|---|---|")
+for column, name in [("p_velocity", "U"), ("p_force_hydro", "F_H"), ("p_force_collision", "F_C"), ("p_force_surface", "F_S")]:
+    weights = [(float(r["theta"]), float(r[column]) * width) for r in rows]
+    total = sum(w for _, w in weights)
+    if total == 0:
+        print(f"| {name} | no frames | | |")
+        continue
+    apex_side = sum(w for t, w in weights if math.pi / 2 <= t < 3 * math.pi / 2) / total
+    mx = sum(w * math.cos(t) for t, w in weights) / total
+    my = sum(w * math.sin(t) for t, w in weights) / total
+    print(f"| {name} | {apex_side:.2f} | {math.atan2(my, mx) % (2 * math.pi):.2f} | {math.hypot(mx, my):.2f} |")
+
+with open(f"{stats}/density.csv") as f:
+    outside = [(float(r["x"]), float(r["y"]), float(r["density"])) for r in csv.DictReader(f) if r["inside"] == "0"]
+
+
+def mean_near(vertex):
+    near = [n for x, y, n in outside if math.hypot(x - vertex[0], y - vertex[1]) < radius]
+    return sum(near) / len(near), len(near)
+
+
+everywhere = sum(n for _, _, n in outside) / len(outside)
+print()
+print(f"n/n0 outside the body: mean {everywhere:.2f} over {len(outside)} bins")
+for name, vertex in [("inner cusp", cusp), ("outer apex", apex)]:
+    mean, bins = mean_near(vertex)
+    print(f"n/n0 within {radius} a of the {name} ({vertex[0]:.2f}, {vertex[1]:.2f}): {mean:.2f} over {bins} bins")
