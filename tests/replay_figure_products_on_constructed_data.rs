@@ -352,3 +352,24 @@ fn an_overlay_draws_a_curve_common_to_every_run_once() {
     let labels: Vec<&str> = panels[0].series.iter().map(|s| s.label.as_str()).collect();
     assert_eq!(labels, ["dilute: fluid", "dilute: guide", "dense: fluid", "dense: guide", "Gaussian"]);
 }
+
+#[test]
+fn log_axis_ticks_are_labelled_with_three_significant_digits() {
+    // The MSD's lag axis had ticks such as 0.1 + 0.2 labelled 0.30000000000000004.
+    use squirm::replay::plot::log_tick_label;
+    let cases = [
+        (0.1 + 0.2, "0.3"),
+        (0.0125, "0.0125"),
+        (0.012_345, "0.0123"),
+        (1.0, "1"),
+        (2.5, "2.5"),
+        (20.0, "20"),
+        (1234.7, "1235"),
+        (1e-4, "0.0001"),
+        (1e-5, "1e-5"),
+        (2.5e6, "2.5e6"),
+    ];
+    for (value, label) in cases {
+        assert_eq!(log_tick_label(value), label, "{value}");
+    }
+}

@@ -307,15 +307,20 @@ where
         .y_label_area_size(78)
         .build_cartesian_2d(x, y)
         .map_err(text_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
         .axis_desc_style((FONT, 18))
         .label_style((FONT, 14))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(text_error)?;
+        .light_line_style(RGBColor(235, 235, 235));
+    // plotters labels a log axis's ticks with the full f64 (0.30000000000000004), which overlap.
+    if panel.x_log {
+        mesh.x_label_formatter(&|value| log_tick_label(*value));
+    }
+    if panel.y_log {
+        mesh.y_label_formatter(&|value| log_tick_label(*value));
+    }
+    mesh.draw().map_err(text_error)?;
     for (index, series) in panel.series.iter().enumerate() {
         let colour = PALETTE[index % PALETTE.len()];
         let points: Vec<(f64, f64)> =
@@ -349,6 +354,23 @@ where
             .map_err(text_error)?;
     }
     Ok(())
+}
+
+/// A log axis's tick label: three significant digits (integers from 100 up), without trailing
+/// zeros: 0.3, 0.0125, 20, 1e-5.
+pub fn log_tick_label(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let magnitude = value.abs().log10().floor();
+    if !(-4.0..6.0).contains(&magnitude) {
+        let mantissa = format!("{:.2}", value / 10f64.powf(magnitude));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{magnitude}");
+    }
+    let decimals = (2.0 - magnitude).max(0.0) as usize;
+    let text = format!("{value:.decimals$}");
+    if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text }
 }
 
 /// A perceptually ordered colour scale from dark blue through green to yellow.
