@@ -6,22 +6,31 @@
   mean direction (the angle of the mean unit vector) with that vector's length (0 for no bias);
 - the time-averaged density n/n0 of density.csv, outside the body, near the inner cusp and near
   the outer apex (bins within RADIUS of those vertices; RADIUS 2.5 a by default, a squirmer radius
-  plus one and a half), against its mean over every bin outside the body (1 for a uniform map).
+  plus one and a half), against its mean over every bin outside the body (1 for a uniform map);
+- from the run's log (/particles, /obstacles; the Python `mcap` package), every EVERY-th logged
+  frame: the squirmers whose surface is within 0.5 a of the wedge's outline, with that gap and
+  their centre in the body frame (which pushers push the wedge, and where).
 
 The wedge's vertices are those of src/geometry/shape.rs (apex at body -x, the cusp thickness /
 sin(gamma/2) in front of it, the cross section's centroid at the origin), from run.toml's
 arm_length, thickness and opening_angle.
 
-python3 runs/paper/obstacles/numbers.py RUN [STATS] [RADIUS]   (STATS default RUN/stats)
+python3 runs/paper/obstacles/numbers.py RUN [STATS] [RADIUS] [EVERY]   (STATS default RUN/stats,
+EVERY 10)
 """
 import csv
+import glob
+import json
 import math
 import sys
 import tomllib
 
+from mcap.reader import make_reader
+
 run = sys.argv[1]
 stats = sys.argv[2] if len(sys.argv) > 2 else f"{run}/stats"
 radius = float(sys.argv[3]) if len(sys.argv) > 3 else 2.5
+every = int(sys.argv[4]) if len(sys.argv) > 4 else 10
 
 with open(f"{run}/run.toml", "rb") as f:
     wedge = tomllib.load(f)["obstacles"][0]
@@ -85,3 +94,39 @@ print(f"n/n0 outside the body: mean {everywhere:.2f} over {len(outside)} bins")
 for name, vertex in [("inner cusp", cusp), ("outer apex", apex)]:
     mean, bins = mean_near(vertex)
     print(f"n/n0 within {radius} a of the {name} ({vertex[0]:.2f}, {vertex[1]:.2f}): {mean:.2f} over {bins} bins")
+
+
+def segment_distance(p, a, b):
+    ax, ay = b[0] - a[0], b[1] - a[1]
+    t = max(0.0, min(1.0, ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / (ax * ax + ay * ay)))
+    return math.hypot(p[0] - a[0] - t * ax, p[1] - a[1] - t * ay)
+
+
+body_outline = [(x - cx, y - cy) for x, y in outline]
+edges = list(zip(body_outline, body_outline[1:] + body_outline[:1]))
+with open(f"{run}/run.toml", "rb") as f:
+    config = tomllib.load(f)
+length_x, length_y = config["domain"]["length"][:2]
+squirmer_radius = config["squirmers"].get("radius", 1.0)
+frames = {"/particles": {}, "/obstacles": {}}
+for segment in sorted(glob.glob(f"{run}/log/segment-*.mcap")):
+    with open(segment, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=list(frames)):
+            record = json.loads(message.data)
+            frames[channel.topic][record["step"]] = record
+print()
+print("| step | squirmers within 0.5 a of the wedge: id (gap, body x, body y) |")
+print("|---|---|")
+for step in sorted(frames["/obstacles"])[every - 1 :: every]:
+    wedge_pose = frames["/obstacles"][step]["obstacles"][0]
+    w, _, _, z = wedge_pose["quaternion"]
+    angle = 2 * math.atan2(z, w)
+    near = []
+    for squirmer in frames["/particles"].get(step, {"particles": []})["particles"]:
+        dx = (squirmer["position"][0] - wedge_pose["position"][0] + length_x / 2) % length_x - length_x / 2
+        dy = (squirmer["position"][1] - wedge_pose["position"][1] + length_y / 2) % length_y - length_y / 2
+        body = (math.cos(angle) * dx + math.sin(angle) * dy, -math.sin(angle) * dx + math.cos(angle) * dy)
+        gap = min(segment_distance(body, a, b) for a, b in edges) - squirmer_radius
+        if gap < 0.5:
+            near.append(f"{squirmer['id']} ({gap:.2f}, {body[0]:.1f}, {body[1]:.1f})")
+    print(f"| {step} | {', '.join(near)} |")
