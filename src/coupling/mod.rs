@@ -59,7 +59,7 @@ use rayon::prelude::*;
 
 use crate::fluid::{FluidParameters, FluidSolver, FluidState};
 use crate::geometry::{Vector, scale, sub};
-use crate::grid::{Grid, VectorField};
+use crate::grid::{Grid, Planes, VectorField};
 use crate::particles::forcing::{self, ForcingParameters, PointSamples};
 use crate::particles::{Body, PointSet, delta};
 use crate::rigid_motion;
@@ -167,7 +167,7 @@ pub fn solve_implicit(
     let mut acceleration = Anderson { weights, previous: None, differences: learnt };
     let mut report = CouplingReport::default();
     let near = delta::reached_planes(grid, kernel, samples.iter().flat_map(|sample| &sample.positions));
-    let lambda_of_the_step: Vec<Vec<Vector>> = bodies.iter().map(|body| body.lambda.clone()).collect();
+    let lambda_of_the_step: Vec<f64> = bodies.iter().flat_map(|body| body.lambda.iter().flatten().copied()).collect();
     loop {
         // U + omega x r + u_a - u at every point (a velocity).
         let mismatches: Vec<Vec<Vector>> = samples
@@ -216,8 +216,8 @@ pub fn solve_implicit(
         let mut f: Vec<f64> = steps.iter().flat_map(|step| step.lambda.iter().flatten().copied()).collect();
         f.extend(steps.iter().flat_map(|step| step.velocity.iter().chain(&step.angular_velocity).copied()));
         let next = acceleration.next(&x, &f);
-        // lambda_{k+1} - lambda_k, spread, and the fluid's response to it near the points.
-        let lambda_before: Vec<Vec<Vector>> = bodies.iter().map(|body| body.lambda.clone()).collect();
+        // lambda_{k+1} - lambda_k (lambda_k: the first part of x), spread, and the fluid's
+        // response to it near the points.
         let mut offset = 0;
         for body in bodies.iter_mut() {
             for (l, lambda) in body.lambda.iter_mut().enumerate() {
@@ -231,7 +231,7 @@ pub fn solve_implicit(
             *motion = (value(0), value(3));
             offset += 6;
         }
-        spread_lambda_change(grid, kernel, bodies, samples, &lambda_before, &near, scratch);
+        spread_lambda_change(grid, kernel, bodies, samples, &x, &near, scratch);
         fluid_solver.respond_near(fluid, scratch, &near);
         sampled = forcing::velocities_at_points(grid, kernel, &fluid.velocity, samples, |_| false);
         report.iterations += 1;
@@ -244,29 +244,32 @@ pub fn solve_implicit(
     report
 }
 
-/// Spread every point's lambda less its value in `before`, times its volume, into `change`,
-/// which is zeroed first on the planes `near` marks (where the points' kernels reach; the
-/// other planes are left as they are, unread by the response near).
+/// Spread every point's lambda less its value in `before` (three numbers a point, bodies and
+/// points in order: the layout of the unknowns, whose first part it is), times its volume, into
+/// `change`, which is zeroed first on the planes `near` marks (where the points' kernels reach;
+/// the other planes are left as they are, unread by the response near).
 fn spread_lambda_change(
     grid: &Grid,
     kernel: delta::Kernel,
     bodies: &[Body],
     samples: &[PointSamples],
-    before: &[Vec<Vector>],
+    before: &[f64],
     near: &[bool],
     change: &mut VectorField,
 ) {
     for component in &mut change.components {
         let plane_len = component.plane_len();
         for (plane, values) in component.data.chunks_mut(plane_len).enumerate() {
-            if near.get(plane).copied().unwrap_or(false) {
+            if Planes::Marked(near).contains(plane) {
                 values.fill(0.0);
             }
         }
     }
-    for ((body, sample), before) in bodies.iter().zip(samples).zip(before) {
-        for (l, (lambda, old)) in body.lambda.iter().zip(before).enumerate() {
-            let amount = scale(sub(*lambda, *old), body.points.volumes[l]);
+    let mut old = before.chunks_exact(3);
+    for (body, sample) in bodies.iter().zip(samples) {
+        for (l, lambda) in body.lambda.iter().enumerate() {
+            let old = old.next().expect("a value of lambda before for every point");
+            let amount = scale(sub(*lambda, [old[0], old[1], old[2]]), body.points.volumes[l]);
             delta::spread(grid, kernel, change, sample.positions[l], amount);
         }
     }

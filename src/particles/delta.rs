@@ -147,11 +147,8 @@ pub fn reached_planes<'a>(grid: &Grid, kernel: Kernel, points: impl IntoIterator
     let own = VELOCITY_LOCATIONS.iter().map(|location| grid.shape(*location)[2]).max().unwrap_or(0);
     let mut reached = vec![false; own];
     for point in points {
-        for (component, location) in VELOCITY_LOCATIONS.iter().enumerate() {
-            let planes = grid.whole_shape(*location)[2] as i64;
-            let first = first_row_and_plane(grid, kernel, component, *point)[1];
-            for step in 0..kernel.width() as i64 {
-                let (plane, exists) = node_plane(grid.z_periodic(), planes, first + step);
+        for component in 0..3 {
+            for (plane, exists) in stencil_planes(grid, kernel, component, *point) {
                 if let Some(local) = plane.checked_sub(first_own).filter(|&k| exists && k < own) {
                     reached[local] = true;
                 }
@@ -161,16 +158,24 @@ pub fn reached_planes<'a>(grid: &Grid, kernel: Kernel, points: impl IntoIterator
     reached
 }
 
+/// The z planes of the whole grid of the stencil of component `component` at `point`, in
+/// order, each with whether its node exists ([`node_plane`]): the z part of [`stencil`].
+fn stencil_planes(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> impl Iterator<Item = (usize, bool)> {
+    let first = first_row_and_plane(grid, kernel, component, point)[1];
+    let planes = grid.whole_shape(VELOCITY_LOCATIONS[component])[2] as i64;
+    let periodic = grid.z_periodic();
+    (0..kernel.width() as i64).map(move |step| node_plane(periodic, planes, first + step))
+}
+
 /// Whether the stencil of component `component` at `point` has a node in this rank's planes
 /// and rows: the y and z parts of [`stencil`] alone, so that a rank skips the points of other
 /// pencils cheaply.
 fn reaches_own_nodes(grid: &Grid, kernel: Kernel, component: usize, point: Vector, own_planes: Range<usize>) -> bool {
-    let [first_row, first] = first_row_and_plane(grid, kernel, component, point);
-    let [_, rows, planes] = grid.whole_shape(VELOCITY_LOCATIONS[component]).map(|n| n as i64);
-    let steps = 0..kernel.width() as i64;
+    let first_row = first_row_and_plane(grid, kernel, component, point)[0];
+    let rows = grid.whole_shape(VELOCITY_LOCATIONS[component])[1] as i64;
     let own_rows = grid.pencils.own_rows();
-    steps.clone().any(|step| own_planes.contains(&node_plane(grid.z_periodic(), planes, first + step).0))
-        && steps.into_iter().any(|step| own_rows.contains(&((first_row + step).rem_euclid(rows) as usize)))
+    stencil_planes(grid, kernel, component, point).any(|(plane, _)| own_planes.contains(&plane))
+        && (0..kernel.width() as i64).any(|step| own_rows.contains(&((first_row + step).rem_euclid(rows) as usize)))
 }
 
 /// The first y and z nodes of the stencil of component `component` at `point` (as
