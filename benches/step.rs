@@ -1,4 +1,4 @@
-//! Benchmarks (not timed tests): `cargo bench --bench step -- [fft|fluid|startup|squirmers|logging|checkpoint|scaling|all]`.
+//! Benchmarks (not timed tests): `cargo bench --bench step -- [fft|fluid|startup|response|squirmers|logging|checkpoint|scaling|all]`.
 //!
 //! - fft: the forward plus inverse real 3-D FFT pair at 64^3, 128^3 and 256^3, on 1 and 2
 //!   threads, with rustfft's scalar kernels and with squirm's batched kernel, alternately.
@@ -7,6 +7,10 @@
 //!   forward plus inverse real 3-D FFT of the same grid timed in the same sitting, and the bytes
 //!   per cell the arrays count (the resident peak is measured with `/usr/bin/time -f %M`).
 //! - startup: the paper's monolayer case built and stepped twice, each part timed.
+//! - response: the implicit coupling's start-up for a large point set: the blocked Cholesky
+//!   factorization (`coupling::cholesky`) against nalgebra's on one dense matrix of 3000, on 2
+//!   threads, and `Simulation::new` of `runs/validation/cylinder_coupling.toml` (the paper's
+//!   circular cylinder, about 2900 points: its point response assembled and factorized).
 //! - squirmers: the paper's monolayer size (area fraction 24%, 200 squirmers, dx = 0.2, 256^2 x
 //!   `SQUIRM_BENCH_NZ` cells, default 256) split into fluid, particle and collision parts, and the
 //!   cost per collocation point per step: three steps timed after `SQUIRM_BENCH_WARM_UP` untimed
@@ -21,6 +25,7 @@
 use std::time::{Duration, Instant};
 
 use squirm::config::Config;
+use squirm::coupling::cholesky::CholeskyFactor;
 use squirm::simulation::{Simulation, StageTimes};
 use squirm::spectral::FftKernel;
 
@@ -443,6 +448,44 @@ fn startup() {
     });
 }
 
+/// The implicit coupling's start-up for large point sets (module doc, "response").
+fn response() {
+    let n = 3000;
+    let mut random = squirm::random::SplitMix64(5);
+    let m = nalgebra::DMatrix::from_fn(n, n, |_, _| 2.0 * random.uniform() - 1.0);
+    let matrix = &m * m.transpose() / n as f64 + nalgebra::DMatrix::identity(n, n);
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/runs/validation/cylinder_coupling.toml"))
+        .expect("the cylinder coupling case");
+    let cylinder = config(&text);
+    pool(2).install(|| {
+        let clock = Instant::now();
+        let blocked = CholeskyFactor::new(matrix.clone()).expect("positive definite");
+        let ours = clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let unblocked = nalgebra::Cholesky::new(matrix.clone()).expect("positive definite");
+        let theirs = clock.elapsed().as_secs_f64();
+        let b = nalgebra::DVector::from_element(n, 1.0);
+        let difference = (blocked.solve(&b) - unblocked.solve(&b)).norm() / unblocked.solve(&b).norm();
+        let clock = Instant::now();
+        let simulation = Simulation::new(&cylinder).unwrap();
+        let built = clock.elapsed().as_secs_f64();
+        drop(simulation);
+        let multiply_adds = (n as f64).powi(3) / 3.0;
+        println!("| quantity | value |");
+        println!("|---|---|");
+        println!(
+            "| Cholesky of {n} x {n}, blocked (coupling::cholesky) | {ours:.2} s ({:.1} G multiply-adds/s) |",
+            multiply_adds / ours / 1e9
+        );
+        println!(
+            "| the same, nalgebra (unblocked) | {theirs:.2} s ({:.1} G multiply-adds/s) |",
+            multiply_adds / theirs / 1e9
+        );
+        println!("| relative difference of the two solutions | {difference:.1e} |");
+        println!("| Simulation::new, runs/validation/cylinder_coupling.toml | {built:.1} s |");
+    });
+}
+
 fn main() {
     let which = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "all".into());
     if which == "fft" || which == "all" {
@@ -453,6 +496,9 @@ fn main() {
     }
     if which == "startup" || which == "all" {
         startup();
+    }
+    if which == "response" || which == "all" {
+        response();
     }
     if which == "squirmers" || which == "all" {
         squirmers();

@@ -51,6 +51,7 @@
 //! Determinism: every inner product is a sum in point order over bodies in order; the small
 //! dense problems are solved by the same arithmetic on every machine.
 
+pub mod cholesky;
 pub mod response;
 
 use std::sync::Arc;

@@ -17,7 +17,7 @@
 //! to one unit force per direction, read at every separation of two points of the body in its
 //! reference orientation (six fluid responses, whatever the body's size), as the mean of a force
 //! on a node and at a cell centre ([`PointResponse::measure`] says why), and factorized
-//! (Cholesky). The images of the small box, the other bodies, the walls and the points' own
+//! ([`super::cholesky`]). The images of the small box, the other bodies, the walls and the points' own
 //! sub-cell positions are neglected, which is what a preconditioner may neglect: with Roma's
 //! kernel and points 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1
 //! has eigenvalues within 0.4-2.5, where the trilinear kernel's lie within 0.01-80 (the
@@ -35,7 +35,9 @@
 //! Kallemov, Bhalla, Griffith & Donev (CAMCoS 11, 79, 2016) precondition the same saddle-point
 //! problem with a dense mobility of each body; it is measured here with the solver's own step.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
+
+use super::cholesky::CholeskyFactor;
 use rayon::prelude::*;
 
 use crate::config::{Boundary, InitialFlow};
@@ -48,15 +50,16 @@ use crate::particles::{Body, Mobility, PointSet, delta};
 const MARGIN_CELLS: usize = 8;
 
 /// Point sets larger than this get no response (K holds (3 N)^2 numbers, 2.6 GB at 6000
-/// points, and its factorization costs 9 N^3 operations: the paper's circular cylinder, 2900
-/// points, takes about 3 minutes): their bodies take the plain direct-forcing step.
+/// points, and its factorization costs 9 N^3 multiply-adds: the paper's circular cylinder,
+/// 2900 points, takes about a minute on 2 threads, assembly included): their bodies take the
+/// plain direct-forcing step.
 pub const MAX_POINTS: usize = 6000;
 
 /// The factorized response of one point set, in the body frame.
 #[derive(Debug, Clone)]
 pub struct PointResponse {
     /// K = L L^T.
-    factor: Cholesky<f64, Dyn>,
+    factor: CholeskyFactor,
     /// K^-1 Pi, Pi the rigid motions (U, omega) -> U + omega x r at the points.
     inverse_rigid: DMatrix<f64>,
     /// Pi^T K^-1 Pi: the body's resistance within one step.
@@ -106,7 +109,7 @@ impl PointResponse {
                 }
             }
         }
-        let factor = Cholesky::new(response)?;
+        let factor = CholeskyFactor::new(response)?;
         let rigid = DMatrix::from_fn(n, 6, |row, column| {
             let (l, d) = (row / 3, row % 3);
             if column < 3 {
@@ -117,7 +120,7 @@ impl PointResponse {
                 cross(omega, points.offsets[l])[d]
             }
         });
-        let inverse_rigid = factor.solve(&rigid);
+        let inverse_rigid = factor.solve_columns(&rigid);
         let resistance = rigid.transpose() * &inverse_rigid;
         Some(Self { factor, inverse_rigid, resistance })
     }
