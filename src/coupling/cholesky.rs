@@ -14,6 +14,8 @@
 //! so the two are the same, and the factor overwrites the lower triangle in rows (L[i][j],
 //! j <= i, at i n + j), no second copy of the matrix.
 
+use std::ops::Range;
+
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
@@ -48,16 +50,32 @@ impl CholeskyFactor {
             // the two pieces of the panel a tile reads stay in cache.
             let width = end - first;
             let panel: Vec<f64> = below.chunks(size).flat_map(|row| row[first..end].iter().copied()).collect();
+            let panel_row = |j: usize| &panel[j * width..][..width];
             below.par_chunks_mut(BLOCK * size).enumerate().for_each(|(block_row, rows_of_block)| {
                 let top = block_row * BLOCK;
                 for left_block in (0..=top).step_by(BLOCK) {
-                    for (offset, row) in rows_of_block.chunks_mut(size).enumerate() {
-                        let i = top + offset;
-                        let left = &panel[i * width..][..width];
+                    // Two rows at a time against two columns at a time (each entry still its own
+                    // dot product, as `dot` sums it): every panel value read serves two entries.
+                    for (pair, two_rows) in rows_of_block.chunks_mut(2 * size).enumerate() {
+                        let i = top + 2 * pair;
                         let columns = left_block..(left_block + BLOCK).min(i + 1);
-                        for (j, value) in columns.clone().zip(&mut row[end + columns.start..end + columns.end]) {
-                            *value -= dot(left, &panel[j * width..][..width]);
+                        if two_rows.len() < 2 * size {
+                            update_row(two_rows, panel_row(i), columns, end, panel_row);
+                            continue;
                         }
+                        let (upper_row, lower_row) = two_rows.split_at_mut(size);
+                        let (upper_left, lower_left) = (panel_row(i), panel_row(i + 1));
+                        let paired_end = columns.start + (columns.len() / 2) * 2;
+                        for j in (columns.start..paired_end).step_by(2) {
+                            let [a, b, c, d] = dot_2x2(upper_left, lower_left, panel_row(j), panel_row(j + 1));
+                            upper_row[end + j] -= a;
+                            upper_row[end + j + 1] -= b;
+                            lower_row[end + j] -= c;
+                            lower_row[end + j + 1] -= d;
+                        }
+                        update_row(upper_row, upper_left, paired_end..columns.end, end, panel_row);
+                        let lower_end = (left_block + BLOCK).min(i + 2);
+                        update_row(lower_row, lower_left, paired_end..lower_end, end, panel_row);
                     }
                 }
             });
@@ -124,6 +142,46 @@ fn solve_panel_row(row: &mut [f64], diagonal: &[f64], size: usize, first: usize,
         }
         row[j] = value / factor_row[j];
     }
+}
+
+/// A[i][j] -= left . L[j][first..end] for the columns j of `columns` of one row (its trailing
+/// part starts at column `end`).
+fn update_row<'a>(
+    row: &mut [f64],
+    left: &[f64],
+    columns: Range<usize>,
+    end: usize,
+    panel_row: impl Fn(usize) -> &'a [f64],
+) {
+    for j in columns {
+        row[end + j] -= dot(left, panel_row(j));
+    }
+}
+
+/// [`dot`] of each of `a0`, `a1` with each of `b0`, `b1` (in that order), the four sums side
+/// by side, each with `dot`'s arithmetic.
+fn dot_2x2(a0: &[f64], a1: &[f64], b0: &[f64], b1: &[f64]) -> [f64; 4] {
+    let mut partial = [[0.0; 4]; 4];
+    let quads = a0.len() / 4;
+    for k in (0..4 * quads).step_by(4) {
+        for lane in 0..4 {
+            let (x0, x1, y0, y1) = (a0[k + lane], a1[k + lane], b0[k + lane], b1[k + lane]);
+            partial[0][lane] += x0 * y0;
+            partial[1][lane] += x0 * y1;
+            partial[2][lane] += x1 * y0;
+            partial[3][lane] += x1 * y1;
+        }
+    }
+    let pairs = [(a0, b0), (a0, b1), (a1, b0), (a1, b1)];
+    std::array::from_fn(|entry| {
+        let p = partial[entry];
+        let mut sum = (p[0] + p[1]) + (p[2] + p[3]);
+        let (a, b) = pairs[entry];
+        for (x, y) in a[4 * quads..].iter().zip(&b[4 * quads..]) {
+            sum += x * y;
+        }
+        sum
+    })
 }
 
 /// The sum of products, in order, with four partial sums (so the compiler can keep them in
