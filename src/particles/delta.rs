@@ -103,8 +103,8 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
     let periodic_z = grid.z_periodic();
     let count = width * width * width;
     // The wrapped indices along each axis, once per axis (not per node).
-    let columns: [usize; 3] = std::array::from_fn(|step| (first[0] + step as i64).rem_euclid(nx) as usize);
-    let rows: [usize; 3] = std::array::from_fn(|step| (first[1] + step as i64).rem_euclid(ny) as usize);
+    let columns: [usize; 3] = std::array::from_fn(|step| wrap(first[0] + step as i64, nx));
+    let rows: [usize; 3] = std::array::from_fn(|step| wrap(first[1] + step as i64, ny));
     let node_planes: [(usize, bool); 3] =
         std::array::from_fn(|step| node_plane(periodic_z, planes, first[2] + step as i64));
     let mut stencil = Stencil { planes: [0; 27], rows: [0; 27], columns: [0; 27], weights: [0.0; 27], count };
@@ -126,12 +126,25 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
     stencil
 }
 
+/// `index` wrapped into 0..n: a comparison where it is at most one period out, as a stencil's
+/// nodes are (an integer division per node cost more than the weights).
+fn wrap(index: i64, n: i64) -> usize {
+    let wrapped = if index < 0 {
+        index + n
+    } else if index >= n {
+        index - n
+    } else {
+        index
+    };
+    if (0..n).contains(&wrapped) { wrapped as usize } else { index.rem_euclid(n) as usize }
+}
+
 /// The z plane of the whole grid of a stencil's node `k` planes up (of a field of `planes`
 /// planes), and whether the node exists: wrapped along a periodic z; past a bounded z it does
 /// not, and stands at plane 0.
 fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
     if periodic {
-        (k.rem_euclid(planes) as usize, true)
+        (wrap(k, planes), true)
     } else if (0..planes).contains(&k) {
         (k as usize, true)
     } else {
@@ -253,7 +266,9 @@ impl<'a> Readable<'a> {
         } else {
             return None;
         };
-        let past_first_row = (row + self.rows - self.first_row) % self.rows;
+        // row and first_row are rows of the whole grid, so the difference is within a period.
+        let past_first_row =
+            if row >= self.first_row { row - self.first_row } else { row + self.rows - self.first_row };
         let [nx, own_rows, own] = self.field.shape;
         if past_first_row < own_rows {
             let in_plane = column + nx * past_first_row;
