@@ -1,0 +1,514 @@
+//! The Python study scripts that docs/paper.md quotes its numbers from, each run on a constructed
+//! input whose answer is derived by hand here: runs/paper/obstacles/numbers.py (Figs. 12-13, the
+//! wedge and the circular cylinder), runs/paper/monolayers/table.py (Figs. 5-10),
+//! runs/paper/monolayers/coupling_iterations.py and runs/validation/coupling_iterations.py (the
+//! coupling's cost per run) and runs/paper/fig01/steady_speeds.py (Fig. 1a). The replay tables
+//! they read are written through squirm's own `output` functions and `Table`, and the logs
+//! through its `SegmentWriter`, so a renamed column or record field fails here too. The scripts
+//! run in the tests' Python environment (tests/python_env: the `mcap` package); without Python 3
+//! or PyPI the tests fail rather than skip.
+//!
+//! Checked against hand mutations of the scripts (each reverted; each made the named test fail):
+//! - numbers.py: the apex side as [0, pi) instead of [pi/2, 3pi/2):
+//!   `numbers_py_reads_the_wedge_p_theta_density_and_contacts`;
+//! - numbers.py: the centroid not subtracted from the wedge's vertices: the same test;
+//! - numbers.py: no minimum image for the squirmers' offsets: the same test;
+//! - numbers.py: the circular cylinder's surface 0.1 a out from its radius:
+//!   `numbers_py_reads_the_circular_cylinder`;
+//! - table.py: the correlation length as the first r with C above 1/e:
+//!   `table_py_summarises_each_monolayer_panel`;
+//! - monolayers/coupling_iterations.py: runs without `.complete` counted:
+//!   `coupling_iteration_scripts_average_the_logged_diagnostics`;
+//! - validation/coupling_iterations.py: the last segment read only: the same test;
+//! - steady_speeds.py: U0 = b1 instead of 2 b1 / 3: `steady_speeds_py_extrapolates_the_two_boxes`.
+
+mod log_support;
+mod python_env;
+mod replay_support;
+
+use squirm::geometry::{BodyShape, quaternion_about_z};
+use squirm::log::{ChannelLayout, ChannelSequences, SegmentWriter, segment_path};
+use squirm::replay::histogram::Histogram;
+use squirm::replay::table::Table;
+use squirm::replay::{c_uu, density, g_r, i_p, mean_speeds, p_theta, pdf_speed, pdf_u, speed};
+use squirm::simulation::records::{DiagnosticsRecord, ObstacleRecord, ObstaclesRecord, ParticlesRecord};
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+
+/// Run `script` (relative to the repository) with `arguments`; its standard output.
+fn run_script(script: &str, arguments: &[&str]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(script);
+    let output = Command::new(python_env::python())
+        .arg(&path)
+        .args(arguments)
+        .output()
+        .unwrap_or_else(|error| panic!("cannot run the test environment's python: {error}"));
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        output.status.success(),
+        "{script} failed ({}):\n{stdout}{}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout
+}
+
+/// The line of `output` that starts with `start`.
+fn line<'a>(output: &'a str, start: &str) -> &'a str {
+    output
+        .lines()
+        .find(|line| line.starts_with(start))
+        .unwrap_or_else(|| panic!("no line starting {start:?} in:\n{output}"))
+}
+
+/// The numbers of a printed line, in order (`12%` reads as 12, `+1.050` as 1.05).
+fn numbers(line: &str) -> Vec<f64> {
+    line.split(|c: char| c.is_whitespace() || "|(),:%".contains(c)).filter_map(|token| token.parse().ok()).collect()
+}
+
+/// `printed` is `exact` rounded to `decimals` places.
+fn rounds(printed: f64, exact: f64, decimals: i32, what: &str) {
+    assert!((printed - exact).abs() <= 0.5 * 10f64.powi(-decimals) + 1e-12, "{what}: printed {printed}, exact {exact}");
+}
+
+/// The printed numbers of `line` after the first `skip`, against their exact values and places.
+fn row(line: &str, skip: usize, expected: &[(f64, i32)]) {
+    let printed = numbers(line);
+    assert!(printed.len() >= skip + expected.len(), "too few numbers in {line:?}");
+    for (k, (exact, decimals)) in expected.iter().enumerate() {
+        rounds(printed[skip + k], *exact, *decimals, &format!("number {} of {line:?}", skip + k));
+    }
+}
+
+/// A run folder's segment `index` holding what `write` logs; the sequences it ends on.
+fn write_segment(
+    run: &Path,
+    index: u32,
+    start: &ChannelSequences,
+    write: impl FnOnce(&mut SegmentWriter),
+) -> ChannelSequences {
+    let layout =
+        ChannelLayout { plane_names: Vec::new(), foxglove: false, squirmer_radius: 1.0, obstacle_shapes: Vec::new() };
+    let mut writer = SegmentWriter::create(&segment_path(run, index), &log_support::metadata(), &layout, start)
+        .expect("create segment");
+    write(&mut writer);
+    let sequences = writer.sequences();
+    writer.finish().expect("finish segment");
+    sequences
+}
+
+/// One frame of the obstacle at `position`, turned by `angle` about z, and of squirmers at
+/// `centres` (ids 1, 2, ...), at `step`.
+fn log_frame(writer: &mut SegmentWriter, step: u64, shape: &str, position: [f64; 3], angle: f64, centres: &[[f64; 2]]) {
+    let time = 0.002 * step as f64;
+    let squirmers = centres
+        .iter()
+        .enumerate()
+        .map(|(k, c)| replay_support::particle(k as u32 + 1, [c[0], c[1], 8.0], [0.0; 3]))
+        .collect();
+    writer.write_particles(&ParticlesRecord { step, time, particles: squirmers }).expect("write particles");
+    let obstacle = ObstacleRecord {
+        id: 0,
+        shape: shape.into(),
+        position,
+        quaternion: quaternion_about_z(angle),
+        velocity: [0.0; 3],
+        angular_velocity: [0.0; 3],
+        force_hydro: [0.0; 3],
+        torque_hydro: [0.0; 3],
+        force_collision: [0.0; 3],
+        torque_collision: [0.0; 3],
+    };
+    writer.write_obstacles(&ObstaclesRecord { step, time, obstacles: vec![obstacle] }).expect("write obstacles");
+}
+
+/// The world position (wrapped into the periodic box of side `length`) of body point `body` of
+/// an obstacle at `centre` turned by `angle`.
+fn world(centre: [f64; 3], angle: f64, body: [f64; 2], length: f64) -> [f64; 2] {
+    let (sin, cos) = angle.sin_cos();
+    let x = centre[0] + cos * body[0] - sin * body[1];
+    let y = centre[1] + sin * body[0] + cos * body[1];
+    [x.rem_euclid(length), y.rem_euclid(length)]
+}
+
+/// p_theta's four histograms (36 bins of 10 degrees) holding one sample at each listed bin
+/// centre, in degrees.
+fn p_theta_table(velocity: &[f64], hydro: &[f64], collision: &[f64], surface: &[f64]) -> Table {
+    let histogram = |centres: &[f64]| {
+        let mut histogram = Histogram::new(0.0, 2.0 * PI, p_theta::BINS);
+        centres.iter().for_each(|degrees| histogram.add(degrees.to_radians()));
+        histogram
+    };
+    p_theta::output(&p_theta::DirectionDistributions {
+        velocity: histogram(velocity),
+        force_hydro: histogram(hydro),
+        force_collision: histogram(collision),
+        force_surface: histogram(surface),
+    })
+    .table
+}
+
+/// density.csv over a map of 24 a x 24 a in bins of 0.5 a about the body's centroid:
+/// `value(x, y)` outside `shape`, 100 inside (which numbers.py must leave out); the mean and
+/// the number of the bins outside.
+fn write_density(stats: &Path, shape: &BodyShape, value: impl Fn(f64, f64) -> f64) -> (f64, usize) {
+    let (cell, size) = (0.5, [48, 48]);
+    let origin = [-12.0, -12.0];
+    let (mut densities, mut insides) = (Vec::new(), Vec::new());
+    for j in 0..size[1] {
+        for i in 0..size[0] {
+            let (x, y) = (origin[0] + (i as f64 + 0.5) * cell, origin[1] + (j as f64 + 0.5) * cell);
+            let inside = shape.signed_distance([x, y, 0.0]) < 0.0;
+            densities.push(if inside { 100.0 } else { value(x, y) });
+            insides.push(inside);
+        }
+    }
+    let outside: Vec<f64> = densities.iter().zip(&insides).filter(|(_, inside)| !**inside).map(|(n, _)| *n).collect();
+    let map = density::DensityMap {
+        origin,
+        cell,
+        size,
+        density: densities,
+        inside: insides,
+        frames: 1,
+        outline: shape.in_plane_outline(64),
+    };
+    density::output(&map).table.write(&stats.join("density.csv")).expect("write density.csv");
+    (outside.iter().sum::<f64>() / outside.len() as f64, outside.len())
+}
+
+const OBSTACLE_RUN_TOML: &str = "[domain]\nlength = [32.0, 32.0, 16.0]\n\n[squirmers]\nradius = 1.0\n\n";
+
+#[test]
+fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
+    let run = log_support::fresh_dir("study_numbers_wedge");
+    let stats = run.join("stats");
+    std::fs::create_dir_all(&stats).expect("stats folder");
+    std::fs::write(
+        run.join("run.toml"),
+        format!(
+            "{OBSTACLE_RUN_TOML}[[obstacles]]\nshape = \"wedge\"\narm_length = 10.0\nthickness = 1.0\nopening_angle = 60.0\nheight = 1.0\n"
+        ),
+    )
+    .expect("write run.toml");
+
+    // The wedge's vertices by hand: in the coordinates (s along the upper arm from the apex, d
+    // into it) the arm is the rectangle [0, L] x [0, t] less the triangle (0, 0), (0, t),
+    // (t / tan h, t) cut by the cusp's edge, h = 30 degrees; the centroid of the whole wedge lies
+    // on the axis at the arm's centroid's x = s cos h + d sin h. Apex at body (-x, 0), the cusp
+    // t / sin h in front of it.
+    let (length, thickness, half) = (10.0_f64, 1.0_f64, 30f64.to_radians());
+    let (rectangle, triangle) = (length * thickness, thickness * thickness / (2.0 * half.tan()));
+    let s = (rectangle * length / 2.0 - triangle * thickness / (3.0 * half.tan())) / (rectangle - triangle);
+    let d = (rectangle * thickness / 2.0 - triangle * 2.0 * thickness / 3.0) / (rectangle - triangle);
+    let centroid_x = s * half.cos() + d * half.sin();
+    let apex = [-centroid_x, 0.0];
+    let cusp = [thickness / half.sin() - centroid_x, 0.0];
+    let wedge = BodyShape::Wedge { arm_length: length, thickness, opening_angle_radians: 2.0 * half, height: 1.0 };
+    let outline = wedge.in_plane_outline(0);
+    for (k, vertex) in [(0, apex), (3, cusp)] {
+        assert!((outline[k][0] - vertex[0]).abs() < 1e-12 && outline[k][1].abs() < 1e-12, "{outline:?}");
+    }
+
+    // U: three samples towards 185 degrees, one towards 5 (opposite): 3/4 on the apex side,
+    // the mean unit vector 1/2 long towards 185 degrees. F_H at 85 and 95 degrees: one on each
+    // side of pi/2 (the apex side includes pi/2), the mean along 90 degrees, cos 5 degrees long.
+    // F_C likewise about 270 degrees (3pi/2 is not on the apex side). F_S: no samples.
+    p_theta_table(&[185.0, 185.0, 185.0, 5.0], &[85.0, 95.0], &[265.0, 275.0], &[])
+        .write(&stats.join("p_theta.csv"))
+        .expect("write p_theta.csv");
+    // n/n0 of 4 within 1 a of the cusp and 2 within 1 a of the apex (2 a apart), 1 elsewhere:
+    // numbers.py's discs of 0.8 a about the right vertices hold only 4 and only 2.
+    let distance = |x: f64, y: f64, v: [f64; 2]| (x - v[0]).hypot(y - v[1]);
+    let (mean, bins) = write_density(&stats, &wedge, |x, y| {
+        if distance(x, y, cusp) < 1.0 {
+            4.0
+        } else if distance(x, y, apex) < 1.0 {
+            2.0
+        } else {
+            1.0
+        }
+    });
+
+    // The wedge at (30, 16) turned by -90 degrees. Squirmer 1 is 1.3 a behind the apex (gap
+    // 0.3 a); squirmer 2 is 1.2 a beyond the upper arm's outer corner along the arm (gap 0.2 a),
+    // across the periodic x boundary; squirmer 3 is 1.6 a out from the middle of the lower arm's
+    // outer face (gap 0.6 a: not listed); squirmer 4 is far. Logged at steps 10-40 with EVERY = 2:
+    // the table lists steps 20 and 40, and at step 40 every squirmer is far.
+    let (centre, angle) = ([30.0, 16.0, 8.0], -PI / 2.0);
+    let (upper, lower_normal) = ([half.cos(), half.sin()], [-half.sin(), -half.cos()]);
+    let outer_corner = [apex[0] + length * upper[0], length * upper[1]];
+    let beyond_corner = [outer_corner[0] + 1.2 * upper[0], outer_corner[1] + 1.2 * upper[1]];
+    let lower_face = [
+        apex[0] + length / 2.0 * half.cos() + 1.6 * lower_normal[0],
+        -length / 2.0 * half.sin() + 1.6 * lower_normal[1],
+    ];
+    let near = [
+        world(centre, angle, [apex[0] - 1.3, 0.0], 32.0),
+        world(centre, angle, beyond_corner, 32.0),
+        world(centre, angle, lower_face, 32.0),
+        [16.0, 16.0],
+    ];
+    assert!(near[1][0] < 5.0, "squirmer 2 is across the boundary from the wedge: {near:?}");
+    let far = [[16.0, 16.0], [12.0, 16.0], [16.0, 8.0], [16.0, 24.0]];
+    write_segment(&run, 0, &ChannelSequences::new(), |writer| {
+        for step in [10, 20, 30] {
+            log_frame(writer, step, "wedge", centre, angle, &near);
+        }
+        log_frame(writer, 40, "wedge", centre, angle, &far);
+    });
+
+    let output =
+        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "0.8", "2"]);
+    row(line(&output, "| U |"), 0, &[(0.75, 2), (185f64.to_radians(), 2), (0.5, 2)]);
+    row(line(&output, "| F_H |"), 0, &[(0.5, 2), (PI / 2.0, 2), (5f64.to_radians().cos(), 2)]);
+    row(line(&output, "| F_C |"), 0, &[(0.5, 2), (1.5 * PI, 2), (5f64.to_radians().cos(), 2)]);
+    assert!(line(&output, "| F_S |").contains("no frames"), "{output}");
+    row(line(&output, "n/n0 outside the body"), 0, &[(mean, 2), (bins as f64, 0)]);
+    row(line(&output, "n/n0 within 0.8 a of the inner cusp"), 1, &[(cusp[0], 2), (0.0, 2), (4.0, 2)]);
+    row(line(&output, "n/n0 within 0.8 a of the outer apex"), 1, &[(apex[0], 2), (0.0, 2), (2.0, 2)]);
+
+    assert!(!output.contains("| 10 |") && !output.contains("| 30 |"), "EVERY = 2 lists steps 20 and 40:\n{output}");
+    let contacts = line(&output, "| 20 |");
+    let listed: Vec<&str> = contacts.split(" | ").nth(1).unwrap().split("), ").collect();
+    assert_eq!(listed.len(), 2, "squirmers 1 and 2 only: {contacts}");
+    row(listed[0], 0, &[(1.0, 0), (0.3, 2), (apex[0] - 1.3, 1), (0.0, 1)]);
+    row(listed[1], 0, &[(2.0, 0), (0.2, 2), (beyond_corner[0], 1), (beyond_corner[1], 1)]);
+    assert_eq!(line(&output, "| 40 |").trim_end(), "| 40 |  |", "no squirmer near at step 40");
+}
+
+#[test]
+fn numbers_py_reads_the_circular_cylinder() {
+    let run = log_support::fresh_dir("study_numbers_cylinder");
+    let stats = run.join("stats");
+    std::fs::create_dir_all(&stats).expect("stats folder");
+    std::fs::write(
+        run.join("run.toml"),
+        format!("{OBSTACLE_RUN_TOML}[[obstacles]]\nshape = \"cylinder\"\nradius = 5.0\nheight = 1.0\n"),
+    )
+    .expect("write run.toml");
+    // U: one sample in each of the 36 bins, so half on the apex side and a mean of length 0;
+    // F_H: one towards 135 degrees; F_C: none; F_S: two towards 45 degrees.
+    let every_bin: Vec<f64> = (0..36).map(|k| 5.0 + 10.0 * k as f64).collect();
+    p_theta_table(&every_bin, &[135.0], &[], &[45.0, 45.0])
+        .write(&stats.join("p_theta.csv"))
+        .expect("write p_theta.csv");
+    // n/n0 of 3 in the ring 5 a < r < 6 a and 1 beyond: no bin centre (odd quarters) lies on
+    // either circle.
+    let cylinder = BodyShape::Cylinder { radius: 5.0, height: 1.0 };
+    let (mean, bins) = write_density(&stats, &cylinder, |x, y| if x.hypot(y) < 6.0 { 3.0 } else { 1.0 });
+    // The cylinder turned by 0.7 rad; squirmer 1 at body (0, 6.3): gap 0.3 a; squirmer 2 at
+    // 6.55 a: gap 0.55 a, not listed.
+    let (centre, angle) = ([16.0, 16.0, 8.0], 0.7);
+    write_segment(&run, 0, &ChannelSequences::new(), |writer| {
+        let squirmers = [world(centre, angle, [0.0, 6.3], 32.0), world(centre, angle, [-6.55, 0.0], 32.0)];
+        log_frame(writer, 10, "cylinder", centre, angle, &squirmers);
+    });
+
+    let output =
+        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.0", "1"]);
+    let uniform = numbers(line(&output, "| U |"));
+    rounds(uniform[0], 0.5, 2, "U on the apex side");
+    rounds(uniform[2], 0.0, 2, "U's mean length");
+    row(line(&output, "| F_H |"), 0, &[(1.0, 2), (0.75 * PI, 2), (1.0, 2)]);
+    assert!(line(&output, "| F_C |").contains("no frames"), "{output}");
+    row(line(&output, "| F_S |"), 0, &[(0.0, 2), (PI / 4.0, 2), (1.0, 2)]);
+    row(line(&output, "n/n0 outside the body"), 0, &[(mean, 2), (bins as f64, 0)]);
+    row(line(&output, "n/n0 within 1.0 a of the surface"), 1, &[(3.0, 2)]);
+    assert!(!output.contains("cusp") && !output.contains("apex ("), "a cylinder has no vertices:\n{output}");
+    let contacts = line(&output, "| 10 |");
+    assert!(!contacts.contains("2 ("), "squirmer 2 is 0.55 a away: {contacts}");
+    row(contacts, 1, &[(1.0, 0), (0.3, 2), (0.0, 1), (6.3, 1)]);
+}
+
+/// A table of several runs as `squirm replay --compare` writes it: a leading `case` column.
+fn with_cases(tables: Vec<(&str, Table)>) -> Table {
+    let mut columns = vec!["case".to_string()];
+    columns.extend(tables[0].1.columns.iter().cloned());
+    let rows = tables
+        .into_iter()
+        .flat_map(|(case, table)| {
+            table.rows.into_iter().map(move |cells| std::iter::once(case.to_string()).chain(cells).collect())
+        })
+        .collect();
+    Table { columns, rows }
+}
+
+#[test]
+fn table_py_summarises_each_monolayer_panel() {
+    let out = log_support::fresh_dir("study_monolayer_table");
+    let panel = |name: &str, table: Table| {
+        let folder = out.join("panels").join(name);
+        std::fs::create_dir_all(&folder).expect("panel folder");
+        let stat = name.split("_re").next().unwrap();
+        table.write(&folder.join(format!("{stat}.csv"))).expect("write panel");
+        folder
+    };
+    let case = "out/paper/monolayers/re1.0/beta-3/phi0.12";
+
+    // Fig. 5: 2, 5 and 3 samples of u'/sigma' at -0.5, 0.5 and 1.5 (bins of 1): sigma' PDF 0.2,
+    // 0.5, 0.3; the third moment -0.025 + 0.0625 + 1.0125 = 1.05; the fourth 0.0125 + 0.03125 +
+    // 1.51875 = 1.5625, so an excess kurtosis of -1.4375.
+    let mut histogram = Histogram::new(-pdf_u::RANGE, pdf_u::RANGE, 12);
+    for (value, count) in [(-0.5, 2), (0.5, 5), (1.5, 3)] {
+        (0..count).for_each(|_| histogram.add(value));
+    }
+    let pdf = pdf_u::FluctuationPdf { mean: 0.0, sigma: 1.0, histogram, samples: 10 };
+    panel("pdf_u_re1.0_beta-3", with_cases(vec![(case, pdf_u::output(&pdf).table)]));
+
+    // Fig. 6: C = exp(-r / 2.5) at 6% (below 1/e from r = 3) and exp(-r / 1.5) at 24% (from
+    // r = 2), r = 0, 1, ..., 10, with C(10) = -0.1 and -0.2 the minima.
+    let correlation = |scale: f64, last: f64| {
+        let r: Vec<f64> = (0..=10).map(f64::from).collect();
+        let radial = r.iter().map(|r| if *r == 10.0 { last } else { (-r / scale).exp() }).collect();
+        c_uu::output(&c_uu::VelocityCorrelation {
+            along_x: vec![f64::NAN; 11],
+            along_y: vec![f64::NAN; 11],
+            r,
+            radial,
+            frames: 1,
+        })
+        .table
+    };
+    panel(
+        "c_uu_re1.0_beta-3",
+        with_cases(vec![
+            ("out/paper/monolayers/re1.0/beta-3/phi0.24", correlation(1.5, -0.2)),
+            ("out/paper/monolayers/re1.0/beta-3/phi0.06", correlation(2.5, -0.1)),
+        ]),
+    );
+
+    // Figs. 7 and 8 on rings of 0.5 (centres 0.25, 0.75, ...): the peak within r <= 3 is at
+    // 2.25 (the larger value at 3.25 is past 3 and in no ring), the ring means are of the two
+    // centres inside each ring, NaN left out.
+    let r: Vec<f64> = (0..20).map(|k| 0.25 + 0.5 * k as f64).collect();
+    let profile = |values: &[(f64, f64)], below: f64, elsewhere: f64| -> Vec<f64> {
+        r.iter()
+            .map(|r| {
+                values.iter().find(|(at, _)| at == r).map_or(if *r < 2.0 { below } else { elsewhere }, |(_, v)| *v)
+            })
+            .collect()
+    };
+    let g = profile(&[(2.25, 3.0), (2.75, 1.5), (3.25, 5.0), (3.75, 2.0), (4.25, 4.0), (6.25, 0.5)], 0.0, 1.0);
+    panel(
+        "g_r_re1.0_beta-3",
+        with_cases(vec![(case, g_r::output(&g_r::PairDistribution { r: r.clone(), g, frames: 1 }).table)]),
+    );
+    let correlation =
+        profile(&[(2.25, 0.9), (2.75, 0.6), (3.25, 1.5), (3.75, f64::NAN), (4.25, 0.4), (6.25, 0.6)], f64::NAN, 0.2);
+    let i_p = i_p::VelocityCorrelation { r: r.clone(), correlation, pairs: vec![1; 20] };
+    panel("i_p_re1.0_beta-3", with_cases(vec![(case, i_p::output(&i_p).table)]));
+
+    // Fig. 9: 1, 2 and 1 squirmers at speeds 0.75, 1.25 and 1.75: mean 1.25, standard deviation
+    // sqrt(0.25 / 2) = 0.3536, mode 1.25.
+    let mut speeds = Histogram::new(0.0, 2.0, 4);
+    [0.75, 1.25, 1.25, 1.75].into_iter().for_each(|s| speeds.add(s));
+    panel("pdf_speed_re1.0_beta-3", with_cases(vec![(case, pdf_speed::output(&speeds).table)]));
+
+    // Fig. 10, one run without --compare: no case column, the area fraction from its summary.
+    let speeds = mean_speeds::MeanSpeeds {
+        concentration: 0.1187,
+        planar: true,
+        fluid: 0.0456,
+        particles: 0.9123,
+        fluid_frames: 3,
+        particle_frames: 30,
+    };
+    let folder = panel("mean_speeds_re0.01_beta3", mean_speeds::output(&speeds).table);
+    std::fs::write(folder.join("summary.json"), "{\"concentration\": 0.1187}").expect("write summary");
+
+    let output = run_script("runs/paper/monolayers/table.py", &[out.to_str().unwrap()]);
+    let at = |figure: &str, start: &str| {
+        let table = &output[output.find(figure).unwrap_or_else(|| panic!("no {figure} in:\n{output}"))..];
+        let end = table[1..].find("\nFig. ").map_or(table.len(), |k| k + 1);
+        line(&table[..end], start).to_string()
+    };
+    let e = |r: f64, scale: f64| (-r / scale).exp();
+    row(&at("Fig. 5", "| 1.0 | -3 | 12% |"), 3, &[(0.5, 3), (-1.4375, 2), (1.05, 3)]);
+    let six = [(e(1.0, 2.5), 3), (e(2.0, 2.5), 3), (e(4.0, 2.5), 3), (e(6.0, 2.5), 3), (e(9.0, 2.5), 3)];
+    row(&at("Fig. 6", "| 1.0 | -3 | 6% |"), 3, &[&six[..], &[(3.0, 1), (-0.1, 3), (10.0, 1)]].concat());
+    let fig6 = &output[output.find("Fig. 6").unwrap()..];
+    assert!(fig6.find("| 6% |").unwrap() < fig6.find("| 24% |").unwrap(), "rows in order of phi:\n{output}");
+    let four = [(e(1.0, 1.5), 3), (e(2.0, 1.5), 3), (e(4.0, 1.5), 3), (e(6.0, 1.5), 3), (e(9.0, 1.5), 3)];
+    row(&at("Fig. 6", "| 1.0 | -3 | 24% |"), 3, &[&four[..], &[(2.0, 1), (-0.2, 3), (10.0, 1)]].concat());
+    row(&at("Fig. 7", "| 1.0 | -3 | 12% |"), 3, &[(0.9, 2), (2.25, 2), (0.4, 2), (0.4, 2), (0.2, 2)]);
+    row(&at("Fig. 8", "| 1.0 | -3 | 12% |"), 3, &[(3.0, 2), (2.25, 2), (3.0, 2), (0.75, 2), (1.0, 2)]);
+    row(&at("Fig. 9", "| 1.0 | -3 | 12% |"), 3, &[(1.25, 3), (0.125f64.sqrt(), 3), (1.25, 2)]);
+    row(&at("Fig. 10", "| 0.01 | 3 | 12% |"), 3, &[(0.0456, 3), (0.9123, 3)]);
+}
+
+/// Diagnostics of `step` with `iterations`, `cfl` and `contacts` (the rest arbitrary).
+fn diagnostics(step: u64, iterations: u32, cfl: f64, contacts: u64) -> DiagnosticsRecord {
+    DiagnosticsRecord {
+        step,
+        time: 0.002 * step as f64,
+        kinetic_energy: 1.0,
+        max_divergence: 1e-12,
+        cfl,
+        contacts,
+        mean_velocity: [0.0; 3],
+        coupling_iterations: iterations,
+        coupling_residual: 1e-4 * step as f64,
+    }
+}
+
+#[test]
+fn coupling_iteration_scripts_average_the_logged_diagnostics() {
+    // A finished run in two segments (a resumed one): steps 10, 20 | 30 with 2, 3 | 7 iterations
+    // (mean 4, max 7), CFL 0.1, 0.3 | 0.2, contacts 4, 1 | 2. A second run without `.complete`
+    // (still running) is not tabulated.
+    let out = log_support::fresh_dir("study_coupling_iterations");
+    let finished = out.join("re1.0/beta-3/phi0.12");
+    let sequences = write_segment(&finished, 0, &ChannelSequences::new(), |writer| {
+        for (step, iterations, cfl, contacts) in [(10, 2, 0.1, 4), (20, 3, 0.3, 1)] {
+            writer.write_diagnostics(&diagnostics(step, iterations, cfl, contacts)).expect("write diagnostics");
+        }
+    });
+    write_segment(&finished, 1, &sequences, |writer| {
+        writer.write_diagnostics(&diagnostics(30, 7, 0.2, 2)).expect("write diagnostics");
+    });
+    std::fs::write(finished.join(".complete"), "").expect("marker");
+    let running = out.join("re1.0/beta-3/phi0.24");
+    write_segment(&running, 0, &ChannelSequences::new(), |writer| {
+        writer.write_diagnostics(&diagnostics(10, 19, 0.9, 9)).expect("write diagnostics");
+    });
+
+    let table = run_script("runs/paper/monolayers/coupling_iterations.py", &[out.to_str().unwrap()]);
+    assert!(!table.contains("phi0.24"), "a run without .complete is not tabulated:\n{table}");
+    row(line(&table, "| re1.0/beta-3/phi0.12 |"), 0, &[(30.0, 0), (4.0, 2), (7.0, 0), (0.3, 3), (4.0, 0)]);
+
+    let single = run_script("runs/validation/coupling_iterations.py", &[finished.to_str().unwrap()]);
+    row(line(&single, "3 logged steps"), 0, &[(3.0, 0), (4.0, 2), (7.0, 0)]);
+    row(line(&single, "30,"), 0, &[(30.0, 0), (7.0, 0), (3e-3, 5)]);
+}
+
+#[test]
+fn steady_speeds_py_extrapolates_the_two_boxes() {
+    // b1 = 3, so U0 = 2 b1 / 3 = 2; ten frames, the first eight at 0.1 U0 and the last fifth
+    // (two frames) at the speeds below, in units of U0. Beta = -3: box 8 at 1.10 and 1.12 (mean
+    // 1.11, change 0.02), box 12 at 1.20: U_inf = (12 x 1.20 - 8 x 1.11) / 4 = 1.38, against
+    // 1 - 0.15 beta Re = 1.45 at Re = 1. Beta = 3: 0.80 and 0.75 give (9 - 6.4) / 4 = 0.65
+    // against 0.55; beta = 0: 1 in both boxes.
+    let out = log_support::fresh_dir("study_steady_speeds");
+    let tails = [(-3, [1.10, 1.12], [1.20, 1.20]), (0, [1.0, 1.0], [1.0, 1.0]), (3, [0.80, 0.80], [0.75, 0.75])];
+    for (beta, box8, box12) in tails {
+        for (length, tail) in [(8, box8), (12, box12)] {
+            let run = out.join(format!("box{length}/beta{beta}"));
+            std::fs::create_dir_all(run.join("stats")).expect("run folder");
+            std::fs::write(run.join("run.toml"), "[fluid]\nre = 1.0\n\n[squirmers]\nb1 = 3.0\n")
+                .expect("write run.toml");
+            let speeds: Vec<f64> = [0.1; 8].iter().chain(&tail).map(|u| 2.0 * u).collect();
+            let series = speed::SpeedSeries {
+                times: (0..10).map(|k| 0.5 * k as f64).collect(),
+                mean_speed: speeds.clone(),
+                speeds: vec![(0, speeds)],
+            };
+            speed::output(&series).table.write(&run.join("stats/speed.csv")).expect("write speed.csv");
+        }
+    }
+    let output = run_script("runs/paper/fig01/steady_speeds.py", &[out.to_str().unwrap()]);
+    row(line(&output, "-3,"), 2, &[(1.11, 4), (1.20, 4), (1.38, 4), (1.45, 4), (0.02, 4)]);
+    row(line(&output, "0,"), 2, &[(1.0, 4), (1.0, 4), (1.0, 4), (1.0, 4), (0.0, 4)]);
+    row(line(&output, "3,"), 2, &[(0.80, 4), (0.75, 4), (0.65, 4), (0.55, 4), (0.0, 4)]);
+}
