@@ -178,20 +178,24 @@ fn write_density(stats: &Path, shape: &BodyShape, value: impl Fn(f64, f64) -> f6
     (outside.iter().sum::<f64>() / outside.len() as f64, outside.len())
 }
 
-const OBSTACLE_RUN_TOML: &str = "[domain]\nlength = [32.0, 32.0, 16.0]\n\n[squirmers]\nradius = 1.0\n\n";
+/// A run folder `name` for numbers.py: run.toml with the box of 32 x 32 x 16, squirmers of
+/// radius 1 and the one obstacle `obstacle` (TOML keys), and an empty `stats/`; (run, stats).
+fn obstacle_run(name: &str, obstacle: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let run = log_support::fresh_dir(name);
+    let stats = run.join("stats");
+    std::fs::create_dir_all(&stats).expect("stats folder");
+    let toml =
+        format!("[domain]\nlength = [32.0, 32.0, 16.0]\n\n[squirmers]\nradius = 1.0\n\n[[obstacles]]\n{obstacle}");
+    std::fs::write(run.join("run.toml"), toml).expect("write run.toml");
+    (run, stats)
+}
 
 #[test]
 fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
-    let run = log_support::fresh_dir("study_numbers_wedge");
-    let stats = run.join("stats");
-    std::fs::create_dir_all(&stats).expect("stats folder");
-    std::fs::write(
-        run.join("run.toml"),
-        format!(
-            "{OBSTACLE_RUN_TOML}[[obstacles]]\nshape = \"wedge\"\narm_length = 10.0\nthickness = 1.0\nopening_angle = 60.0\nheight = 1.0\n"
-        ),
-    )
-    .expect("write run.toml");
+    let (run, stats) = obstacle_run(
+        "study_numbers_wedge",
+        "shape = \"wedge\"\narm_length = 10.0\nthickness = 1.0\nopening_angle = 60.0\nheight = 1.0\n",
+    );
 
     // The wedge's vertices by hand: in the coordinates (s along the upper arm from the apex, d
     // into it) the arm is the rectangle [0, L] x [0, t] less the triangle (0, 0), (0, t),
@@ -280,14 +284,7 @@ fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
 
 #[test]
 fn numbers_py_reads_the_circular_cylinder() {
-    let run = log_support::fresh_dir("study_numbers_cylinder");
-    let stats = run.join("stats");
-    std::fs::create_dir_all(&stats).expect("stats folder");
-    std::fs::write(
-        run.join("run.toml"),
-        format!("{OBSTACLE_RUN_TOML}[[obstacles]]\nshape = \"cylinder\"\nradius = 5.0\nheight = 1.0\n"),
-    )
-    .expect("write run.toml");
+    let (run, stats) = obstacle_run("study_numbers_cylinder", "shape = \"cylinder\"\nradius = 5.0\nheight = 1.0\n");
     // U: one sample in each of the 36 bins, so half on the apex side and a mean of length 0;
     // F_H: one towards 135 degrees; F_C: none; F_S: two towards 45 degrees.
     let every_bin: Vec<f64> = (0..36).map(|k| 5.0 + 10.0 * k as f64).collect();
