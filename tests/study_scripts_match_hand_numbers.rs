@@ -291,10 +291,16 @@ fn numbers_py_reads_the_circular_cylinder() {
     p_theta_table(&every_bin, &[135.0], &[], &[45.0, 45.0])
         .write(&stats.join("p_theta.csv"))
         .expect("write p_theta.csv");
-    // n/n0 of 3 in the ring 5 a < r < 6 a and 1 beyond: no bin centre (odd quarters) lies on
-    // either circle.
+    // n/n0 of 3 in the ring 5 a < r < 6 a (out of a squirmer centre's reach), 2 for 6 a < r <
+    // 6.5 a and 1 beyond: no bin centre (odd quarters) lies on any of these circles. Within
+    // 1.5 a of the surface the reachable ring is 6 a < r < 6.5 a, all 2.
     let cylinder = BodyShape::Cylinder { radius: 5.0, height: 1.0 };
-    let (mean, bins) = write_density(&stats, &cylinder, |x, y| if x.hypot(y) < 6.0 { 3.0 } else { 1.0 });
+    let shells = |x: f64, y: f64| match x.hypot(y) {
+        r if r < 6.0 => 3.0,
+        r if r < 6.5 => 2.0,
+        _ => 1.0,
+    };
+    let (mean, bins) = write_density(&stats, &cylinder, shells);
     // The cylinder turned by 0.7 rad; squirmer 1 at body (0, 6.3): gap 0.3 a; squirmer 2 at
     // 6.55 a: gap 0.55 a, not listed.
     let (centre, angle) = ([16.0, 16.0, 8.0], 0.7);
@@ -312,7 +318,11 @@ fn numbers_py_reads_the_circular_cylinder() {
     assert!(line(&output, "| F_C |").contains("no frames"), "{output}");
     row(line(&output, "| F_S |"), 0, &[(0.0, 2), (PI / 4.0, 2), (1.0, 2)]);
     row(line(&output, "n/n0 outside the body"), 0, &[(mean, 2), (bins as f64, 0)]);
-    row(line(&output, "n/n0 within 1.0 a of the surface"), 1, &[(3.0, 2)]);
+    row(line(&output, "n/n0 within 1.0 a of the surface:"), 1, &[(3.0, 2)]);
+    assert!(line(&output, "n/n0 within 1.0 a of the surface, where").ends_with("no bins"), "{output}");
+    let wider =
+        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.5", "1"]);
+    row(line(&wider, "n/n0 within 1.5 a of the surface, where"), 2, &[(2.0, 2)]);
     assert!(!output.contains("cusp") && !output.contains("apex ("), "a cylinder has no vertices:\n{output}");
     let contacts = line(&output, "| 10 |");
     assert!(!contacts.contains("2 ("), "squirmer 2 is 0.55 a away: {contacts}");

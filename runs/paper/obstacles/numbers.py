@@ -8,7 +8,8 @@ wedge-like cylinder or the circular one:
 - the time-averaged density n/n0 of density.csv, outside the body, against its mean over every
   bin outside the body (1 for a uniform map): for the wedge, near the inner cusp and near the
   outer apex (bins within RADIUS of those vertices; RADIUS 2.5 a by default, a squirmer radius
-  plus one and a half); for the circular cylinder, in the ring within RADIUS of its surface;
+  plus one and a half); for the circular cylinder, in the ring within RADIUS of its surface, and
+  in its part that a squirmer's centre can reach (from one squirmer radius out);
 - from the run's log (/particles, /obstacles; the Python `mcap` package), every EVERY-th logged
   frame: the squirmers whose surface is within 0.5 a of the obstacle's outline, with that gap and
   their centre in the body frame (which pushers push the obstacle, and where).
@@ -38,6 +39,8 @@ every = int(sys.argv[4]) if len(sys.argv) > 4 else 10
 with open(f"{run}/run.toml", "rb") as f:
     config = tomllib.load(f)
 obstacle = config["obstacles"][0]
+length_x, length_y = config["domain"]["length"][:2]
+squirmer_radius = config["squirmers"].get("radius", 1.0)
 
 
 def segment_distance(p, a, b):
@@ -118,9 +121,9 @@ for name, vertex in vertices:
     print(f"n/n0 within {radius} a of the {name} ({vertex[0]:.2f}, {vertex[1]:.2f}): {mean}")
 if not vertices:
     print(f"n/n0 within {radius} a of the surface: {mean_where(lambda p: surface_distance(p) < radius)}")
+    reachable = mean_where(lambda p: squirmer_radius <= surface_distance(p) < radius)
+    print(f"n/n0 within {radius} a of the surface, where a squirmer's centre can be (from {squirmer_radius} a): {reachable}")
 
-length_x, length_y = config["domain"]["length"][:2]
-squirmer_radius = config["squirmers"].get("radius", 1.0)
 frames = {"/particles": {}, "/obstacles": {}}
 for segment in sorted(glob.glob(f"{run}/log/segment-*.mcap")):
     with open(segment, "rb") as f:
