@@ -13,8 +13,8 @@
 //!   `numbers_py_reads_the_wedge_p_theta_density_and_contacts`;
 //! - numbers.py: the centroid not subtracted from the wedge's vertices: the same test;
 //! - numbers.py: no minimum image for the squirmers' offsets: the same test;
-//! - numbers.py: the circular cylinder's surface 0.1 a out from its radius:
-//!   `numbers_py_reads_the_circular_cylinder`;
+//! - numbers.py: the circular cylinder's surface 0.1 a out from its radius, or its reachable
+//!   ring counted from the surface: `numbers_py_reads_the_circular_cylinder`;
 //! - table.py: the correlation length as the first r with C above 1/e:
 //!   `table_py_summarises_each_monolayer_panel`;
 //! - monolayers/coupling_iterations.py: runs without `.complete` counted:
