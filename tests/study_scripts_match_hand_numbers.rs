@@ -2,7 +2,8 @@
 //! input whose answer is derived by hand here: runs/paper/obstacles/numbers.py (Figs. 12-13, the
 //! wedge and the circular cylinder), runs/paper/monolayers/table.py (Figs. 5-10),
 //! runs/paper/monolayers/coupling_iterations.py and runs/validation/coupling_iterations.py (the
-//! coupling's cost per run) and runs/paper/fig01/steady_speeds.py (Fig. 1a). The replay tables
+//! coupling's cost per run), runs/paper/fig01/steady_speeds.py (Fig. 1a) and
+//! runs/validation/straightness.py (issue 9's swimmer set against the grid). The replay tables
 //! they read are written through squirm's own `output` functions and `Table`, and the logs
 //! through its `SegmentWriter`, so a renamed column or record field fails here too. The scripts
 //! run in the tests' Python environment (tests/python_env: the `mcap` package); without Python 3
@@ -20,7 +21,9 @@
 //! - monolayers/coupling_iterations.py: runs without `.complete` counted:
 //!   `coupling_iteration_scripts_average_the_logged_diagnostics`;
 //! - validation/coupling_iterations.py: the last segment read only: the same test;
-//! - steady_speeds.py: U0 = b1 instead of 2 b1 / 3: `steady_speeds_py_extrapolates_the_two_boxes`.
+//! - steady_speeds.py: U0 = b1 instead of 2 b1 / 3: `steady_speeds_py_extrapolates_the_two_boxes`;
+//! - straightness.py: the periodic path not unwrapped; the drift 1% too large:
+//!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`.
 
 mod log_support;
 mod python_env;
@@ -518,4 +521,52 @@ fn steady_speeds_py_extrapolates_the_two_boxes() {
     row(line(&output, "-3,"), 2, &[(1.11, 4), (1.20, 4), (1.38, 4), (1.45, 4), (0.02, 4)]);
     row(line(&output, "0,"), 2, &[(1.0, 4), (1.0, 4), (1.0, 4), (1.0, 4), (0.0, 4)]);
     row(line(&output, "3,"), 2, &[(0.80, 4), (0.75, 4), (0.65, 4), (0.55, 4), (0.0, 4)]);
+}
+
+#[test]
+fn straightness_py_tells_the_net_turn_and_drift_from_the_ripple() {
+    // A swimmer logged every 0.1 from t = 0 to 2 in a periodic box of 12.8. Its e turns in the
+    // x-z plane at 0.01 rad per time unit, e(t) = (sin 0.01 t, 0, cos 0.01 t); its velocity is
+    // e plus (0.003 + 0.002 sin 5 pi t) times the unit normal n = (cos 0.01 t, 0, -sin 0.01 t),
+    // so lateral / U runs from 0.001 to 0.005 at the frames t = 0.5, 0.6, 0.7 (sin = 1, 0, -1);
+    // omega = (0, 0.01 + 0.005 sin 5 pi t, 0), |omega| from 0.005 to 0.015. Its centre moves by
+    // (0.003, 0, 1) per time unit from z = 12, through the box's face at t = 0.8 (logged
+    // wrapped). From T0 = 0.5 to 2: the turn is 0.015 rad over 1.5, a rate of 0.01; the
+    // displacement (0.0045, 0, 1.5) lies 0.003 rad from z and e(0.5) 0.005 rad, so the drift
+    // is tan(0.002) = 2.0e-3 of the distance along e(0.5), which is 1.5 cos(0.002) |d| / 1.5 =
+    // 1.0000 per time unit.
+    let out = log_support::fresh_dir("study_straightness");
+    std::fs::write(out.join("run.toml"), "[domain]\nlength = [12.8, 12.8, 12.8]\n").expect("write run.toml");
+    write_segment(&out, 0, &ChannelSequences::new(), |writer| {
+        for step in 0..=20u64 {
+            let t = 0.1 * step as f64;
+            let (sin, cos) = (0.01 * t).sin_cos();
+            let ripple = (5.0 * PI * t).sin();
+            let lateral = 0.003 + 0.002 * ripple;
+            let z = 12.0 + t;
+            let mut particle = replay_support::particle(
+                0,
+                [6.4 + 0.003 * t, 6.4, if z >= 12.8 { z - 12.8 } else { z }],
+                [sin + lateral * cos, 0.0, cos - lateral * sin],
+            );
+            particle.orientation = [sin, 0.0, cos];
+            particle.angular_velocity = [0.0, 0.01 + 0.005 * ripple, 0.0];
+            writer
+                .write_particles(&ParticlesRecord { step, time: t, particles: vec![particle] })
+                .expect("write particles");
+        }
+    });
+    let output = run_script("runs/validation/straightness.py", &[out.to_str().unwrap(), "0.5"]);
+    let significant = |line: &str, expected: &[f64]| {
+        let printed = numbers(line);
+        let tail = &printed[printed.len() - expected.len()..];
+        for (value, exact) in tail.iter().zip(expected) {
+            assert!((value - exact).abs() <= 5e-3 * exact.abs(), "{line:?}: printed {value}, exact {exact}");
+        }
+    };
+    row(line(&output, "t = "), 0, &[(0.5, 3), (2.0, 3), (1.0, 5)]);
+    significant(line(&output, "instantaneous lateral"), &[0.001, 0.005]);
+    significant(line(&output, "instantaneous |omega|"), &[0.005, 0.015]);
+    significant(line(&output, "net turn rate"), &[0.01]);
+    significant(line(&output, "net sideways drift"), &[0.002_f64.tan()]);
 }
