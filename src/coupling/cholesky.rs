@@ -4,7 +4,7 @@
 //! A body's K is dense, 3 N square (15 000 for a sphere at a/dx 16, 8700 for the paper's
 //! circular cylinder), and factorized once at start-up: (3 N)^3 / 3 multiply-adds. The
 //! unblocked factorization of nalgebra streams the trailing matrix through memory once per
-//! column, at about 2 GFlop/s here. By blocks of `BLOCK` columns (right-looking: factor the
+//! column, on one thread (3-6 G multiply-adds/s here; docs/performance.md). By blocks of `BLOCK` columns (right-looking: factor the
 //! diagonal block, solve the blocks below it, subtract their products from the trailing
 //! matrix) each block of the trailing matrix is updated from two panels that sit in cache, the
 //! blocks in parallel. Every entry is still the same fixed sum, in the same order, whichever
@@ -47,7 +47,8 @@ impl CholeskyFactor {
             below.par_chunks_mut(size).for_each(|row| solve_panel_row(row, diagonal, size, first, end));
             // The trailing matrix: A[i][j] -= L[i][first..end] . L[j][first..end] for
             // end <= j <= i, in tiles of BLOCK x BLOCK entries (a block row per task), so that
-            // the two pieces of the panel a tile reads stay in cache.
+            // the two pieces of the panel a tile reads stay in cache. Below, i and j count
+            // from `end`: row i of `below`, row i of `panel`.
             let width = end - first;
             let panel: Vec<f64> = below.chunks(size).flat_map(|row| row[first..end].iter().copied()).collect();
             let panel_row = |j: usize| &panel[j * width..][..width];
@@ -215,8 +216,8 @@ mod tests {
 
     #[test]
     fn the_factor_solves_what_nalgebra_solves() {
-        // Sizes below, at and across block boundaries.
-        for n in [1, 5, 63, 64, 65, 200] {
+        // Sizes below, at and across block boundaries, with block rows of even and odd length.
+        for n in [1, 5, 63, 64, 65, 131, 200] {
             let matrix = positive_definite(n, 7 + n as u64);
             let b = DVector::from_fn(n, |i, _| 1.0 + (i as f64 * 0.37).sin());
             let ours = CholeskyFactor::new(matrix.clone()).expect("positive definite").solve(&b);

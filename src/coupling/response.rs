@@ -17,12 +17,12 @@
 //! to one unit force per direction, read at every separation of two points of the body in its
 //! reference orientation (six fluid responses, whatever the body's size), as the mean of a force
 //! on a node and at a cell centre ([`PointResponse::measure`] says why), and factorized
-//! ([`super::cholesky`]). The images of the small box, the other bodies, the walls and the points' own
-//! sub-cell positions are neglected, which is what a preconditioner may neglect: with Roma's
-//! kernel and points 1.5 dx apart, K moved by a fraction of a cell changes by 3% and K0^-1 K1
-//! has eigenvalues within 0.4-2.5, where the trilinear kernel's lie within 0.01-80 (the
-//! trilinear sum of the squared weights depends on the sub-cell position; Roma's does not). A
-//! turned body uses the matrix turned with it (the fluid is isotropic).
+//! ([`super::cholesky`]). The images of the small box, the other bodies, the walls and the
+//! points' own sub-cell positions are neglected, which is what a preconditioner may neglect:
+//! with Roma's kernel and points 1.5 dx apart, K moved by a fraction of a cell changes by 3% and
+//! K0^-1 K1 has eigenvalues within 0.4-2.5, where the trilinear kernel's lie within 0.01-80
+//! (the trilinear sum of the squared weights depends on the sub-cell position; Roma's does
+//! not). A turned body uses the matrix turned with it (the fluid is isotropic).
 //!
 //! Until 2026-12-22 K was measured column by column, three fluid responses per point and
 //! placement (6 N in all), which took minutes for 2000 points and left obstacles without a
@@ -36,10 +36,9 @@
 //! problem with a dense mobility of each body; it is measured here with the solver's own step.
 
 use nalgebra::{DMatrix, DVector};
-
-use super::cholesky::CholeskyFactor;
 use rayon::prelude::*;
 
+use super::cholesky::CholeskyFactor;
 use crate::config::{Boundary, InitialFlow};
 use crate::fluid::{FluidParameters, FluidSolver, FluidState};
 use crate::geometry::{Vector, add, cross, rotate, rotate_inverse, scale, sub};
