@@ -6,10 +6,12 @@ The speed of a run is its mean over whole cell crossings: over the last stretch 
 run in which the body travelled a whole number m of cells (m dx in the last time unit, rounded
 down), U = m dx / (T - t_a); the grid's ripple, periodic in the body's position, drops out. The
 same measured over the stretch ending one time unit earlier gives the change per time unit
-(steadiness). Each speed at finite Re is divided by the run of the same box and beta at Re 0.01
+(steadiness); where the last three such means still approach a limit geometrically, Aitken's
+extrapolation of them is the steady speed (checked: made at t = 6, it gives the t = 8 run's to
+1e-4). Each steady speed at finite Re is divided by the run of the same box and beta at Re 0.01
 (the discretization and the Stokes images divide out; a box without its own partner takes the
 nearest box's, marked *). The axial images are gone once Lz >= 25.6 (measured:
-Lz 25.6 and 51.2 agree to 0.02%), so the extrapolation is in the lateral side at Lz 25.6,
+Lz 25.6 and 51.2 agree to 0.03%), so the extrapolation is in the lateral side at Lz 25.6,
 U = U_inf + c / L_lateral, with the whole correction as its uncertainty. Prints a table per run,
 the normalised speeds per box, and the slope d(U/U0)/d(beta Re) = (U(+3) - U(-3)) / (6 Re)
 from pusher and puller against Khair & Chisholm's -0.15, in the narrow box and extrapolated.
