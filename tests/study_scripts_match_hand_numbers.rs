@@ -3,7 +3,8 @@
 //! wedge and the circular cylinder), runs/paper/monolayers/table.py (Figs. 5-10),
 //! runs/paper/monolayers/coupling_iterations.py and runs/validation/coupling_iterations.py (the
 //! coupling's cost per run), runs/paper/fig01/steady_speeds.py (Fig. 1a) and
-//! runs/validation/straightness.py (issue 9's swimmer set against the grid). The replay tables
+//! runs/validation/straightness.py (issue 9's swimmer set against the grid) and
+//! runs/validation/finite_re.py (its finite-Re slope). The replay tables
 //! they read are written through squirm's own `output` functions and `Table`, and the logs
 //! through its `SegmentWriter`, so a renamed column or record field fails here too. The scripts
 //! run in the tests' Python environment (tests/python_env: the `mcap` package); without Python 3
@@ -23,7 +24,9 @@
 //! - validation/coupling_iterations.py: the last segment read only: the same test;
 //! - steady_speeds.py: U0 = b1 instead of 2 b1 / 3: `steady_speeds_py_extrapolates_the_two_boxes`;
 //! - straightness.py: the periodic path not unwrapped; the drift 1% too large:
-//!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`.
+//!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`;
+//! - finite_re.py: the width fit in 1/L^2; the speeds not divided by their Re 0.01 partner:
+//!   `finite_re_py_normalises_and_extrapolates_the_slope_over_the_width`.
 
 mod log_support;
 mod python_env;
@@ -569,4 +572,64 @@ fn straightness_py_tells_the_net_turn_and_drift_from_the_ripple() {
     significant(line(&output, "instantaneous |omega|"), &[0.005, 0.015]);
     significant(line(&output, "net turn rate"), &[0.01]);
     significant(line(&output, "net sideways drift"), &[0.002_f64.tan()]);
+}
+
+#[test]
+fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
+    // Run folders of runs/validation/finite_re.sh swimming at constant speeds (U0 = 2 b1 / 3 =
+    // 1, dx = 0.2, so every crossing mean is the speed itself): at Re 0.01 (to t = 2) at 0.995
+    // in the box 12.8 wide (64^2 x 128) and 1.0 in the one 19.2 wide (96^2 x 128); at Re 0.5
+    // (to t = 4) the pusher at 1.20 and 1.22 of those, the puller at 0.85 and 0.84. Narrow
+    // box: slope (0.85 - 1.20) / (6 x 0.5) = -0.1167, 0.78 of -0.15. In 1/L over the width: the
+    // pusher's c =
+    // (1.20 - 1.22) / (1/12.8 - 1/19.2) = -0.768, U_inf = 1.22 + 0.768 / 19.2 = 1.26; the
+    // puller's c = 0.384, U_inf = 0.84 - 0.02 = 0.82; slope (0.82 - 1.26) / 3 = -0.1467 (0.98),
+    // its error the whole corrections, hypot(0.04, 0.02) / 3 = 0.0149.
+    let out = log_support::fresh_dir("study_finite_re");
+    let cases = [
+        (0.01, -3, 64, 0.995),
+        (0.01, 3, 64, 0.995),
+        (0.01, -3, 96, 1.0),
+        (0.01, 3, 96, 1.0),
+        (0.5, -3, 64, 1.20 * 0.995),
+        (0.5, -3, 96, 1.22),
+        (0.5, 3, 64, 0.85 * 0.995),
+        (0.5, 3, 96, 0.84),
+    ];
+    for (re, beta, lateral, speed) in cases {
+        let run = out.join(format!("Re{re}_b{beta}_{lateral}x128"));
+        std::fs::create_dir_all(&run).expect("run folder");
+        let side = 0.2 * lateral as f64;
+        std::fs::write(
+            run.join("run.toml"),
+            format!("[domain]\nlength = [{side}, {side}, 25.6]\ncells = [{lateral}, {lateral}, 128]\n\n[squirmers]\nb1 = 1.5\n"),
+        )
+        .expect("write run.toml");
+        let frames = if re == 0.01 { 200 } else { 400 };
+        write_segment(&run, 0, &ChannelSequences::new(), |writer| {
+            for step in 0..=frames as u64 {
+                let time = 0.01 * step as f64;
+                let mut particle = replay_support::particle(0, [1.0, 1.0, speed * time], [0.0, 0.0, speed]);
+                particle.orientation = [0.0, 0.0, 1.0];
+                writer.write_particles(&ParticlesRecord { step, time, particles: vec![particle] }).expect("write");
+            }
+        });
+    }
+    let output = run_script("runs/validation/finite_re.py", &[out.to_str().unwrap()]);
+    let close = |value: f64, exact: f64, what: &str| {
+        assert!((value - exact).abs() <= 6e-5 + 1e-9, "{what}: printed {value}, exact {exact}\n{output}")
+    };
+    // Per box, the normalised speeds.
+    let pushers = numbers(line(&output, "0.5, -3, 64x128:"));
+    close(pushers[pushers.len() - 2], 1.20, "pusher, 12.8 wide");
+    close(pushers[pushers.len() - 1], 1.22, "pusher, 19.2 wide");
+    let narrow = numbers(line(&output, "0.5, lateral 12.8, Lz"));
+    close(narrow[3], -0.1167, "the narrow box's slope");
+    close(narrow[narrow.len() - 2], 1.20, "its pusher");
+    close(narrow[narrow.len() - 1], 0.85, "its puller");
+    let extrapolated = numbers(line(&output, "0.5, lateral 12.8 and 19.2"));
+    close(extrapolated[4], -0.1467, "the extrapolated slope");
+    close(extrapolated[5], 0.0149, "its error");
+    close(extrapolated[6], 1.26, "the pusher's U_inf");
+    close(extrapolated[7], 0.82, "the puller's U_inf");
 }
