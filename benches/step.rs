@@ -465,7 +465,8 @@ fn response() {
         let unblocked = nalgebra::Cholesky::new(matrix.clone()).expect("positive definite");
         let theirs = clock.elapsed().as_secs_f64();
         let b = nalgebra::DVector::from_element(n, 1.0);
-        let difference = (blocked.solve(&b) - unblocked.solve(&b)).norm() / unblocked.solve(&b).norm();
+        let reference = unblocked.solve(&b);
+        let difference = (blocked.solve(&b) - &reference).norm() / reference.norm();
         let clock = Instant::now();
         let simulation = Simulation::new(&cylinder).unwrap();
         let built = clock.elapsed().as_secs_f64();

@@ -580,11 +580,11 @@ fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
     // 1, dx = 0.2, so every crossing mean is the speed itself): at Re 0.01 (to t = 2) at 0.995
     // in the box 12.8 wide (64^2 x 128) and 1.0 in the one 19.2 wide (96^2 x 128); at Re 0.5
     // (to t = 4) the pusher at 1.20 and 1.22 of those, the puller at 0.85 and 0.84. Narrow
-    // box: slope (0.85 - 1.20) / (6 x 0.5) = -0.1167, 0.78 of -0.15. In 1/L over the width: the
-    // pusher's c =
-    // (1.20 - 1.22) / (1/12.8 - 1/19.2) = -0.768, U_inf = 1.22 + 0.768 / 19.2 = 1.26; the
-    // puller's c = 0.384, U_inf = 0.84 - 0.02 = 0.82; slope (0.82 - 1.26) / 3 = -0.1467 (0.98),
-    // its error the whole corrections, hypot(0.04, 0.02) / 3 = 0.0149.
+    // box: slope (0.85 - 1.20) / (6 x 0.5) = -0.35 / 3, 0.78 of -0.15. In 1/L over the width:
+    // the pusher's c = (1.20 - 1.22) / (1/12.8 - 1/19.2) = -0.768, U_inf = 1.22 + 0.768 / 19.2
+    // = 1.26; the puller's c = 0.384, U_inf = 0.84 - 0.02 = 0.82; slope (0.82 - 1.26) / 3 =
+    // -0.44 / 3 (0.98), its error the whole corrections, hypot(0.04, 0.02) / 3. Each printed to
+    // four places.
     let out = log_support::fresh_dir("study_finite_re");
     let cases = [
         (0.01, -3, 64, 0.995),
@@ -616,20 +616,18 @@ fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
         });
     }
     let output = run_script("runs/validation/finite_re.py", &[out.to_str().unwrap()]);
-    let close = |value: f64, exact: f64, what: &str| {
-        assert!((value - exact).abs() <= 6e-5 + 1e-9, "{what}: printed {value}, exact {exact}\n{output}")
-    };
+    let close = |value: f64, exact: f64, what: &str| rounds(value, exact, 4, what);
     // Per box, the normalised speeds.
     let pushers = numbers(line(&output, "0.5, -3, 64x128:"));
     close(pushers[pushers.len() - 2], 1.20, "pusher, 12.8 wide");
     close(pushers[pushers.len() - 1], 1.22, "pusher, 19.2 wide");
     let narrow = numbers(line(&output, "0.5, lateral 12.8, Lz"));
-    close(narrow[3], -0.1167, "the narrow box's slope");
+    close(narrow[3], -0.35 / 3.0, "the narrow box's slope");
     close(narrow[narrow.len() - 2], 1.20, "its pusher");
     close(narrow[narrow.len() - 1], 0.85, "its puller");
     let extrapolated = numbers(line(&output, "0.5, lateral 12.8 and 19.2"));
-    close(extrapolated[4], -0.1467, "the extrapolated slope");
-    close(extrapolated[5], 0.0149, "its error");
+    close(extrapolated[4], -0.44 / 3.0, "the extrapolated slope");
+    close(extrapolated[5], 0.04_f64.hypot(0.02) / 3.0, "its error");
     close(extrapolated[6], 1.26, "the pusher's U_inf");
     close(extrapolated[7], 0.82, "the puller's U_inf");
 }

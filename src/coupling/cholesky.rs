@@ -4,10 +4,10 @@
 //! A body's K is dense, 3 N square (15 000 for a sphere at a/dx 16, 8700 for the paper's
 //! circular cylinder), and factorized once at start-up: (3 N)^3 / 3 multiply-adds. The
 //! unblocked factorization of nalgebra streams the trailing matrix through memory once per
-//! column, on one thread (3-6 G multiply-adds/s here; docs/performance.md). By blocks of `BLOCK` columns (right-looking: factor the
-//! diagonal block, solve the blocks below it, subtract their products from the trailing
-//! matrix) each block of the trailing matrix is updated from two panels that sit in cache, the
-//! blocks in parallel. Every entry is still the same fixed sum, in the same order, whichever
+//! column, on one thread (3-6 G multiply-adds/s here; docs/performance.md). By blocks of
+//! `BLOCK` columns (right-looking: factor the diagonal block, solve the blocks below it,
+//! subtract their products from the trailing matrix) each block of the trailing matrix is
+//! updated from two panels that sit in cache, the blocks in parallel. Every entry is still the same fixed sum, in the same order, whichever
 //! thread computes it: L is the same bit for bit on one thread and on many.
 //!
 //! The matrix is kept as nalgebra stores it (column-major), read as row-major: K is symmetric,
@@ -175,13 +175,8 @@ fn dot_2x2(a0: &[f64], a1: &[f64], b0: &[f64], b1: &[f64]) -> [f64; 4] {
     }
     let pairs = [(a0, b0), (a0, b1), (a1, b0), (a1, b1)];
     std::array::from_fn(|entry| {
-        let p = partial[entry];
-        let mut sum = (p[0] + p[1]) + (p[2] + p[3]);
         let (a, b) = pairs[entry];
-        for (x, y) in a[4 * quads..].iter().zip(&b[4 * quads..]) {
-            sum += x * y;
-        }
-        sum
+        finish_dot(partial[entry], &a[4 * quads..], &b[4 * quads..])
     })
 }
 
@@ -195,8 +190,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
             partial[lane] += x[lane] * y[lane];
         }
     }
+    finish_dot(partial, &a[4 * quads..], &b[4 * quads..])
+}
+
+/// A dot product from its four partial sums over the whole quadruples, then the products of
+/// the tails `a`, `b` (fewer than four), in order: the one ending of [`dot`] and [`dot_2x2`].
+fn finish_dot(partial: [f64; 4], a: &[f64], b: &[f64]) -> f64 {
     let mut sum = (partial[0] + partial[1]) + (partial[2] + partial[3]);
-    for (x, y) in a[4 * quads..].iter().zip(&b[4 * quads..]) {
+    for (x, y) in a.iter().zip(b) {
         sum += x * y;
     }
     sum
