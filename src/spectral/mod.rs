@@ -136,51 +136,102 @@ fn z_operator(grid: &Grid, unknown: Unknown) -> ZOperator {
     ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean }
 }
 
-impl ZOperator {
-    /// Solve `(shift + coefficient * L) x = scale * b` on one z-line of the wavenumber pair with
-    /// in-plane eigenvalue `in_plane`, in place (b in, x out). A spectral line holds z-modes.
-    /// `mean_mode` is the (0, 0) pair, where a singular Poisson problem fixes its free constant.
-    fn solve_line(&self, values: &mut [Complex64], line: LineParameters, modified_upper: &mut [f64]) {
-        let LineParameters { in_plane, mean_mode, shift, coefficient, scale } = line;
-        match self {
-            ZOperator::Spectral { eigenvalues } => {
-                for (value, eigenvalue) in values.iter_mut().zip(eigenvalues) {
-                    let diagonal = shift + coefficient * (in_plane + eigenvalue);
-                    *value = if diagonal == 0.0 { Complex64::default() } else { *value * (scale / diagonal) };
-                }
-            }
-            ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
-                let pin_first = *singular_mean && mean_mode && shift == 0.0;
-                solve_tridiagonal(
-                    values,
-                    |r| {
-                        if fixed[r] || (pin_first && r == 0) {
-                            (0.0, 1.0, 0.0)
-                        } else {
-                            (
-                                coefficient * lower[r],
-                                shift + coefficient * (in_plane + diagonal[r]),
-                                coefficient * upper[r],
-                            )
-                        }
-                    },
-                    scale,
-                    pin_first,
-                    &mut modified_upper[..values.len()],
-                );
-            }
-        }
-    }
-}
-
-/// What one z-line solve needs besides its values.
+/// The equation of a z-line solve: `(shift + coefficient * L) x = scale * b`.
 #[derive(Debug, Clone, Copy)]
-struct LineParameters {
-    in_plane: f64,
-    mean_mode: bool,
+struct LineEquation {
     shift: f64,
     coefficient: f64,
     scale: f64,
+}
+
+/// A z-line's wavenumber pair (q, ky) as the line solve needs it: the in-plane eigenvalue, and
+/// whether it is the mean mode (0, 0), where a singular Poisson problem fixes its free constant.
+#[derive(Debug, Clone, Copy)]
+struct LineMode {
+    in_plane: f64,
+    mean: bool,
+}
+
+impl LineMode {
+    fn of(transforms: &Transforms, line: usize) -> Self {
+        let (q, ky) = transforms.wavenumbers(line);
+        LineMode { in_plane: transforms.eigen_x[q] + transforms.eigen_y[ky], mean: q == 0 && ky == 0 }
+    }
+}
+
+/// Lines whose Thomas recurrences run side by side. Each line's recurrence is a chain of
+/// dependent divisions, one row after the other; interleaving independent lines keeps the
+/// divider busy instead of waiting on that chain. Every line gets the same operations in the
+/// same order as alone, so the bits do not depend on it.
+const INTERLEAVED_LINES: usize = 4;
+
+impl ZOperator {
+    /// Rows of a z-line of this unknown.
+    fn rows(&self) -> usize {
+        match self {
+            ZOperator::Spectral { eigenvalues } => eigenvalues.len(),
+            ZOperator::Tridiagonal { diagonal, .. } => diagonal.len(),
+        }
+    }
+
+    /// Solve `equation` in place (b in, x out) on `values`, consecutive z-lines of
+    /// [`Self::rows`] values each, line `i` of mode `mode(i)`. A spectral line holds z-modes.
+    /// `scratch` holds the Thomas algorithm's modified upper diagonals
+    /// ([`Self::scratch_len`]).
+    fn solve_lines(
+        &self,
+        values: &mut [Complex64],
+        equation: LineEquation,
+        mode: impl Fn(usize) -> LineMode,
+        scratch: &mut [f64],
+    ) {
+        let LineEquation { shift, coefficient, scale } = equation;
+        let rows = self.rows();
+        match self {
+            ZOperator::Spectral { eigenvalues } => {
+                for (line, values) in values.chunks_mut(rows).enumerate() {
+                    let in_plane = mode(line).in_plane;
+                    for (value, eigenvalue) in values.iter_mut().zip(eigenvalues) {
+                        let diagonal = shift + coefficient * (in_plane + eigenvalue);
+                        *value = if diagonal == 0.0 { Complex64::default() } else { *value * (scale / diagonal) };
+                    }
+                }
+            }
+            ZOperator::Tridiagonal { lower, diagonal, upper, fixed, singular_mean } => {
+                let pins = *singular_mean && shift == 0.0;
+                let row = |mode: LineMode, r: usize| {
+                    if fixed[r] || (pins && mode.mean && r == 0) {
+                        (0.0, 1.0, 0.0)
+                    } else {
+                        (
+                            coefficient * lower[r],
+                            shift + coefficient * (mode.in_plane + diagonal[r]),
+                            coefficient * upper[r],
+                        )
+                    }
+                };
+                let group_len = rows * INTERLEAVED_LINES;
+                for (group, values) in values.chunks_mut(group_len).enumerate() {
+                    let first = group * INTERLEAVED_LINES;
+                    if values.len() == group_len {
+                        let modes: [LineMode; INTERLEAVED_LINES] = std::array::from_fn(|lane| mode(first + lane));
+                        let pinned = modes.map(|mode| pins && mode.mean);
+                        solve_tridiagonal(values, |lane, r| row(modes[lane], r), scale, pinned, scratch);
+                    } else {
+                        for (line, values) in values.chunks_mut(rows).enumerate() {
+                            let mode = mode(first + line);
+                            solve_tridiagonal(values, |_, r| row(mode, r), scale, [pins && mode.mean], scratch);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Length of [`Self::solve_lines`]' scratch.
+    fn scratch_len(&self) -> usize {
+        self.rows() * INTERLEAVED_LINES
+    }
 }
 
 /// Solves `(shift + coefficient * L) x = rhs` for one unknown, L the discrete Laplacian with
@@ -227,14 +278,10 @@ impl SpectralSolver {
         let operator = &self.operator;
         transforms.forward_xy(field, Planes::All, &mut self.spectrum, &mut self.transpose_buffers);
         transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffers);
+        let equation = LineEquation { shift, coefficient, scale };
         transforms.for_each_line_block([&mut self.lines], [true], [true], |first, [lines]| {
-            with_real_buffer(planes, |modified_upper| {
-                for (offset, values) in lines.chunks_mut(planes).enumerate() {
-                    let (q, ky) = transforms.wavenumbers(first + offset);
-                    let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
-                    let line = LineParameters { in_plane, mean_mode: q == 0 && ky == 0, shift, coefficient, scale };
-                    operator.solve_line(values, line, modified_upper);
-                }
+            with_real_buffer(operator.scratch_len(), |scratch| {
+                operator.solve_lines(lines, equation, |line| LineMode::of(transforms, first + line), scratch)
             })
         });
         transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffers);
@@ -258,31 +305,40 @@ fn with_real_buffer<R>(length: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
     })
 }
 
-/// Thomas algorithm for real tridiagonal rows `row(r) = (lower, diagonal, upper)` and a complex
-/// right-hand side scaled by `scale`, solved in place. `zero_first` forces x[0] = 0 (the pinned
-/// mean of a singular Neumann problem).
-fn solve_tridiagonal(
+/// Thomas algorithm for `L` lines side by side, in place: `values` holds the lines one after
+/// the other, line `lane`'s row r reads `row(lane, r) = (lower, diagonal, upper)` (real), its
+/// complex right-hand side scaled by `scale`. `zero_first[lane]` forces that line's x[0] = 0
+/// (the pinned mean of a singular Neumann problem). `modified_upper` holds `L` values a row.
+fn solve_tridiagonal<const L: usize>(
     values: &mut [Complex64],
-    row: impl Fn(usize) -> (f64, f64, f64),
+    row: impl Fn(usize, usize) -> (f64, f64, f64),
     scale: f64,
-    zero_first: bool,
+    zero_first: [bool; L],
     modified_upper: &mut [f64],
 ) {
-    let n = values.len();
-    if zero_first {
-        values[0] = Complex64::default();
+    let n = values.len() / L;
+    for lane in 0..L {
+        if zero_first[lane] {
+            values[lane * n] = Complex64::default();
+        }
+        let (_, diagonal, upper) = row(lane, 0);
+        modified_upper[lane] = upper / diagonal;
+        values[lane * n] *= scale / diagonal;
     }
-    let (_, diagonal, upper) = row(0);
-    modified_upper[0] = upper / diagonal;
-    values[0] *= scale / diagonal;
     for r in 1..n {
-        let (lower, diagonal, upper) = row(r);
-        let pivot = diagonal - lower * modified_upper[r - 1];
-        modified_upper[r] = upper / pivot;
-        values[r] = (values[r] * scale - values[r - 1] * lower) / pivot;
+        for lane in 0..L {
+            let (lower, diagonal, upper) = row(lane, r);
+            let pivot = diagonal - lower * modified_upper[(r - 1) * L + lane];
+            modified_upper[r * L + lane] = upper / pivot;
+            let i = lane * n + r;
+            values[i] = (values[i] * scale - values[i - 1] * lower) / pivot;
+        }
     }
     for r in (0..n - 1).rev() {
-        let next = values[r + 1];
-        values[r] -= next * modified_upper[r];
+        for lane in 0..L {
+            let i = lane * n + r;
+            let next = values[i + 1];
+            values[i] -= next * modified_upper[r * L + lane];
+        }
     }
 }

@@ -14,7 +14,7 @@ use rustfft::num_complex::Complex64;
 
 use super::line_fft::FftKernel;
 use super::transforms::{LineSpectrum, Spectrum, Store, Transforms, TransposeBuffers};
-use super::{LineParameters, Unknown, ZOperator, with_real_buffer, z_operator};
+use super::{LineEquation, LineMode, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location, Planes, VELOCITY_LOCATIONS};
 
@@ -107,21 +107,20 @@ impl Projection {
             [true, true, true, false],
             [true, true, true, keep],
             |first, [u, v, w, phi]| {
-                with_real_buffer(w_planes, |modified_upper| {
-                    for (offset, phi) in phi.chunks_mut(nz).enumerate() {
-                        let (q, ky) = transforms.wavenumbers(first + offset);
-                        let in_plane = transforms.eigen_x[q] + transforms.eigen_y[ky];
-                        let mean_mode = q == 0 && ky == 0;
-                        let (u, v) = (&mut u[offset * nz..][..nz], &mut v[offset * nz..][..nz]);
-                        let w = &mut w[offset * w_planes..][..w_planes];
-                        // Eq. (18).
-                        let helmholtz =
-                            LineParameters { in_plane, mean_mode, shift: 1.0, coefficient, scale: helmholtz_scale };
-                        for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
-                            operator.solve_line(values, helmholtz, modified_upper);
-                        }
-                        // Eq. (19): lap(phi) = div(u#)/dt.
+                let mode = |line: usize| LineMode::of(transforms, first + line);
+                let scratch_len = velocity_operators[2].scratch_len();
+                with_real_buffer(scratch_len, |scratch| {
+                    // Eq. (18).
+                    let helmholtz = LineEquation { shift: 1.0, coefficient, scale: helmholtz_scale };
+                    for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
+                        operator.solve_lines(values, helmholtz, mode, scratch);
+                    }
+                    // Eq. (19): lap(phi) = div(u#)/dt.
+                    for (line, phi) in phi.chunks_mut(nz).enumerate() {
+                        let (q, ky) = transforms.wavenumbers(first + line);
                         let (along_x, along_y) = (transforms.difference_x[q], transforms.difference_y[ky]);
+                        let (u, v) = (&u[line * nz..][..nz], &v[line * nz..][..nz]);
+                        let w = &w[line * w_planes..][..w_planes];
                         if transforms.fft_z.is_some() {
                             for k in 0..nz {
                                 let along_z = transforms.difference_z[k];
@@ -133,10 +132,16 @@ impl Projection {
                                     * inverse_dt;
                             }
                         }
-                        let poisson = LineParameters { in_plane, mean_mode, shift: 0.0, coefficient: 1.0, scale: 1.0 };
-                        pressure_operator.solve_line(phi, poisson, modified_upper);
-                        // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
-                        let (gradient_x, gradient_y) = (along_x.conj() * dt, along_y.conj() * dt);
+                    }
+                    let poisson = LineEquation { shift: 0.0, coefficient: 1.0, scale: 1.0 };
+                    pressure_operator.solve_lines(phi, poisson, mode, scratch);
+                    // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
+                    for (line, phi) in phi.chunks(nz).enumerate() {
+                        let (q, ky) = transforms.wavenumbers(first + line);
+                        let (gradient_x, gradient_y) =
+                            (transforms.difference_x[q].conj() * dt, transforms.difference_y[ky].conj() * dt);
+                        let (u, v) = (&mut u[line * nz..][..nz], &mut v[line * nz..][..nz]);
+                        let w = &mut w[line * w_planes..][..w_planes];
                         for k in 0..nz {
                             u[k] += gradient_x * phi[k];
                             v[k] += gradient_y * phi[k];
