@@ -116,7 +116,8 @@ impl FluidSolver {
     pub fn advance(&mut self, state: &mut FluidState, forcing: &VectorField) {
         self.momentum_right_hand_side(state, forcing);
         let coefficient = self.helmholtz_coefficient();
-        self.projection.solve(&state.velocity.components, Planes::All, Pressure::Keep, coefficient, self.parameters.dt);
+        let (velocity, dt) = (&state.velocity.components, self.parameters.dt);
+        self.projection.solve(velocity, Planes::All, Planes::All, Pressure::Keep, coefficient, dt);
         self.projection.write_velocity(&mut state.velocity.components, Planes::All, Store::Overwrite);
         self.projection.add_pressure_increment(&mut state.pressure);
     }
@@ -165,7 +166,7 @@ impl FluidSolver {
             });
         }
         self.hold_wall_faces(&mut forcing_change.components[2]);
-        self.projection.solve(&forcing_change.components, forced, pressure, self.helmholtz_coefficient(), dt);
+        self.projection.solve(&forcing_change.components, forced, written, pressure, self.helmholtz_coefficient(), dt);
         self.projection.write_velocity(&mut state.velocity.components, written, Store::Add);
         if pressure == Pressure::Keep {
             self.projection.add_pressure_increment(&mut state.pressure);

@@ -23,6 +23,8 @@
 
 use rustfft::num_complex::Complex64;
 
+use crate::grid::Planes;
+
 #[cfg(target_arch = "x86_64")]
 use super::lane_vector::{Avx, Sse2};
 use super::lane_vector::{LANES, LaneVector};
@@ -141,17 +143,19 @@ impl BatchedFft {
     }
 
     /// Gather and transform in one: line l of `lines` (n values from `l n`) becomes the
-    /// transform of (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`. The z stage's
+    /// transform of (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`, the pieces of the
+    /// planes k that `planes` leaves out taken as zero without being read. The z stage's
     /// pieces are the planes' runs of consecutive z-lines; each load of the first pass is then
     /// `LANES` consecutive values of one plane. Same bits as gathering, then [`Self::process`].
-    pub fn gather(&self, pieces: &[&mut [Complex64]], lines: &mut [Complex64], scratch: &mut [f64]) {
-        self.process_on(Isa::detect(), LANES, Job::Gather { pieces, lines }, scratch);
+    pub fn gather(&self, pieces: &[&mut [Complex64]], planes: Planes, lines: &mut [Complex64], scratch: &mut [f64]) {
+        self.process_on(Isa::detect(), LANES, Job::Gather { pieces, planes, lines }, scratch);
     }
 
     /// The converse of [`Self::gather`]: `pieces[k][l]` becomes value k of the transform of line l
-    /// of `lines`, which is left as it was.
-    pub fn scatter(&self, lines: &[Complex64], pieces: &mut [&mut [Complex64]], scratch: &mut [f64]) {
-        self.process_on(Isa::detect(), LANES, Job::Scatter { lines, pieces }, scratch);
+    /// of `lines`, which is left as it was, for the planes k of `planes` (the other pieces are
+    /// left as they were).
+    pub fn scatter(&self, lines: &[Complex64], pieces: &mut [&mut [Complex64]], planes: Planes, scratch: &mut [f64]) {
+        self.process_on(Isa::detect(), LANES, Job::Scatter { lines, pieces, planes }, scratch);
     }
 
     /// `job` with the given instructions, `lines_per_batch` lines (at most `LANES`) in each
@@ -192,20 +196,20 @@ impl BatchedFft {
                     self.transform_batch::<V>(&mut InPlace { lines: batch, width }, first, second);
                 }
             }
-            Job::Gather { pieces, lines } => {
+            Job::Gather { pieces, planes, lines } => {
                 assert_eq!(pieces.len(), n);
                 let count = pieces[0].len();
                 for (line, width) in batches(count) {
                     let lines = &mut lines[line * n..][..width * n];
-                    self.transform_batch::<V>(&mut Gather { pieces, line, width, lines }, first, second);
+                    self.transform_batch::<V>(&mut Gather { pieces, planes, line, width, lines }, first, second);
                 }
             }
-            Job::Scatter { lines, pieces } => {
+            Job::Scatter { lines, pieces, planes } => {
                 assert_eq!(pieces.len(), n);
                 let count = pieces[0].len();
                 for (line, width) in batches(count) {
                     let lines = &lines[line * n..][..width * n];
-                    self.transform_batch::<V>(&mut Scatter { lines, pieces, line, width }, first, second);
+                    self.transform_batch::<V>(&mut Scatter { lines, pieces, planes, line, width }, first, second);
                 }
             }
         }
@@ -326,9 +330,9 @@ pub(super) enum Job<'a, 'b> {
     /// Consecutive lines, in place.
     InPlace(&'a mut [Complex64]),
     /// See [`BatchedFft::gather`].
-    Gather { pieces: &'a [&'b mut [Complex64]], lines: &'a mut [Complex64] },
+    Gather { pieces: &'a [&'b mut [Complex64]], planes: Planes<'a>, lines: &'a mut [Complex64] },
     /// See [`BatchedFft::scatter`].
-    Scatter { lines: &'a [Complex64], pieces: &'a mut [&'b mut [Complex64]] },
+    Scatter { lines: &'a [Complex64], pieces: &'a mut [&'b mut [Complex64]], planes: Planes<'a> },
 }
 
 /// `width` (<= `LANES`) consecutive lines of n values, read by the first pass and written by
@@ -338,20 +342,22 @@ struct InPlace<'a> {
     width: usize,
 }
 
-/// Lines `line..line + width` of the pieces, read by the first pass; the lines written by the
-/// last.
+/// Lines `line..line + width` of the pieces of `planes` (the others zero), read by the first
+/// pass; the lines written by the last.
 struct Gather<'a, 'b> {
     pieces: &'a [&'b mut [Complex64]],
+    planes: Planes<'a>,
     line: usize,
     width: usize,
     lines: &'a mut [Complex64],
 }
 
-/// `width` lines, read by the first pass; lines `line..line + width` of the pieces, written by
-/// the last.
+/// `width` lines, read by the first pass; lines `line..line + width` of the pieces of
+/// `planes`, written by the last.
 struct Scatter<'a, 'b> {
     lines: &'a [Complex64],
     pieces: &'a mut [&'b mut [Complex64]],
+    planes: Planes<'a>,
     line: usize,
     width: usize,
 }
@@ -408,6 +414,9 @@ impl Target for InPlace<'_> {
 impl Source for Gather<'_, '_> {
     #[inline(always)]
     fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
+        if !self.planes.contains(k) {
+            return load_lanes(0, |_| Complex64::default());
+        }
         let run = &self.pieces[k][self.line..][..self.width];
         load_lanes(self.width, |lane| run[lane])
     }
@@ -432,6 +441,9 @@ impl Source for Scatter<'_, '_> {
 impl Target for Scatter<'_, '_> {
     #[inline(always)]
     fn store<V: LaneVector>(&mut self, k: usize, value: Complex<V>) {
+        if !self.planes.contains(k) {
+            return;
+        }
         let run = &mut self.pieces[k][self.line..][..self.width];
         store_lanes(self.width, value, |lane, value| run[lane] = value);
     }
@@ -658,16 +670,54 @@ mod tests {
                 let expected = transform(&gathered, n, inverse, Isa::Portable, 1);
                 let mut views: Vec<&mut [Complex64]> = pieces.iter_mut().map(Vec::as_mut_slice).collect();
                 let mut lines = vec![Complex64::default(); count * n];
-                fft.gather(&views, &mut lines, &mut scratch);
+                fft.gather(&views, Planes::All, &mut lines, &mut scratch);
                 assert!(same_bits(&lines, &expected), "n {n} inverse {inverse}: gather");
                 let before = lines.clone();
-                fft.scatter(&lines, &mut views, &mut scratch);
+                fft.scatter(&lines, &mut views, Planes::All, &mut scratch);
                 let scattered: Vec<Complex64> = (0..count * n).map(|index| views[index % n][index / n]).collect();
                 let expected = transform(&before, n, inverse, Isa::Portable, 1);
                 assert!(same_bits(&scattered, &expected), "n {n} inverse {inverse}: scatter");
                 // Put the planes back for the next direction.
                 for (index, value) in gathered.iter().enumerate() {
                     views[index % n][index / n] = *value;
+                }
+            }
+        }
+    }
+
+    /// A gather over some planes is the transform of lines that are zero on the others, which it
+    /// never reads (here NaN); a scatter over some planes writes those and no other.
+    #[test]
+    fn gather_and_scatter_over_some_planes_leave_the_others_alone() {
+        for n in LENGTHS {
+            let count = 6;
+            let mask: Vec<bool> = (0..n).map(|plane| plane % 3 == 1).collect();
+            let planes = random_lines(count, n, 5 * n as u64);
+            let marked = |index: usize| mask[index % n];
+            let zeroed: Vec<Complex64> = (0..count * n)
+                .map(|index| if marked(index) { planes[(index % n) * count + index / n] } else { Complex64::default() })
+                .collect();
+            let mut pieces: Vec<Vec<Complex64>> = planes.chunks(count).map(<[Complex64]>::to_vec).collect();
+            for (plane, piece) in pieces.iter_mut().enumerate() {
+                if !mask[plane] {
+                    piece.fill(Complex64::new(f64::NAN, f64::NAN));
+                }
+            }
+            let fft = BatchedFft::new(n, false);
+            let mut scratch = vec![0.0; fft.scratch_len()];
+            let mut views: Vec<&mut [Complex64]> = pieces.iter_mut().map(Vec::as_mut_slice).collect();
+            let mut lines = vec![Complex64::default(); count * n];
+            fft.gather(&views, Planes::Marked(&mask), &mut lines, &mut scratch);
+            let expected = transform(&zeroed, n, false, Isa::Portable, 1);
+            assert!(same_bits(&lines, &expected), "n {n}: gather over some planes");
+            fft.scatter(&lines, &mut views, Planes::Unmarked(&mask), &mut scratch);
+            let expected = transform(&lines, n, false, Isa::Portable, 1);
+            for index in 0..count * n {
+                let value = views[index % n][index / n];
+                if marked(index) {
+                    assert!(same_bits(&[value], &[planes[(index % n) * count + index / n]]), "n {n}: plane written");
+                } else {
+                    assert!(same_bits(&[value], &[expected[index]]), "n {n}: plane not written");
                 }
             }
         }

@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use super::batched_fft::BatchedFft;
 use super::transforms::as_reals_mut;
+use crate::grid::Planes;
 
 /// Which FFT kernels a solver uses. Both give the same bits on every machine; they differ from
 /// each other in the last bits. The fluid step uses the default, the batched kernel: measured
@@ -56,46 +57,62 @@ impl LineFft {
     }
 
     /// Line l of `lines` (the plan's length n from `l n`) becomes the transform of
-    /// (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`.
-    pub fn gather(&self, pieces: &[&mut [Complex64]], lines: &mut [Complex64], scratch: &mut [Complex64]) {
+    /// (`pieces[k][l]`, k < n), for every l < `pieces[k].len()`; the pieces of the planes k that
+    /// `planes` leaves out are taken as zero, never read.
+    pub fn gather(
+        &self,
+        pieces: &[&mut [Complex64]],
+        planes: Planes,
+        lines: &mut [Complex64],
+        scratch: &mut [Complex64],
+    ) {
         match self {
-            LineFft::Batched(fft) => fft.gather(pieces, lines, as_reals_mut(scratch)),
+            LineFft::Batched(fft) => fft.gather(pieces, planes, lines, as_reals_mut(scratch)),
             LineFft::Rustfft(fft) => {
-                gather(pieces, lines);
+                gather(pieces, planes, lines);
                 fft.process_with_scratch(lines, scratch);
             }
         }
     }
 
-    /// `pieces[k][l]` becomes value k of the transform of line l of `lines`; `lines` is left as
-    /// scratch.
-    pub fn scatter(&self, lines: &mut [Complex64], pieces: &mut [&mut [Complex64]], scratch: &mut [Complex64]) {
+    /// `pieces[k][l]` becomes value k of the transform of line l of `lines`, for the planes k of
+    /// `planes` (the other pieces are left as they were); `lines` is left as scratch.
+    pub fn scatter(
+        &self,
+        lines: &mut [Complex64],
+        pieces: &mut [&mut [Complex64]],
+        planes: Planes,
+        scratch: &mut [Complex64],
+    ) {
         match self {
-            LineFft::Batched(fft) => fft.scatter(lines, pieces, as_reals_mut(scratch)),
+            LineFft::Batched(fft) => fft.scatter(lines, pieces, planes, as_reals_mut(scratch)),
             LineFft::Rustfft(fft) => {
                 fft.process_with_scratch(lines, scratch);
-                scatter(lines, pieces);
+                scatter(lines, pieces, planes);
             }
         }
     }
 }
 
-/// Line l of `lines` (`pieces.len()` values from `l pieces.len()`) gets (`pieces[k][l]`, k).
-pub(super) fn gather(pieces: &[&mut [Complex64]], lines: &mut [Complex64]) {
-    let planes = pieces.len();
+/// Line l of `lines` (`pieces.len()` values from `l pieces.len()`) gets (`pieces[k][l]`, k),
+/// zero for the planes k that `planes` leaves out (their pieces are not read).
+pub(super) fn gather(pieces: &[&mut [Complex64]], planes: Planes, lines: &mut [Complex64]) {
+    let count = pieces.len();
     for (plane, piece) in pieces.iter().enumerate() {
-        for (line, value) in piece.iter().enumerate() {
-            lines[plane + planes * line] = *value;
+        let included = planes.contains(plane);
+        for line in 0..piece.len() {
+            lines[plane + count * line] = if included { piece[line] } else { Complex64::default() };
         }
     }
 }
 
-/// The converse of [`gather`].
-pub(super) fn scatter(lines: &[Complex64], pieces: &mut [&mut [Complex64]]) {
-    let planes = pieces.len();
-    for (plane, piece) in pieces.iter_mut().enumerate() {
+/// The converse of [`gather`], for the planes of `planes` (the other pieces are left as they
+/// were).
+pub(super) fn scatter(lines: &[Complex64], pieces: &mut [&mut [Complex64]], planes: Planes) {
+    let count = pieces.len();
+    for (plane, piece) in pieces.iter_mut().enumerate().filter(|(plane, _)| planes.contains(*plane)) {
         for (line, value) in piece.iter_mut().enumerate() {
-            *value = lines[plane + planes * line];
+            *value = lines[plane + count * line];
         }
     }
 }

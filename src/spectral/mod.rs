@@ -279,11 +279,16 @@ impl SpectralSolver {
         transforms.forward_xy(field, Planes::All, &mut self.spectrum, &mut self.transpose_buffers);
         transforms.planes_to_lines(&mut self.spectrum, &mut self.lines, &mut self.transpose_buffers);
         let equation = LineEquation { shift, coefficient, scale };
-        transforms.for_each_line_block([&mut self.lines], [true], [true], |first, [lines]| {
-            with_real_buffer(operator.scratch_len(), |scratch| {
-                operator.solve_lines(lines, equation, |line| LineMode::of(transforms, first + line), scratch)
-            })
-        });
+        transforms.for_each_line_block(
+            [&mut self.lines],
+            [Some(Planes::All)],
+            [Some(Planes::All)],
+            |first, [lines]| {
+                with_real_buffer(operator.scratch_len(), |scratch| {
+                    operator.solve_lines(lines, equation, |line| LineMode::of(transforms, first + line), scratch)
+                })
+            },
+        );
         transforms.lines_to_planes(&mut self.lines, &mut self.spectrum, &mut self.transpose_buffers);
         transforms.inverse_xy(&mut self.spectrum, field, Planes::All, Store::Overwrite, &mut self.transpose_buffers);
     }

@@ -71,14 +71,15 @@ impl Projection {
     }
 
     /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations
-    /// (1 + coefficient L) u# = rhs, coefficient = -dt/(2 Re): u* and phi are left in spectral
-    /// form for [`Self::write_velocity`] and, if `pressure` keeps it, phi for
-    /// [`Self::add_pressure_increment`]. The right-hand sides are read on `planes` only and taken
-    /// as zero elsewhere.
+    /// (1 + coefficient L) u# = rhs, coefficient = -dt/(2 Re): u* is left in spectral form on
+    /// the planes `written`, for [`Self::write_velocity`] of those planes or fewer, and, if
+    /// `pressure` keeps it, phi on every plane for [`Self::add_pressure_increment`]. The
+    /// right-hand sides are read on `planes` only and taken as zero elsewhere.
     pub fn solve(
         &mut self,
         right_hand_side: &[Field; 3],
         planes: Planes,
+        written: Planes,
         pressure: Pressure,
         coefficient: f64,
         dt: f64,
@@ -100,12 +101,14 @@ impl Projection {
         let (inverse_spacing, far_field) = (1.0 / self.spacing, self.boundary_z == Boundary::FarField);
         let spectra = [u, v, w, &mut self.pressure_lines];
         // phi is computed, not read: only u, v and w are gathered (and transformed along a
-        // periodic z); all four are scattered back.
+        // periodic z), from the planes they were transformed on; u, v and w are scattered back
+        // to the planes wanted, phi to every plane if it is kept.
         let keep = pressure == Pressure::Keep;
+        let (read, wanted) = (Some(transforms.z_stage_planes(planes)), Some(transforms.z_stage_planes(written)));
         transforms.for_each_line_block(
             spectra,
-            [true, true, true, false],
-            [true, true, true, keep],
+            [read, read, read, None],
+            [wanted, wanted, wanted, keep.then_some(Planes::All)],
             |first, [u, v, w, phi]| {
                 let mode = |line: usize| LineMode::of(transforms, first + line);
                 let scratch_len = velocity_operators[2].scratch_len();

@@ -355,8 +355,10 @@ impl Transforms {
 
     /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
     /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. Only the
-    /// planes of `planes` are read: the others are taken as zero, their spectra set without a
-    /// transform (the same on every rank of a layer, which must pass the same planes). With
+    /// planes of `planes` are read: the others are taken as zero (the same on every rank of a
+    /// layer, which must pass the same planes). On one layer their spectra are left as they
+    /// were, for the z stage to take as zero ([`Self::z_stage_planes`]); over layers, where the
+    /// z transpose sends every plane, they are set to zero. With
     /// every row on this rank (one rank, slabs) both happen in one pass per plane; otherwise the
     /// x transforms of this rank's rows go to the ranks of its layer by x wavenumber (one
     /// all-to-all) before the y transforms.
@@ -367,9 +369,12 @@ impl Transforms {
         debug_assert_eq!(field.shape, [nx, rows, spectrum.planes]);
         let source = |plane: usize| &field.data[plane * plane_len..][..plane_len];
         if self.pencils.layout.along_y == 1 {
+            let zero_left_out = self.split_along_z();
             spectrum.data.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
                 if !planes.contains(plane) {
-                    out.fill(Complex64::default());
+                    if zero_left_out {
+                        out.fill(Complex64::default());
+                    }
                     return;
                 }
                 with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
@@ -402,9 +407,12 @@ impl Transforms {
         self.trade_within_layer(&strips, planes, &x_sides, &y_sides, buffers);
         let received = &buffers.receive;
         let wavenumbers = self.own_wavenumbers().len();
+        let zero_left_out = self.split_along_z();
         spectrum.data.par_chunks_mut(wavenumbers * ny).enumerate().for_each(|(plane, out)| {
             if !selected.contains(plane) {
-                out.fill(Complex64::default());
+                if zero_left_out {
+                    out.fill(Complex64::default());
+                }
                 return;
             }
             for (strip, start) in strips.iter().zip(piece_starts(planes, &y_sides, plane)) {
@@ -484,19 +492,28 @@ impl Transforms {
         });
     }
 
+    /// The planes of a z-line that the z stage reads or writes, for a transform of `planes`
+    /// (this rank's planes): on one layer those, over layers every plane (a rank's lines then
+    /// hold every layer's planes, which the z transpose sends whole).
+    pub fn z_stage_planes<'a>(&self, planes: Planes<'a>) -> Planes<'a> {
+        if self.split_along_z() { Planes::All } else { planes }
+    }
+
     /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
     /// to `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
-    /// line after the other) where `read` says so, handed to `work` with the plane index of the
-    /// block's first line, and scattered back where `written` says so (an unknown that is not
-    /// keeps whatever it held). Where z is periodic the lines are z-spectra: the gather
-    /// transforms them forward and the scatter back (unnormalized). Each line is handled
-    /// by one thread with the same arithmetic whatever the block, so the thread count never
-    /// changes a bit.
+    /// line after the other) from the planes `read` gives (the other planes taken as zero and
+    /// never read; `None`: not read at all), handed to `work` with the plane index of the
+    /// block's first line, and scattered back to the planes `written` gives (the others, and an
+    /// unknown with `None`, keep whatever they held). The planes are those of
+    /// [`Self::z_stage_planes`]. Where z is periodic the lines are z-spectra: the gather
+    /// transforms them forward and the scatter back (unnormalized). Each line is handled by one
+    /// thread with the same arithmetic whatever the block, so the thread count never changes a
+    /// bit.
     pub fn for_each_line_block<const N: usize>(
         &self,
         spectra: [&mut LineSpectrum; N],
-        read: [bool; N],
-        written: [bool; N],
+        read: [Option<Planes>; N],
+        written: [Option<Planes>; N],
         work: impl Fn(usize, [&mut [Complex64]; N]) + Sync,
     ) {
         let (plane_len, first_line) = (spectra[0].lines, spectra[0].first_line);
@@ -519,21 +536,20 @@ impl Transforms {
                 for ((pieces, &planes), &read) in pieces.iter().zip(&planes).zip(&read) {
                     let (lines_of, tail) = rest.split_at_mut(planes * lines);
                     match (&self.fft_z, read) {
-                        (_, false) => {}
-                        (Some((forward, _)), true) => forward.gather(pieces, lines_of, scratch),
-                        (None, true) => gather(pieces, lines_of),
+                        (_, None) => {}
+                        (Some((forward, _)), Some(which)) => forward.gather(pieces, which, lines_of, scratch),
+                        (None, Some(which)) => gather(pieces, which, lines_of),
                     }
                     gathered.push(lines_of);
                     rest = tail;
                 }
                 let mut gathered: [&mut [Complex64]; N] = gathered.try_into().expect("N spectra");
                 work(first_line + block * LINES_PER_BLOCK, gathered.each_mut().map(|lines| &mut **lines));
-                for ((pieces, lines_of), _) in
-                    pieces.iter_mut().zip(gathered).zip(written).filter(|(_, written)| *written)
-                {
-                    match &self.fft_z {
-                        Some((_, inverse)) => inverse.scatter(lines_of, pieces, scratch),
-                        None => scatter(lines_of, pieces),
+                for ((pieces, lines_of), written) in pieces.iter_mut().zip(gathered).zip(written) {
+                    match (&self.fft_z, written) {
+                        (_, None) => {}
+                        (Some((_, inverse)), Some(which)) => inverse.scatter(lines_of, pieces, which, scratch),
+                        (None, Some(which)) => scatter(lines_of, pieces, which),
                     }
                 }
             })
