@@ -26,8 +26,8 @@
 //! One fluid response per iteration, where the iteration needs it: the change of lambda lives
 //! on the planes the points' kernels reach, and the iteration reads u there only, so each
 //! iteration's response is computed on those planes ([`FluidSolver::respond_near`], which skips
-//! the x and y transforms of every other plane: in a monolayer of a/dx 5 they are 15 planes of
-//! 256). The rest of the field, u on the other planes and p everywhere, takes the response to
+//! the x and y transforms of every other plane and their reads and writes in the z stage: in a
+//! monolayer of a/dx 5 they are 241 planes of 256). The rest of the field, u on the other planes and p everywhere, takes the response to
 //! the step's whole change of lambda once, when the iteration ends
 //! ([`FluidSolver::respond_beyond`]): the response is linear, so the field is the one the
 //! iterations' responses would have made everywhere, to round-off. Where the points reach every
@@ -267,13 +267,15 @@ fn spread_lambda_change(
         }
     }
     let mut old = before.chunks_exact(3);
+    let mut spreads = Vec::new();
     for (body, sample) in bodies.iter().zip(samples) {
         for (l, lambda) in body.lambda.iter().enumerate() {
             let old = old.next().expect("a value of lambda before for every point");
             let amount = scale(sub(*lambda, [old[0], old[1], old[2]]), body.points.volumes[l]);
-            delta::spread(grid, kernel, change, sample.positions[l], amount);
+            spreads.push((sample.positions[l], amount));
         }
     }
+    delta::spread_points(grid, kernel, change, &spreads);
 }
 
 /// Anderson acceleration of the fixed-point iteration x -> x + f(x) (type II, mixing 1): the

@@ -133,8 +133,9 @@ impl FluidSolver {
     /// [`Self::respond`] to a change that is zero outside the planes `near` marks (this rank's
     /// planes, local indices), added to u* on those planes only; p is left as it is. Together
     /// with [`Self::respond_beyond`] for the same change it is [`Self::respond`], bit for bit.
-    /// When the marked planes are few it costs about half a whole response (the x and y
-    /// transforms of the other planes are skipped; the z stage of every line is not). Every
+    /// When the marked planes are few it costs less than half a whole response: the x and y
+    /// transforms of the other planes are skipped, and the z stage reads and writes the marked
+    /// planes only (on one layer), though its transforms along z still run on every line. Every
     /// rank of a layer passes the same planes.
     pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
         self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Marked(near), Pressure::Drop);

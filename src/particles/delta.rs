@@ -359,23 +359,37 @@ pub fn interpolate_points(grid: &Grid, kernel: Kernel, field: &VectorField, poin
 /// own nodes only: called for the points in one order, each node then receives the one-process
 /// sequence of additions.
 pub fn spread(grid: &Grid, kernel: Kernel, field: &mut VectorField, point: Vector, amount: Vector) {
+    for (component, data) in field.components.iter_mut().enumerate() {
+        spread_component(grid, kernel, component, data, point, amount[component]);
+    }
+}
+
+/// [`spread`] of every (point, amount) of `spreads`, in their order, the three components on
+/// threads of their own: each node receives the sequence of additions that one [`spread`] after
+/// the other gives, whatever the thread count.
+pub fn spread_points(grid: &Grid, kernel: Kernel, field: &mut VectorField, spreads: &[(Vector, Vector)]) {
+    field.components.par_iter_mut().enumerate().for_each(|(component, data)| {
+        for (point, amount) in spreads {
+            spread_component(grid, kernel, component, data, *point, amount[component]);
+        }
+    });
+}
+
+/// [`spread`] of one component, `amount` its share.
+fn spread_component(grid: &Grid, kernel: Kernel, component: usize, data: &mut Field, point: Vector, amount: f64) {
     let inverse_volume = 1.0 / grid.cell_volume();
     let (first, rows) = (grid.pencils.own().start, grid.pencils.own_rows());
     let split = grid.pencils.ranks.size() > 1;
-    for component in 0..3 {
-        let data = &mut field.components[component];
-        let [nx, own_rows, own] = data.shape;
-        if split && !reaches_own_nodes(grid, kernel, component, point, first..first + own) {
-            continue;
-        }
-        let s = stencil(grid, kernel, component, point);
-        for corner in 0..s.count {
-            let plane = s.planes[corner].checked_sub(first).filter(|&k| k < own);
-            let row = s.rows[corner].checked_sub(rows.start).filter(|&j| j < own_rows);
-            if let (Some(k), Some(j)) = (plane, row) {
-                data.data[s.columns[corner] + nx * (j + own_rows * k)] +=
-                    amount[component] * s.weights[corner] * inverse_volume;
-            }
+    let [nx, own_rows, own] = data.shape;
+    if split && !reaches_own_nodes(grid, kernel, component, point, first..first + own) {
+        return;
+    }
+    let s = stencil(grid, kernel, component, point);
+    for corner in 0..s.count {
+        let plane = s.planes[corner].checked_sub(first).filter(|&k| k < own);
+        let row = s.rows[corner].checked_sub(rows.start).filter(|&j| j < own_rows);
+        if let (Some(k), Some(j)) = (plane, row) {
+            data.data[s.columns[corner] + nx * (j + own_rows * k)] += amount * s.weights[corner] * inverse_volume;
         }
     }
 }

@@ -69,11 +69,14 @@ pub fn spread_lambda(grid: &Grid, kernel: delta::Kernel, bodies: &[Body], forcin
     for component in &mut forcing.components {
         component.fill(0.0);
     }
-    for body in bodies {
-        for (arm, (lambda, volume)) in point_arms(body).iter().zip(body.lambda.iter().zip(&body.points.volumes)) {
-            delta::spread(grid, kernel, forcing, add(body.rigid.position, *arm), scale(*lambda, *volume));
-        }
-    }
+    let spreads: Vec<(Vector, Vector)> = bodies
+        .iter()
+        .flat_map(|body| {
+            let points = point_arms(body).into_iter().zip(body.lambda.iter().zip(&body.points.volumes));
+            points.map(|(arm, (lambda, volume))| (add(body.rigid.position, arm), scale(*lambda, *volume)))
+        })
+        .collect();
+    delta::spread_points(grid, kernel, forcing, &spreads);
 }
 
 /// The points of every body. The active field u_a of Eq. (3) carries no net force or torque
@@ -190,12 +193,14 @@ pub fn correct_velocity(
             })
             .collect();
         // All increments were read from the same field; now Eq. (28), in fixed order.
+        let mut spreads = Vec::new();
         for ((body, sample), increment) in bodies.iter_mut().zip(samples).zip(&increments) {
             for (l, change) in increment.iter().enumerate() {
                 body.lambda[l] = add(body.lambda[l], *change);
-                delta::spread(grid, kernel, velocity, sample.positions[l], scale(*change, dt * body.points.volumes[l]));
+                spreads.push((sample.positions[l], scale(*change, dt * body.points.volumes[l])));
             }
         }
+        delta::spread_points(grid, kernel, velocity, &spreads);
     }
     for (body, sample) in bodies.iter_mut().zip(samples) {
         let (lambda_total, lambda_moment) = weighted_sums(body, &sample.arms, &body.lambda);
