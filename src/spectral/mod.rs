@@ -174,13 +174,14 @@ impl ZOperator {
         }
     }
 
-    /// Solve `equation` in place (b in, x out) on `values`, consecutive z-lines of
-    /// [`Self::rows`] values each, line `i` of mode `mode(i)`. A spectral line holds z-modes.
+    /// Solve `equation` in place (b in, x out) for each of `unknowns`, unknowns of this
+    /// operator: each consecutive z-lines of [`Self::rows`] values, line `i` of mode `mode(i)`.
+    /// A spectral line holds z-modes; its multipliers are computed once for all the unknowns.
     /// `scratch` holds the Thomas algorithm's modified upper diagonals
     /// ([`Self::scratch_len`]).
     fn solve_lines(
         &self,
-        values: &mut [Complex64],
+        unknowns: &mut [&mut [Complex64]],
         equation: LineEquation,
         mode: impl Fn(usize) -> LineMode,
         scratch: &mut [f64],
@@ -189,11 +190,15 @@ impl ZOperator {
         let rows = self.rows();
         match self {
             ZOperator::Spectral { eigenvalues } => {
-                for (line, values) in values.chunks_mut(rows).enumerate() {
+                for line in 0..unknowns.first().map_or(0, |values| values.len() / rows) {
                     let in_plane = mode(line).in_plane;
-                    for (value, eigenvalue) in values.iter_mut().zip(eigenvalues) {
+                    for (k, eigenvalue) in eigenvalues.iter().enumerate() {
                         let diagonal = shift + coefficient * (in_plane + eigenvalue);
-                        *value = if diagonal == 0.0 { Complex64::default() } else { *value * (scale / diagonal) };
+                        let multiplier = (diagonal != 0.0).then(|| scale / diagonal);
+                        for values in unknowns.iter_mut() {
+                            let value = &mut values[line * rows + k];
+                            *value = multiplier.map_or(Complex64::default(), |multiplier| *value * multiplier);
+                        }
                     }
                 }
             }
@@ -211,7 +216,7 @@ impl ZOperator {
                     }
                 };
                 let group_len = rows * INTERLEAVED_LINES;
-                for (group, values) in values.chunks_mut(group_len).enumerate() {
+                for (group, values) in unknowns.iter_mut().flat_map(|values| values.chunks_mut(group_len).enumerate()) {
                     let first = group * INTERLEAVED_LINES;
                     if values.len() == group_len {
                         let modes: [LineMode; INTERLEAVED_LINES] = std::array::from_fn(|lane| mode(first + lane));
@@ -285,7 +290,7 @@ impl SpectralSolver {
             [Some(Planes::All)],
             |first, [lines]| {
                 with_real_buffer(operator.scratch_len(), |scratch| {
-                    operator.solve_lines(lines, equation, |line| LineMode::of(transforms, first + line), scratch)
+                    operator.solve_lines(&mut [lines], equation, |line| LineMode::of(transforms, first + line), scratch)
                 })
             },
         );

@@ -29,7 +29,10 @@ pub enum Pressure {
 /// the x/y transforms of this rank's planes, and this rank's z-lines for the z stage.
 pub struct Projection {
     transforms: Transforms,
-    velocity_operators: [ZOperator; 3],
+    /// The z operator of u and v (cell-centred along z), and w's (on the z faces) where it is
+    /// another one: a bounded z (with a periodic z it is the same).
+    horizontal_velocity_operator: ZOperator,
+    vertical_velocity_operator: Option<ZOperator>,
     pressure_operator: ZOperator,
     velocity_spectra: [Spectrum; 3],
     pressure_spectrum: Spectrum,
@@ -52,7 +55,9 @@ impl Projection {
             velocity_lines,
             pressure_lines,
             transpose_buffers: TransposeBuffers::default(),
-            velocity_operators: VELOCITY_LOCATIONS.map(|location| z_operator(grid, Unknown::Velocity(location))),
+            horizontal_velocity_operator: z_operator(grid, Unknown::Velocity(Location::FaceX)),
+            vertical_velocity_operator: (!grid.z_periodic())
+                .then(|| z_operator(grid, Unknown::Velocity(Location::FaceZ))),
             pressure_operator: z_operator(grid, Unknown::PressureIncrement),
             velocity_spectra,
             pressure_spectrum,
@@ -96,7 +101,8 @@ impl Projection {
         let [u, v, w] = &mut self.velocity_lines;
         let w_planes = w.planes;
         let helmholtz_scale = transforms.normalization(nz);
-        let (velocity_operators, pressure_operator) = (&self.velocity_operators, &self.pressure_operator);
+        let (horizontal_operator, pressure_operator) = (&self.horizontal_velocity_operator, &self.pressure_operator);
+        let vertical_operator = self.vertical_velocity_operator.as_ref();
         let (inverse_dt, gradient_factor) = (1.0 / dt, dt / self.spacing);
         let (inverse_spacing, far_field) = (1.0 / self.spacing, self.boundary_z == Boundary::FarField);
         let spectra = [u, v, w, &mut self.pressure_lines];
@@ -111,12 +117,16 @@ impl Projection {
             [wanted, wanted, wanted, keep.then_some(Planes::All)],
             |first, [u, v, w, phi]| {
                 let mode = |line: usize| LineMode::of(transforms, first + line);
-                let scratch_len = velocity_operators[2].scratch_len();
+                let scratch_len = vertical_operator.unwrap_or(horizontal_operator).scratch_len();
                 with_real_buffer(scratch_len, |scratch| {
                     // Eq. (18).
                     let helmholtz = LineEquation { shift: 1.0, coefficient, scale: helmholtz_scale };
-                    for (values, operator) in [&mut *u, &mut *v, &mut *w].into_iter().zip(velocity_operators) {
-                        operator.solve_lines(values, helmholtz, mode, scratch);
+                    match vertical_operator {
+                        None => horizontal_operator.solve_lines(&mut [u, v, w], helmholtz, mode, scratch),
+                        Some(vertical_operator) => {
+                            horizontal_operator.solve_lines(&mut [u, v], helmholtz, mode, scratch);
+                            vertical_operator.solve_lines(&mut [w], helmholtz, mode, scratch);
+                        }
                     }
                     // Eq. (19): lap(phi) = div(u#)/dt.
                     for (line, phi) in phi.chunks_mut(nz).enumerate() {
@@ -137,7 +147,7 @@ impl Projection {
                         }
                     }
                     let poisson = LineEquation { shift: 0.0, coefficient: 1.0, scale: 1.0 };
-                    pressure_operator.solve_lines(phi, poisson, mode, scratch);
+                    pressure_operator.solve_lines(&mut [phi], poisson, mode, scratch);
                     // Eq. (20): u* = u# - dt grad(phi), the gradient's multiplier -conj(D).
                     for (line, phi) in phi.chunks(nz).enumerate() {
                         let (q, ky) = transforms.wavenumbers(first + line);
