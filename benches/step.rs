@@ -123,15 +123,21 @@ fn fft() {
     }
 }
 
+/// The fluid step against the FFT pair of its grid (timed after it in the same round), 64^3 to
+/// 256^3 on 1 and 2 threads. SQUIRM_BENCH_ROUNDS=N (default 1) runs every row N times, all rows
+/// once per round, and gives each row's best round and median: on a host whose speed wanders
+/// between minutes, the best round is what the code does, and the ratio to the pair of the same
+/// round shows how far the host was from its own best.
 fn fluid() {
     let boundary = std::env::var("SQUIRM_BENCH_Z").unwrap_or_else(|_| "periodic".into());
-    println!("z boundary: {boundary}");
-    println!("| cells | threads | ns/cell/step | FFT pair ns/cell | step / FFT pair | bytes/cell (counted) |");
-    println!("|---|---|---|---|---|---|");
-    for n in [64usize, 128, 256] {
-        let config = taylor_green_box(n, &boundary);
-        let steps = if n >= 256 { 3 } else { 10 };
-        for threads in [1, 2] {
+    let rounds: usize = std::env::var("SQUIRM_BENCH_ROUNDS").ok().and_then(|v| v.parse().ok()).unwrap_or(1).max(1);
+    let rows: Vec<(usize, usize)> = [64usize, 128, 256].iter().flat_map(|&n| [(n, 1), (n, 2)]).collect();
+    let mut samples: Vec<Vec<(f64, f64)>> = vec![Vec::new(); rows.len()];
+    let mut memory_per_cell = vec![0; rows.len()];
+    for _ in 0..rounds {
+        for (row, &(n, threads)) in rows.iter().enumerate() {
+            let config = taylor_green_box(n, &boundary);
+            let steps = if n >= 256 { 3 } else { 10 };
             let (elapsed, cells, memory, pair) = pool(threads).install(|| {
                 let mut simulation = Simulation::new(&config).unwrap();
                 time_steps(&mut simulation, 2);
@@ -139,9 +145,26 @@ fn fluid() {
                 let pair = fft_pair_ns_per_cell(n, steps, FftKernel::default());
                 (elapsed, simulation.grid.cell_count(), simulation.memory_bytes(), pair)
             });
-            let ns = elapsed.as_secs_f64() * 1e9 / (cells * steps) as f64;
-            println!("| {n}^3 | {threads} | {ns:.1} | {pair:.1} | {:.1} | {} |", ns / pair, memory / cells);
+            samples[row].push((elapsed.as_secs_f64() * 1e9 / (cells * steps) as f64, pair));
+            memory_per_cell[row] = memory / cells;
         }
+    }
+    println!("z boundary: {boundary}, {rounds} round(s): best and median of each row");
+    println!(
+        "| cells | threads | ns/cell/step (best, median) | FFT pair ns/cell (best, median) | step / FFT pair (median) | bytes/cell (counted) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    let best_and_median = |mut values: Vec<f64>| {
+        values.sort_by(f64::total_cmp);
+        (values[0], values[values.len() / 2])
+    };
+    for ((&(n, threads), samples), memory) in rows.iter().zip(samples).zip(memory_per_cell) {
+        let (step, pair) = best_and_median(samples.iter().map(|s| s.0).collect());
+        let (pair_best, pair_median) = best_and_median(samples.iter().map(|s| s.1).collect());
+        let (_, ratio) = best_and_median(samples.iter().map(|s| s.0 / s.1).collect());
+        println!(
+            "| {n}^3 | {threads} | {step:.1}, {pair:.1} | {pair_best:.1}, {pair_median:.1} | {ratio:.1} | {memory} |"
+        );
     }
 }
 
