@@ -108,20 +108,20 @@ fn stencil(grid: &Grid, kernel: Kernel, component: usize, point: Vector) -> Sten
     let node_planes: [(usize, bool); 3] =
         std::array::from_fn(|step| node_plane(periodic_z, planes, first[2] + step as i64));
     let mut stencil = Stencil { planes: [0; 27], rows: [0; 27], columns: [0; 27], weights: [0.0; 27], count };
-    for corner in 0..stencil.count {
-        let step = [corner % width, (corner / width) % width, corner / (width * width)];
-        let mut weight = 1.0;
-        for axis in 0..3 {
-            weight *= axis_weights[axis][step[axis]];
+    // Corner x + width (y + width z): nested loops, not a division by the width per corner
+    // (which cost most of the stencil).
+    let mut corner = 0;
+    for (&(k, exists), z_weight) in node_planes.iter().zip(axis_weights[2]).take(width) {
+        for (&row, y_weight) in rows.iter().zip(axis_weights[1]).take(width) {
+            for (&column, x_weight) in columns.iter().zip(axis_weights[0]).take(width) {
+                let weight = x_weight * y_weight * z_weight;
+                stencil.planes[corner] = k;
+                stencil.rows[corner] = row;
+                stencil.columns[corner] = column;
+                stencil.weights[corner] = if exists { weight } else { 0.0 };
+                corner += 1;
+            }
         }
-        let (k, exists) = node_planes[step[2]];
-        if !exists {
-            weight = 0.0;
-        }
-        stencil.planes[corner] = k;
-        stencil.rows[corner] = rows[step[1]];
-        stencil.columns[corner] = columns[step[0]];
-        stencil.weights[corner] = weight;
     }
     stencil
 }
