@@ -36,7 +36,9 @@ use squirm::geometry::{BodyShape, quaternion_about_z};
 use squirm::log::{ChannelLayout, ChannelSequences, SegmentWriter, segment_path};
 use squirm::replay::histogram::Histogram;
 use squirm::replay::table::Table;
-use squirm::replay::{c_uu, density, g_r, i_p, mean_speeds, p_theta, pdf_speed, pdf_u, speed};
+use squirm::replay::{
+    c_uu, density, g_r, i_p, mean_speeds, migration, msd, p_theta, pdf_speed, pdf_u, speed, trajectory,
+};
 use squirm::simulation::records::{DiagnosticsRecord, ObstacleRecord, ObstaclesRecord, ParticlesRecord};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -333,6 +335,126 @@ fn numbers_py_reads_the_circular_cylinder() {
     let contacts = line(&output, "| 10 |");
     assert!(!contacts.contains("2 ("), "squirmer 2 is 0.55 a away: {contacts}");
     row(contacts, 1, &[(1.0, 0), (0.3, 2), (0.0, 1), (6.3, 1)]);
+}
+
+/// A run folder `name` for migration_sweep.py: run.toml's `[squirmers]` keys `squirmers` and
+/// the one obstacle `obstacle`; in stats/ the obstacle's `path` (time, position) in
+/// trajectory.csv after a squirmer of id 0 far off, its MSD curve (lag, local slope) in
+/// msd.csv beside an obstacle 1's of slope 0.5, and migration.csv with `mean_speed` and
+/// `msd_slope`.
+fn migration_run(
+    name: &str,
+    squirmers: &str,
+    obstacle: &str,
+    path: &[(f64, [f64; 3])],
+    curve: &[(f64, f64)],
+    mean_speed: f64,
+    msd_slope: f64,
+) -> std::path::PathBuf {
+    let run = log_support::fresh_dir(name);
+    let stats = run.join("stats");
+    std::fs::create_dir_all(&stats).expect("stats folder");
+    std::fs::write(run.join("run.toml"), format!("[squirmers]\n{squirmers}\n[[obstacles]]\n{obstacle}"))
+        .expect("write run.toml");
+    let (times, positions): (Vec<f64>, Vec<[f64; 3]>) = path.iter().copied().unzip();
+    let far = vec![[1.0, 1.0, 8.0]; times.len()];
+    let tracks = vec![
+        trajectory::Track { body: "obstacle", id: 0, times: times.clone(), positions, poses: None },
+        trajectory::Track { body: "squirmer", id: 0, times, positions: far, poses: None },
+    ];
+    let trajectories = trajectory::Trajectories { tracks, axes: [0, 1], box_length: [32.0, 32.0, 16.0] };
+    trajectory::output(&trajectories).table.write(&stats.join("trajectory.csv")).expect("write trajectory.csv");
+    let points = |slope: &dyn Fn(f64) -> f64| -> Vec<msd::MsdPoint> {
+        curve
+            .iter()
+            .map(|(lag, _)| msd::MsdPoint { lag_time: *lag, msd: lag * lag, local_slope: slope(*lag) })
+            .collect()
+    };
+    let slope_at = |lag: f64| curve.iter().find(|(at, _)| *at == lag).unwrap().1;
+    let curves =
+        [msd::ObstacleMsd { id: 0, points: points(&slope_at) }, msd::ObstacleMsd { id: 1, points: points(&|_| 0.5) }];
+    msd::output(&curves).table.write(&stats.join("msd.csv")).expect("write msd.csv");
+    let opening_angle =
+        obstacle.lines().find_map(|l| l.strip_prefix("opening_angle = ")).map_or(f64::NAN, |v| v.parse().unwrap());
+    migration::output(&migration::Migration { opening_angle, mean_speed, msd_slope })
+        .table
+        .write(&stats.join("migration.csv"))
+        .expect("write migration.csv");
+    run
+}
+
+#[test]
+fn migration_sweep_py_tabulates_each_run_and_the_inset() {
+    // The wedge at 120 degrees (U0 = 1 by default, a = 0.5): from t = 0 to 10 it moves to
+    // (0.72, 0.96) from its start, 1.2 long, 2.4 a; mean |U| 0.3 U0, so a path of 3 and net /
+    // path 0.4. MSD local slopes 2.00, 2.00, 1.96, 1.90 at lags 1-4 (the quarters of the
+    // longest lag are lags 1, 2, 3 and 4).
+    let obtuse = migration_run(
+        "study_migration_wc120",
+        "radius = 0.5\n",
+        "shape = \"wedge\"\nopening_angle = 120.0\n",
+        &[(0.0, [16.0, 16.0, 8.0]), (5.0, [16.5, 16.0, 8.0]), (10.0, [16.72, 16.96, 8.0])],
+        &[(1.0, 2.0), (2.0, 2.0), (3.0, 1.96), (4.0, 1.9)],
+        0.3,
+        1.95,
+    );
+    // The wedge at 30 degrees with b1 = 3, so U0 = 2, and a = 1: from t = 0.5 to 2.5 it moves by
+    // (3, 4), 5 a; mean |U| 3, 1.5 U0, a path of 6 and net / path 5/6. MSD local slopes at lags
+    // 1-8: 2.05, 1.98, undefined, 1.80, 1.70, 1.65, 1.60, 1.50; the range 1.50-2.05 leaves
+    // the undefined one out, the quarters are lags 2, 4, 6 and 8.
+    let acute = migration_run(
+        "study_migration_wc30",
+        "b1 = 3.0\nradius = 1.0\n",
+        "shape = \"wedge\"\nopening_angle = 30.0\n",
+        &[(0.5, [10.0, 10.0, 8.0]), (1.5, [11.0, 12.0, 8.0]), (2.5, [13.0, 14.0, 8.0])],
+        &[(1.0, 2.05), (2.0, 1.98), (3.0, f64::NAN), (4.0, 1.8), (5.0, 1.7), (6.0, 1.65), (7.0, 1.6), (8.0, 1.5)],
+        3.0,
+        1.876,
+    );
+    // The circular cylinder: a row of its own, left out of the inset. From t = 0 to 10 by 1 at
+    // 0.2 U0: net / path 0.5.
+    let cylinder = migration_run(
+        "study_migration_cc",
+        "radius = 1.0\n",
+        "shape = \"cylinder\"\nradius = 5.0\n",
+        &[(0.0, [16.0, 16.0, 8.0]), (10.0, [16.0, 17.0, 8.0])],
+        &[(1.0, 2.0), (2.0, 1.8)],
+        0.2,
+        1.9,
+    );
+    // The documented point at 60 degrees, 0.39 U0: the speed falls from 30 (1.5) to 60 by 1.11
+    // and to 120 by 0.09 more. One at 90 degrees and 0.5 U0 makes it rise from 60 to 90.
+    let documented = log_support::fresh_dir("study_migration_documented");
+    let falling = documented.join("falling.csv");
+    std::fs::write(&falling, "opening_angle,mean_speed,msd_slope,source\n60,0.39,2.02,\"the docs, Fig. 11\"\n")
+        .expect("write documented points");
+    let rising = documented.join("rising.csv");
+    std::fs::write(&rising, "opening_angle,mean_speed,msd_slope,source\n60,0.39,2.02,a\n90,0.5,2.1,b\n")
+        .expect("write documented points");
+
+    let runs = [obtuse.to_str().unwrap(), acute.to_str().unwrap(), cylinder.to_str().unwrap()];
+    let script = "runs/paper/obstacles/migration_sweep.py";
+    let output = run_script(script, &[&runs[..], &["--documented", falling.to_str().unwrap()]].concat());
+    let obtuse_row = line(&output, "| wedge, gamma = 120 degrees |");
+    row(obtuse_row, 1, &[(0.0, 2), (10.0, 2), (0.3, 3), (2.4, 2), (0.4, 2), (1.9, 2), (2.0, 2)]);
+    row(obtuse_row, 8, &[(2.0, 2), (1.0, 2), (2.0, 2), (2.0, 2), (1.96, 2), (3.0, 2), (1.9, 2), (4.0, 2), (1.95, 2)]);
+    let acute_row = line(&output, "| wedge, gamma = 30 degrees |");
+    row(acute_row, 1, &[(0.5, 2), (2.5, 2), (1.5, 3), (5.0, 2), (5.0 / 6.0, 2), (1.5, 2), (2.05, 2)]);
+    row(acute_row, 8, &[(1.98, 2), (2.0, 2), (1.8, 2), (4.0, 2), (1.65, 2), (6.0, 2), (1.5, 2), (8.0, 2), (1.876, 2)]);
+    row(line(&output, "| cylinder |"), 0, &[(0.0, 2), (10.0, 2), (0.2, 3), (1.0, 2), (0.5, 2)]);
+    let inset = &output[output.find("| gamma (degrees)").unwrap_or_else(|| panic!("no inset in:\n{output}"))..];
+    let gammas: Vec<f64> = inset.lines().skip(2).take_while(|l| l.starts_with('|')).map(|l| numbers(l)[0]).collect();
+    assert_eq!(gammas, [30.0, 60.0, 120.0], "the wedges in order of gamma, no cylinder:\n{output}");
+    row(line(inset, "| 30 |"), 0, &[(30.0, 0), (1.5, 3), (1.876, 2)]);
+    assert!(line(inset, "| 60 |").contains("documented: the docs, Fig. 11"), "{output}");
+    row(line(inset, "| 60 |"), 0, &[(60.0, 0), (0.39, 3), (-1.11, 3), (2.02, 2)]);
+    row(line(inset, "| 120 |"), 0, &[(120.0, 0), (0.3, 3), (-0.09, 3), (1.95, 2)]);
+    assert!(line(inset, "| 120 |").contains("run: "), "{output}");
+    assert!(line(&output, "mean |U| falls").contains("yes (3 angles)"), "{output}");
+
+    let rises = run_script(script, &[&runs[..2], &["--documented", rising.to_str().unwrap()]].concat());
+    row(line(&rises, "| 90 |"), 0, &[(90.0, 0), (0.5, 3), (0.11, 3), (2.1, 2)]);
+    assert!(line(&rises, "mean |U| falls").contains("no (4 angles)"), "{rises}");
 }
 
 /// A table of several runs as `squirm replay --compare` writes it: a leading `case` column.
