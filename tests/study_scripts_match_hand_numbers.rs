@@ -4,7 +4,8 @@
 //! runs/paper/monolayers/coupling_iterations.py and runs/validation/coupling_iterations.py (the
 //! coupling's cost per run), runs/paper/fig01/steady_speeds.py (Fig. 1a) and
 //! runs/validation/straightness.py (issue 9's swimmer set against the grid) and
-//! runs/validation/finite_re.py (its finite-Re slope). The replay tables
+//! runs/validation/finite_re.py (its finite-Re slope) and runs/paper/obstacles/migration_sweep.py
+//! (Fig. 11 and its inset). The replay tables
 //! they read are written through squirm's own `output` functions and `Table`, and the logs
 //! through its `SegmentWriter`, so a renamed column or record field fails here too. The scripts
 //! run in the tests' Python environment (tests/python_env: the `mcap` package); without Python 3
@@ -26,7 +27,11 @@
 //! - straightness.py: the periodic path not unwrapped; the drift 1% too large:
 //!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`;
 //! - finite_re.py: the width fit in 1/L^2; the speeds not divided by their Re 0.01 partner:
-//!   `finite_re_py_normalises_and_extrapolates_the_slope_over_the_width`.
+//!   `finite_re_py_normalises_and_extrapolates_the_slope_over_the_width`;
+//! - migration_sweep.py: U0 taken as 1; the path over t = 10 instead of the time covered; the
+//!   MSD of every obstacle read; the squirmers' rows of trajectory.csv read; the lags' quarters
+//!   taken of the shortest lag; the falling verdict left out:
+//!   `migration_sweep_py_tabulates_each_run_and_the_inset`.
 
 mod log_support;
 mod python_env;
