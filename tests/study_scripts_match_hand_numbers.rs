@@ -22,7 +22,8 @@
 //!   `table_py_summarises_each_monolayer_panel`;
 //! - monolayers/coupling_iterations.py: runs without `.complete` counted:
 //!   `coupling_iteration_scripts_average_the_logged_diagnostics`;
-//! - validation/coupling_iterations.py: the last segment read only: the same test;
+//! - validation/coupling_iterations.py: the last segment read only; the CFL of the last logged
+//!   step printed for the largest: the same test;
 //! - steady_speeds.py: U0 = b1 instead of 2 b1 / 3: `steady_speeds_py_extrapolates_the_two_boxes`;
 //! - straightness.py: the periodic path not unwrapped; the drift 1% too large:
 //!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`;
@@ -619,7 +620,7 @@ fn coupling_iteration_scripts_average_the_logged_diagnostics() {
     row(line(&table, "| re1.0/beta-3/phi0.12 |"), 0, &[(30.0, 0), (4.0, 2), (7.0, 0), (0.3, 3), (4.0, 0)]);
 
     let single = run_script("runs/validation/coupling_iterations.py", &[finished.to_str().unwrap()]);
-    row(line(&single, "3 logged steps"), 0, &[(3.0, 0), (4.0, 2), (7.0, 0)]);
+    row(line(&single, "3 logged steps"), 0, &[(3.0, 0), (4.0, 2), (7.0, 0), (0.3, 3)]);
     row(line(&single, "30,"), 0, &[(30.0, 0), (7.0, 0), (3e-3, 5)]);
 }
 

@@ -1,5 +1,6 @@
-"""Iterations of the implicit coupling per step of one run folder (all its log segments), and
-the residual they left, from the /diagnostics channel (coupling_iterations, coupling_residual);
+"""Iterations of the implicit coupling per step of one run folder (all its log segments), the
+residual they left and the largest CFL number, from the /diagnostics channel
+(coupling_iterations, coupling_residual, cfl);
 runs/paper/monolayers/coupling_iterations.py tabulates the monolayer suite's runs.
 
 python3 runs/validation/coupling_iterations.py RUN [ROWS]   (needs the Python `mcap` package)
@@ -14,11 +15,14 @@ for segment in sorted(glob.glob(f"{run}/log/segment-*.mcap")):
     with open(segment, "rb") as f:
         for _schema, _channel, message in make_reader(f).iter_messages(topics=["/diagnostics"]):
             record = json.loads(message.data)
-            rows.append((record["step"], record["coupling_iterations"], record["coupling_residual"]))
+            rows.append((record["step"], record["coupling_iterations"], record["coupling_residual"], record["cfl"]))
 if not rows:
     sys.exit(f"{run}: no /diagnostics messages")
 iterations = [r[1] for r in rows]
-print(f"{len(rows)} logged steps: {sum(iterations) / len(rows):.2f} iterations per step on average, {max(iterations)} at most")
+print(
+    f"{len(rows)} logged steps: {sum(iterations) / len(rows):.2f} iterations per step on average, {max(iterations)} at most;"
+    f" largest CFL {max(r[3] for r in rows):.3f}"
+)
 print("step, iterations, residual")
-for step, count, residual in rows[:: max(1, len(rows) // shown)]:
+for step, count, residual, _ in rows[:: max(1, len(rows) // shown)]:
     print(f"{step}, {count}, {residual:.2e}")
