@@ -106,8 +106,11 @@ if arguments.png:
         panel.plot([p[0] for p in points], [p[column] for p in points], color="0.6", zorder=1)
         for kind, marker in [("run", "o"), ("documented", "s")]:
             chosen = [p for p in points if p[4] == kind]
+            if not chosen:
+                continue
             panel.scatter([p[0] for p in chosen], [p[column] for p in chosen], marker=marker, label=kind, zorder=2)
         panel.set_xlabel("opening angle gamma (degrees)")
         panel.set_ylabel(label)
     panels[0].legend()
+    figure.suptitle("The wedge: mean speed and MSD slope against gamma (Fig. 11b inset)")
     figure.savefig(arguments.png, dpi=100)
