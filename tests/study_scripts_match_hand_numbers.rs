@@ -1,5 +1,5 @@
 //! The Python study scripts that docs/paper.md quotes its numbers from, each run on a constructed
-//! input whose answer is derived by hand here: runs/paper/obstacles/numbers.py (Figs. 12-13, the
+//! input whose answer is derived by hand here: runs/paper/obstacles/obstacle_numbers.py (Figs. 12-13, the
 //! wedge and the circular cylinder), runs/paper/monolayers/table.py (Figs. 5-10),
 //! runs/paper/monolayers/coupling_iterations.py and runs/validation/coupling_iterations.py (the
 //! coupling's cost per run), runs/paper/fig01/steady_speeds.py (Fig. 1a) and
@@ -12,11 +12,11 @@
 //! or PyPI the tests fail rather than skip.
 //!
 //! Checked against hand mutations of the scripts (each reverted; each made the named test fail):
-//! - numbers.py: the apex side as [0, pi) instead of [pi/2, 3pi/2):
+//! - obstacle_numbers.py: the apex side as [0, pi) instead of [pi/2, 3pi/2):
 //!   `numbers_py_reads_the_wedge_p_theta_density_and_contacts`;
-//! - numbers.py: the centroid not subtracted from the wedge's vertices: the same test;
-//! - numbers.py: no minimum image for the squirmers' offsets: the same test;
-//! - numbers.py: the circular cylinder's surface 0.1 a out from its radius, or its reachable
+//! - obstacle_numbers.py: the centroid not subtracted from the wedge's vertices: the same test;
+//! - obstacle_numbers.py: no minimum image for the squirmers' offsets: the same test;
+//! - obstacle_numbers.py: the circular cylinder's surface 0.1 a out from its radius, or its reachable
 //!   ring counted from the surface: `numbers_py_reads_the_circular_cylinder`;
 //! - table.py: the correlation length as the first r with C above 1/e:
 //!   `table_py_summarises_each_monolayer_panel`;
@@ -164,7 +164,7 @@ fn p_theta_table(velocity: &[f64], hydro: &[f64], collision: &[f64], surface: &[
 }
 
 /// density.csv over a map of 24 a x 24 a in bins of 0.5 a about the body's centroid:
-/// `value(x, y)` outside `shape`, 100 inside (which numbers.py must leave out); the mean and
+/// `value(x, y)` outside `shape`, 100 inside (which obstacle_numbers.py must leave out); the mean and
 /// the number of the bins outside.
 fn write_density(stats: &Path, shape: &BodyShape, value: impl Fn(f64, f64) -> f64) -> (f64, usize) {
     let (cell, size) = (0.5, [48, 48]);
@@ -192,7 +192,7 @@ fn write_density(stats: &Path, shape: &BodyShape, value: impl Fn(f64, f64) -> f6
     (outside.iter().sum::<f64>() / outside.len() as f64, outside.len())
 }
 
-/// A run folder `name` for numbers.py: run.toml with the box of 32 x 32 x 16, squirmers of
+/// A run folder `name` for obstacle_numbers.py: run.toml with the box of 32 x 32 x 16, squirmers of
 /// radius 1 and the one obstacle `obstacle` (TOML keys), and an empty `stats/`; (run, stats).
 fn obstacle_run(name: &str, obstacle: &str) -> (std::path::PathBuf, std::path::PathBuf) {
     let run = log_support::fresh_dir(name);
@@ -237,7 +237,7 @@ fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
         .write(&stats.join("p_theta.csv"))
         .expect("write p_theta.csv");
     // n/n0 of 4 within 1 a of the cusp and 2 within 1 a of the apex (2 a apart), 1 elsewhere:
-    // numbers.py's discs of 0.8 a about the right vertices hold only 4 and only 2.
+    // obstacle_numbers.py's discs of 0.8 a about the right vertices hold only 4 and only 2.
     let distance = |x: f64, y: f64, v: [f64; 2]| (x - v[0]).hypot(y - v[1]);
     let (mean, bins) = write_density(&stats, &wedge, |x, y| {
         if distance(x, y, cusp) < 1.0 {
@@ -278,7 +278,7 @@ fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
     });
 
     let output =
-        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "0.8", "2"]);
+        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "0.8", "2"]);
     row(line(&output, "| U |"), 0, &[(0.75, 2), (185f64.to_radians(), 2), (0.5, 2)]);
     row(line(&output, "| F_H |"), 0, &[(0.5, 2), (PI / 2.0, 2), (5f64.to_radians().cos(), 2)]);
     row(line(&output, "| F_C |"), 0, &[(0.5, 2), (1.5 * PI, 2), (5f64.to_radians().cos(), 2)]);
@@ -324,7 +324,7 @@ fn numbers_py_reads_the_circular_cylinder() {
     });
 
     let output =
-        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.0", "1"]);
+        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.0", "1"]);
     let uniform = numbers(line(&output, "| U |"));
     rounds(uniform[0], 0.5, 2, "U on the apex side");
     rounds(uniform[2], 0.0, 2, "U's mean length");
@@ -335,7 +335,7 @@ fn numbers_py_reads_the_circular_cylinder() {
     row(line(&output, "n/n0 within 1.0 a of the surface:"), 1, &[(3.0, 2)]);
     assert!(line(&output, "n/n0 within 1.0 a of the surface, where").ends_with("no bins"), "{output}");
     let wider =
-        run_script("runs/paper/obstacles/numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.5", "1"]);
+        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.5", "1"]);
     row(line(&wider, "n/n0 within 1.5 a of the surface, where"), 2, &[(2.0, 2)]);
     assert!(!output.contains("cusp") && !output.contains("apex ("), "a cylinder has no vertices:\n{output}");
     let contacts = line(&output, "| 10 |");

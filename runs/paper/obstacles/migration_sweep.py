@@ -22,12 +22,7 @@ python3 runs/paper/obstacles/migration_sweep.py RUN... [--documented CSV] [--png
 import argparse
 import csv
 import math
-import sys
 import tomllib
-
-# This folder's numbers.py would stand for the standard library's `numbers`, which numpy (under
-# matplotlib) imports: drop the script's folder from the module path.
-del sys.path[0]
 
 parser = argparse.ArgumentParser()
 parser.add_argument("runs", nargs="+")

@@ -19,7 +19,7 @@ sin(gamma/2) in front of it, the cross section's centroid at the origin), from r
 arm_length, thickness and opening_angle; the circular cylinder's cross section is the circle of
 run.toml's radius about the origin.
 
-python3 runs/paper/obstacles/numbers.py RUN [STATS] [RADIUS] [EVERY]   (STATS default RUN/stats,
+python3 runs/paper/obstacles/obstacle_numbers.py RUN [STATS] [RADIUS] [EVERY]   (STATS default RUN/stats,
 EVERY 10)
 """
 import csv
