@@ -13,11 +13,11 @@
 //!
 //! Checked against hand mutations of the scripts (each reverted; each made the named test fail):
 //! - obstacle_numbers.py: the apex side as [0, pi) instead of [pi/2, 3pi/2):
-//!   `numbers_py_reads_the_wedge_p_theta_density_and_contacts`;
+//!   `obstacle_numbers_py_reads_the_wedge_p_theta_density_and_contacts`;
 //! - obstacle_numbers.py: the centroid not subtracted from the wedge's vertices: the same test;
 //! - obstacle_numbers.py: no minimum image for the squirmers' offsets: the same test;
 //! - obstacle_numbers.py: the circular cylinder's surface 0.1 a out from its radius, or its reachable
-//!   ring counted from the surface: `numbers_py_reads_the_circular_cylinder`;
+//!   ring counted from the surface: `obstacle_numbers_py_reads_the_circular_cylinder`;
 //! - table.py: the correlation length as the first r with C above 1/e:
 //!   `table_py_summarises_each_monolayer_panel`;
 //! - monolayers/coupling_iterations.py: runs without `.complete` counted:
@@ -205,7 +205,7 @@ fn obstacle_run(name: &str, obstacle: &str) -> (std::path::PathBuf, std::path::P
 }
 
 #[test]
-fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
+fn obstacle_numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
     let (run, stats) = obstacle_run(
         "study_numbers_wedge",
         "shape = \"wedge\"\narm_length = 10.0\nthickness = 1.0\nopening_angle = 60.0\nheight = 1.0\n",
@@ -297,7 +297,7 @@ fn numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
 }
 
 #[test]
-fn numbers_py_reads_the_circular_cylinder() {
+fn obstacle_numbers_py_reads_the_circular_cylinder() {
     let (run, stats) = obstacle_run("study_numbers_cylinder", "shape = \"cylinder\"\nradius = 5.0\nheight = 1.0\n");
     // U: one sample in each of the 36 bins, so half on the apex side and a mean of length 0;
     // F_H: one towards 135 degrees; F_C: none; F_S: two towards 45 degrees.
