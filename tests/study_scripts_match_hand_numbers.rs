@@ -277,8 +277,10 @@ fn obstacle_numbers_py_reads_the_wedge_p_theta_density_and_contacts() {
         log_frame(writer, 40, "wedge", centre, angle, &far);
     });
 
-    let output =
-        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "0.8", "2"]);
+    let output = run_script(
+        "runs/paper/obstacles/obstacle_numbers.py",
+        &[run.to_str().unwrap(), stats.to_str().unwrap(), "0.8", "2"],
+    );
     row(line(&output, "| U |"), 0, &[(0.75, 2), (185f64.to_radians(), 2), (0.5, 2)]);
     row(line(&output, "| F_H |"), 0, &[(0.5, 2), (PI / 2.0, 2), (5f64.to_radians().cos(), 2)]);
     row(line(&output, "| F_C |"), 0, &[(0.5, 2), (1.5 * PI, 2), (5f64.to_radians().cos(), 2)]);
@@ -323,8 +325,10 @@ fn obstacle_numbers_py_reads_the_circular_cylinder() {
         log_frame(writer, 10, "cylinder", centre, angle, &squirmers);
     });
 
-    let output =
-        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.0", "1"]);
+    let output = run_script(
+        "runs/paper/obstacles/obstacle_numbers.py",
+        &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.0", "1"],
+    );
     let uniform = numbers(line(&output, "| U |"));
     rounds(uniform[0], 0.5, 2, "U on the apex side");
     rounds(uniform[2], 0.0, 2, "U's mean length");
@@ -334,8 +338,10 @@ fn obstacle_numbers_py_reads_the_circular_cylinder() {
     row(line(&output, "n/n0 outside the body"), 0, &[(mean, 2), (bins as f64, 0)]);
     row(line(&output, "n/n0 within 1.0 a of the surface:"), 1, &[(3.0, 2)]);
     assert!(line(&output, "n/n0 within 1.0 a of the surface, where").ends_with("no bins"), "{output}");
-    let wider =
-        run_script("runs/paper/obstacles/obstacle_numbers.py", &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.5", "1"]);
+    let wider = run_script(
+        "runs/paper/obstacles/obstacle_numbers.py",
+        &[run.to_str().unwrap(), stats.to_str().unwrap(), "1.5", "1"],
+    );
     row(line(&wider, "n/n0 within 1.5 a of the surface, where"), 2, &[(2.0, 2)]);
     assert!(!output.contains("cusp") && !output.contains("apex ("), "a cylinder has no vertices:\n{output}");
     let contacts = line(&output, "| 10 |");

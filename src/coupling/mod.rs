@@ -27,12 +27,13 @@
 //! on the planes the points' kernels reach, and the iteration reads u there only, so each
 //! iteration's response is computed on those planes ([`FluidSolver::respond_near`], which skips
 //! the x and y transforms of every other plane and their reads and writes in the z stage: in a
-//! monolayer of a/dx 5 they are 241 planes of 256). The rest of the field, u on the other planes and p everywhere, takes the response to
-//! the step's whole change of lambda once, when the iteration ends
-//! ([`FluidSolver::respond_beyond`]): the response is linear, so the field is the one the
-//! iterations' responses would have made everywhere, to round-off. Where the points reach every
-//! plane (a suspension filling the box) this costs what a whole response per iteration did: the
-//! responses near then skip only p's inverse transform, which the one response beyond makes up.
+//! monolayer of a/dx 5 they are 241 planes of 256). The rest of the field, u on the other
+//! planes and p everywhere, takes the response to the step's whole change of lambda once, when
+//! the iteration ends ([`FluidSolver::respond_beyond`]): the response is linear, so the field
+//! is the one the iterations' responses would have made everywhere, to round-off. Where the
+//! points reach every plane (a suspension filling the box) this costs what a whole response per
+//! iteration did: the responses near then skip only p's inverse transform, which the one
+//! response beyond makes up.
 //!
 //! The iteration keeps what it learnt from one step to the next ([`History`]): the step's
 //! problem differs from the last step's only by the bodies' small motion (U dt, a hundredth of a
