@@ -7,8 +7,9 @@
 //! column, on one thread (3-6 G multiply-adds/s here; docs/performance.md). By blocks of
 //! `BLOCK` columns (right-looking: factor the diagonal block, solve the blocks below it,
 //! subtract their products from the trailing matrix) each block of the trailing matrix is
-//! updated from two panels that sit in cache, the blocks in parallel. Every entry is still the same fixed sum, in the same order, whichever
-//! thread computes it: L is the same bit for bit on one thread and on many.
+//! updated from two panels that sit in cache, the blocks in parallel. Every entry is still the
+//! same fixed sum, in the same order, whichever thread computes it: L is the same bit for bit
+//! on one thread and on many.
 //!
 //! The matrix is kept as nalgebra stores it (column-major), read as row-major: K is symmetric,
 //! so the two are the same, and the factor overwrites the lower triangle in rows (L[i][j],

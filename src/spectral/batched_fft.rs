@@ -415,7 +415,7 @@ impl Source for Gather<'_, '_> {
     #[inline(always)]
     fn load<V: LaneVector>(&self, k: usize) -> Complex<V> {
         if !self.planes.contains(k) {
-            return load_lanes(0, |_| Complex64::default());
+            return Complex { re: V::splat(0.0), im: V::splat(0.0) };
         }
         let run = &self.pieces[k][self.line..][..self.width];
         load_lanes(self.width, |lane| run[lane])
