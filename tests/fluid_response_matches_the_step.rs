@@ -3,7 +3,9 @@
 //! a force f must give, to round-off, what advancing without it and then responding to f gives,
 //! for every z boundary kind. The coupling computes that response in two parts, near the
 //! points (where it iterates) and beyond them (once a step): together they must be the whole
-//! response, bit for bit, whatever the change holds on the planes it is not read on.
+//! response, whatever the change holds on the planes it is not read on: bit for bit where the z
+//! stage computes the response near, to round-off where a periodic z's window does (the same
+//! operator as convolutions along z over the planes near, `spectral::window`).
 
 use squirm::config::{Boundary, InitialFlow};
 use squirm::fluid::{FluidParameters, FluidSolver, FluidState};
@@ -105,5 +107,67 @@ fn the_response_near_and_beyond_is_the_whole_response_bit_for_bit() {
             .fold(0.0, f64::max);
         let pressure = max_abs_difference(&parts.pressure, &whole.pressure);
         assert!(parts == whole, "{boundary:?}: near and beyond together differ by {velocity:e} (u), {pressure:e} (p)");
+    }
+}
+
+#[test]
+fn the_window_near_the_points_is_the_z_stage_to_round_off() {
+    // Periodic z of 32 planes: the window takes a few planes near (planes 10-15, a band across
+    // the periodic seam, and two bands apart), the z stage a wide band (planes 4-27).
+    let cells = [8, 6, 32];
+    let grid = Grid::new(cells, cells.map(|n| n as f64 * 0.25), Boundary::Periodic);
+    let parameters = FluidParameters { reynolds: 0.5, dt: 0.01, body_force: [0.0; 3] };
+    let wide: Vec<usize> = (4..28).collect();
+    let bands: [&[usize]; 4] = [&[10, 11, 12, 13, 14, 15], &[29, 30, 31, 0, 1, 2], &[3, 4, 5, 9, 10], &wide];
+    for planes in bands {
+        let near: Vec<bool> = (0..cells[2]).map(|k| planes.contains(&k)).collect();
+        let mut solver = FluidSolver::new(&grid, parameters.clone());
+        let mut start = FluidState::initial(&grid, InitialFlow::TaylorGreen);
+        solver.advance(&mut start, &random_vector_field(&grid, 3));
+        let mut change = random_vector_field(&grid, 5);
+        for component in &mut change.components {
+            let plane_len = component.plane_len();
+            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
+                if !near[k] {
+                    plane.fill(0.0);
+                }
+            }
+        }
+        let mut whole = start.clone();
+        solver.respond(&mut whole, &mut change.clone());
+        let mut unread = change.clone();
+        for component in &mut unread.components {
+            let plane_len = component.plane_len();
+            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
+                if !near[k] {
+                    plane.fill(f64::NAN);
+                }
+            }
+        }
+        let mut parts = start.clone();
+        solver.respond_near(&mut parts, &mut unread, &near);
+        let mut largest: f64 = 0.0;
+        let mut response: f64 = 0.0;
+        for c in 0..3 {
+            let (after, reference, before) =
+                (&parts.velocity.components[c], &whole.velocity.components[c], &start.velocity.components[c]);
+            let plane_len = after.plane_len();
+            for (k, &is_near) in near.iter().enumerate() {
+                let range = k * plane_len..(k + 1) * plane_len;
+                for ((a, r), b) in
+                    after.data[range.clone()].iter().zip(&reference.data[range.clone()]).zip(&before.data[range])
+                {
+                    if is_near {
+                        largest = largest.max((a - r).abs());
+                        response = response.max((r - b).abs());
+                    } else {
+                        assert_eq!(a, b, "planes {planes:?}: component {c}, plane {k} is not near and must be left");
+                    }
+                }
+            }
+        }
+        eprintln!("planes {planes:?}: near differs from whole by {largest:e}, the response being {response:e}");
+        assert!(response > 1e-4, "planes {planes:?}: a response to test against ({response:e})");
+        assert!(largest <= 1e-13 * response, "planes {planes:?}: {largest:e} against a response of {response:e}");
     }
 }

@@ -16,10 +16,11 @@ use common::{load_case, repo_path, run_and_hash};
 use squirm::log::{PayloadHash, read_run_log};
 use squirm::simulation::Simulation;
 
-/// (golden name, case file in runs/regression, overrides): the three cases with the implicit
+/// (golden name, case file in runs/regression, overrides): the four cases with the implicit
 /// coupling (the default), and the two with bodies in the paper's explicit scheme.
-const CASES: [(&str, &str, &[&str]); 5] = [
+const CASES: [(&str, &str, &[&str]); 6] = [
     ("monolayer_wedge", "monolayer_wedge", &[]),
+    ("monolayer_periodic", "monolayer_periodic", &[]),
     ("free_3d_far_field", "free_3d_far_field", &[]),
     ("taylor_green_periodic", "taylor_green_periodic", &[]),
     ("monolayer_wedge_explicit", "monolayer_wedge", &["forcing.coupling=\"explicit\""]),

@@ -115,9 +115,12 @@ fn fluid_runs_on_pencils_match_one_process() {
 /// monolayer with collisions around a free wedge between walls, 3-D pullers and a fixed sphere
 /// with far-field z; and the latter with a squirmer by the lower end of z, whose stencils reach
 /// past the last plane (their nodes there weigh nothing), and with a periodic z and a squirmer
-/// across its seam (stencils of the last rank's planes reach rank 0's).
-const BODY_CASES: [(&str, &str, &[&str], bool); 4] = [
+/// across its seam (stencils of the last rank's planes reach rank 0's); and pushers in a
+/// monolayer of a periodic box, whose responses near the points take the window
+/// (`spectral::window`) over the 13 planes they reach, split between two layers on 4 ranks.
+const BODY_CASES: [(&str, &str, &[&str], bool); 5] = [
     ("monolayer_wedge", "runs/regression/monolayer_wedge.toml", &[], true),
+    ("monolayer_periodic", "runs/regression/monolayer_periodic.toml", &[], true),
     ("free_3d_far_field", "runs/regression/free_3d_far_field.toml", &[], true),
     (
         "free_3d_at_the_end",
@@ -155,7 +158,14 @@ type PencilCase = (&'static str, &'static str, &'static [&'static str], bool, &'
 /// stencil's first row and plane, reading the kernel's halo rows, planes and the corner between
 /// them); and a squirmer across both seams of a periodic box, on the rank holding row 0 and
 /// plane 0, whose stencils reach the last strip's rows and the last layer's planes.
-const PENCIL_BODY_CASES: [PencilCase; 4] = [
+const PENCIL_BODY_CASES: [PencilCase; 5] = [
+    (
+        "monolayer_periodic_pencils",
+        "runs/regression/monolayer_periodic.toml",
+        &[],
+        true,
+        &[(4, Some("2x2")), (2, Some("1x2"))],
+    ),
     (
         "monolayer_wedge_pencils",
         "runs/regression/monolayer_wedge.toml",

@@ -248,8 +248,9 @@ pub fn solve_implicit(
 
 /// Spread every point's lambda less its value in `before` (three numbers a point, bodies and
 /// points in order: the layout of the unknowns, whose first part it is), times its volume, into
-/// `change`, which is zeroed first on the planes `near` marks (where the points' kernels reach;
-/// the other planes are left as they are, unread by the response near).
+/// `change`, which is zeroed first on this rank's planes of those `near` marks (every plane of
+/// the grid the points' kernels reach; the other planes are left as they are, unread by the
+/// response near).
 fn spread_lambda_change(
     grid: &Grid,
     kernel: delta::Kernel,
@@ -259,6 +260,7 @@ fn spread_lambda_change(
     near: &[bool],
     change: &mut VectorField,
 ) {
+    let near = grid.own_planes_of(near);
     for component in &mut change.components {
         let plane_len = component.plane_len();
         for (plane, values) in component.data.chunks_mut(plane_len).enumerate() {

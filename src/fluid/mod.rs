@@ -130,21 +130,35 @@ impl FluidSolver {
         self.respond_on(state, forcing_change, Planes::All, Planes::All, Pressure::Keep);
     }
 
-    /// [`Self::respond`] to a change that is zero outside the planes `near` marks (this rank's
-    /// planes, local indices), added to u* on those planes only; p is left as it is. Together
-    /// with [`Self::respond_beyond`] for the same change it is [`Self::respond`], bit for bit.
-    /// When the marked planes are few it costs less than half a whole response: the x and y
-    /// transforms of the other planes are skipped, and the z stage reads and writes the marked
-    /// planes only (on one layer), though its transforms along z still run on every line. Every
-    /// rank of a layer passes the same planes.
+    /// [`Self::respond`] to a change that is zero outside the planes `near` marks (every plane
+    /// of the grid, the same mask on every rank), added to u* on those planes only; p is left as
+    /// it is. Together with [`Self::respond_beyond`] for the same change it is
+    /// [`Self::respond`]: bit for bit where the z stage computes it, to round-off where the
+    /// window does. The cost when the marked planes are few: the x and y transforms of the
+    /// other planes are skipped; along a periodic z the window's convolutions over the marked
+    /// planes replace the z stage (`spectral::window`, where it is worth it); otherwise the z
+    /// stage reads and writes the marked planes only (on one layer), though its transforms or
+    /// solves along z still run on every line.
     pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
-        self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Marked(near), Pressure::Drop);
+        let local = self.grid.own_planes_of(near);
+        self.scale_forcing_change(forcing_change, Planes::Marked(local));
+        let marked: Vec<usize> = (0..near.len()).filter(|&plane| near[plane]).collect();
+        let coefficient = self.helmholtz_coefficient();
+        self.projection.solve_near(
+            &forcing_change.components,
+            &marked,
+            Planes::Marked(local),
+            coefficient,
+            self.parameters.dt,
+        );
+        self.projection.write_velocity(&mut state.velocity.components, Planes::Marked(local), Store::Add);
     }
 
     /// The rest of [`Self::respond_near`]'s response: u* on the planes `near` does not mark,
     /// and p everywhere.
     pub fn respond_beyond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
-        self.respond_on(state, forcing_change, Planes::Marked(near), Planes::Unmarked(near), Pressure::Keep);
+        let local = self.grid.own_planes_of(near);
+        self.respond_on(state, forcing_change, Planes::Marked(local), Planes::Unmarked(local), Pressure::Keep);
     }
 
     /// The response to the change on the planes `forced` (zero elsewhere), added to u* on the
@@ -157,6 +171,18 @@ impl FluidSolver {
         written: Planes,
         pressure: Pressure,
     ) {
+        self.scale_forcing_change(forcing_change, forced);
+        let dt = self.parameters.dt;
+        self.projection.solve(&forcing_change.components, forced, written, pressure, self.helmholtz_coefficient(), dt);
+        self.projection.write_velocity(&mut state.velocity.components, written, Store::Add);
+        if pressure == Pressure::Keep {
+            self.projection.add_pressure_increment(&mut state.pressure);
+        }
+    }
+
+    /// A change of the body force made the right-hand side of stages 2-4: times dt on the planes
+    /// `forced`, w held on wall faces.
+    fn scale_forcing_change(&self, forcing_change: &mut VectorField, forced: Planes) {
         let dt = self.parameters.dt;
         for component in &mut forcing_change.components {
             let plane_len = component.plane_len();
@@ -167,11 +193,6 @@ impl FluidSolver {
             });
         }
         self.hold_wall_faces(&mut forcing_change.components[2]);
-        self.projection.solve(&forcing_change.components, forced, written, pressure, self.helmholtz_coefficient(), dt);
-        self.projection.write_velocity(&mut state.velocity.components, written, Store::Add);
-        if pressure == Pressure::Keep {
-            self.projection.add_pressure_increment(&mut state.pressure);
-        }
     }
 
     /// The Crank-Nicolson operator of Eq. (18) is 1 + coefficient L.

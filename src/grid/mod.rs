@@ -53,6 +53,14 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// This rank's part of a mask of every plane of the grid (local indices from 0; as many as
+    /// the mask has of this rank's planes, the planes past nz belonging to the last layer).
+    pub fn own_planes_of<'a>(&self, whole: &'a [bool]) -> &'a [bool] {
+        let start = self.pencils.own().start.min(whole.len());
+        let end = if self.pencils.is_last() { whole.len() } else { self.pencils.own().end.min(whole.len()) };
+        &whole[start..end]
+    }
+
     pub fn new(cells: [usize; 3], length: [f64; 3], boundary_z: Boundary) -> Self {
         Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z, pencils: Pencils::whole(cells) }
     }

@@ -152,18 +152,18 @@ fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
     }
 }
 
-/// The planes of this rank (local indices, as many as its largest velocity component has) that
-/// the stencil of any velocity component at any of `points` reaches: the only planes where
-/// spreading at them writes and where interpolating at them reads.
+/// The planes of the whole grid (as many as its largest velocity component has) that the
+/// stencil of any velocity component at any of `points` reaches: the only planes where spreading
+/// at them writes and where interpolating at them reads. The same on every rank
+/// ([`Grid::own_planes_of`] gives a rank's part).
 pub fn reached_planes<'a>(grid: &Grid, kernel: Kernel, points: impl IntoIterator<Item = &'a Vector>) -> Vec<bool> {
-    let first_own = grid.pencils.own().start;
-    let own = VELOCITY_LOCATIONS.iter().map(|location| grid.shape(*location)[2]).max().unwrap_or(0);
-    let mut reached = vec![false; own];
+    let planes = VELOCITY_LOCATIONS.iter().map(|location| grid.whole_shape(*location)[2]).max().unwrap_or(0);
+    let mut reached = vec![false; planes];
     for point in points {
         for component in 0..3 {
             for (plane, exists) in stencil_planes(grid, kernel, component, *point) {
-                if let Some(local) = plane.checked_sub(first_own).filter(|&k| exists && k < own) {
-                    reached[local] = true;
+                if exists && plane < planes {
+                    reached[plane] = true;
                 }
             }
         }

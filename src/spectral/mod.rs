@@ -29,6 +29,7 @@ mod lane_vector;
 mod line_fft;
 mod projection;
 mod transforms;
+mod window;
 
 pub use line_fft::FftKernel;
 pub use projection::{Pressure, Projection};
@@ -144,6 +145,16 @@ struct LineEquation {
     scale: f64,
 }
 
+impl LineEquation {
+    /// The solution's factor for a z-mode of in-plane eigenvalue `in_plane` and z eigenvalue
+    /// `eigenvalue` (a periodic z): scale / (shift + coefficient (in_plane + eigenvalue)); None
+    /// where that is singular (the Poisson mean, whose solution is zero).
+    fn spectral_multiplier(&self, in_plane: f64, eigenvalue: f64) -> Option<f64> {
+        let diagonal = self.shift + self.coefficient * (in_plane + eigenvalue);
+        (diagonal != 0.0).then(|| self.scale / diagonal)
+    }
+}
+
 /// A z-line's wavenumber pair (q, ky) as the line solve needs it: the in-plane eigenvalue, and
 /// whether it is the mean mode (0, 0), where a singular Poisson problem fixes its free constant.
 #[derive(Debug, Clone, Copy)]
@@ -193,8 +204,7 @@ impl ZOperator {
                 for line in 0..unknowns.first().map_or(0, |values| values.len() / rows) {
                     let in_plane = mode(line).in_plane;
                     for (k, eigenvalue) in eigenvalues.iter().enumerate() {
-                        let diagonal = shift + coefficient * (in_plane + eigenvalue);
-                        let multiplier = (diagonal != 0.0).then(|| scale / diagonal);
+                        let multiplier = equation.spectral_multiplier(in_plane, *eigenvalue);
                         for values in unknowns.iter_mut() {
                             let value = &mut values[line * rows + k];
                             *value = multiplier.map_or(Complex64::default(), |multiplier| *value * multiplier);

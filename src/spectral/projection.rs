@@ -14,6 +14,7 @@ use rustfft::num_complex::Complex64;
 
 use super::line_fft::FftKernel;
 use super::transforms::{LineSpectrum, Spectrum, Store, Transforms, TransposeBuffers};
+use super::window::{self, NearWindow};
 use super::{LineEquation, LineMode, Unknown, ZOperator, with_real_buffer, z_operator};
 use crate::config::Boundary;
 use crate::grid::{Field, Grid, Location, Planes, VELOCITY_LOCATIONS};
@@ -40,6 +41,9 @@ pub struct Projection {
     pressure_lines: LineSpectrum,
     /// Scratch of the transposes (empty on one rank).
     transpose_buffers: TransposeBuffers,
+    /// The kernels of [`Self::solve_near`] along a periodic z, made at its first call and
+    /// again when the planes reach farther.
+    window: Option<NearWindow>,
     boundary_z: Boundary,
     spacing: f64,
 }
@@ -55,6 +59,7 @@ impl Projection {
             velocity_lines,
             pressure_lines,
             transpose_buffers: TransposeBuffers::default(),
+            window: None,
             horizontal_velocity_operator: z_operator(grid, Unknown::Velocity(Location::FaceX)),
             vertical_velocity_operator: (!grid.z_periodic())
                 .then(|| z_operator(grid, Unknown::Velocity(Location::FaceZ))),
@@ -68,11 +73,56 @@ impl Projection {
     }
 
     /// Bytes held by the four spectra (and, over ranks, their line copies and the transposes'
-    /// scratch).
+    /// scratch), and by the window's kernels once made.
     pub fn workspace_bytes(&self) -> usize {
         let values: usize = self.velocity_spectra.iter().chain([&self.pressure_spectrum]).map(|s| s.data.len()).sum();
         let lines: usize = self.velocity_lines.iter().chain([&self.pressure_lines]).map(|s| s.len()).sum();
-        (values + lines + self.transpose_buffers.capacity()) * std::mem::size_of::<Complex64>()
+        let window = self.window.as_ref().map_or(0, NearWindow::bytes);
+        (values + lines + self.transpose_buffers.capacity()) * std::mem::size_of::<Complex64>() + window
+    }
+
+    /// [`Self::solve`] for right-hand sides that are zero off the planes `near` (every plane of
+    /// the grid that any rank reaches, in order; `local`: this rank's of them), u* wanted on
+    /// those planes only and phi not: along a periodic z, where the planes are few, by the
+    /// convolutions of [`window`] (the same operator to round-off); otherwise by the z stage.
+    pub fn solve_near(
+        &mut self,
+        right_hand_side: &[Field; 3],
+        near: &[usize],
+        local: Planes,
+        coefficient: f64,
+        dt: f64,
+    ) {
+        let nz = self.pressure_lines.planes;
+        let reach = window::reach(near, nz);
+        let eigenvalues = match &self.horizontal_velocity_operator {
+            ZOperator::Spectral { eigenvalues } if window::is_worth_it(near.len(), reach, nz) => eigenvalues,
+            _ => return self.solve(right_hand_side, local, local, Pressure::Drop, coefficient, dt),
+        };
+        let transforms = &self.transforms;
+        let helmholtz = LineEquation { shift: 1.0, coefficient, scale: transforms.normalization(nz) };
+        let made_for =
+            |window: &NearWindow| window.reach >= reach && window.helmholtz == (coefficient, helmholtz.scale);
+        if !self.window.as_ref().is_some_and(made_for) {
+            self.window = Some(NearWindow::new(transforms, transforms.own_lines(), eigenvalues, helmholtz, reach));
+        }
+        let window = self.window.as_ref().expect("made above");
+        for ((field, spectrum), lines) in
+            right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
+        {
+            transforms.forward_xy(field, local, spectrum, &mut self.transpose_buffers);
+            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
+        }
+        let n = near.len();
+        let offsets: Vec<usize> =
+            near.iter().flat_map(|&to| near.iter().map(move |&from| window.offset_index(to, from, nz))).collect();
+        let [u, v, w] = &mut self.velocity_lines;
+        transforms.for_each_window_block([u, v, w], near, |first, [u, v, w]| {
+            let mut sums = vec![Complex64::default(); 5 * n];
+            for (line, ((u, v), w)) in u.chunks_mut(n).zip(v.chunks_mut(n)).zip(w.chunks_mut(n)).enumerate() {
+                window.apply(transforms, first + line, &offsets, [u, v, w], &mut sums);
+            }
+        });
     }
 
     /// Eqs. 18-20 for the right-hand sides `right_hand_side` of the three Helmholtz equations

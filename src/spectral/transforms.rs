@@ -122,6 +122,11 @@ impl Transforms {
         (first_block.start * LINES_PER_BLOCK).min(lines)..(first_block.end * LINES_PER_BLOCK).min(lines)
     }
 
+    /// The z-lines whose z stage this rank computes.
+    pub fn own_lines(&self) -> Range<usize> {
+        self.lines_of(self.pencils.layer())
+    }
+
     /// The z-lines of this rank, every plane of an unknown of `planes` planes, empty until
     /// [`Self::planes_to_lines`] fills it.
     pub fn line_spectrum(&self, planes: usize) -> LineSpectrum {
@@ -550,6 +555,51 @@ impl Transforms {
                         (_, None) => {}
                         (Some((_, inverse)), Some(which)) => inverse.scatter(lines_of, pieces, which, scratch),
                         (None, Some(which)) => scatter(lines_of, pieces, which),
+                    }
+                }
+            })
+        });
+    }
+
+    /// The window's counterpart of [`Self::for_each_line_block`] (`window`): per block of this
+    /// rank's z-lines, the values of three spectra on `planes` only (plane indices of the lines,
+    /// every plane of the grid), gathered into contiguous lines of `planes.len()` values in the
+    /// order of `planes`, handed to `work` with the index of the block's first line, and
+    /// scattered back to the same planes. No z transform: the lines stay in z.
+    pub fn for_each_window_block(
+        &self,
+        spectra: [&mut LineSpectrum; 3],
+        planes: &[usize],
+        work: impl Fn(usize, [&mut [Complex64]; 3]) + Sync,
+    ) {
+        let (plane_len, first_line) = (spectra[0].lines, spectra[0].first_line);
+        if plane_len == 0 {
+            return;
+        }
+        let n = planes.len();
+        let mut per_spectrum = spectra.map(|spectrum| line_blocks(&mut spectrum.data, plane_len).into_iter());
+        let block_count = plane_len.div_ceil(LINES_PER_BLOCK);
+        let blocks: Vec<[Vec<&mut [Complex64]>; 3]> = (0..block_count)
+            .map(|_| per_spectrum.each_mut().map(|blocks| blocks.next().expect("one block per spectrum")))
+            .collect();
+        blocks.into_par_iter().enumerate().for_each(|(block, mut pieces)| {
+            let lines = pieces[0][0].len();
+            with_buffers(3 * n * lines, 0, |local, _| {
+                let (u, rest) = local.split_at_mut(n * lines);
+                let (v, w) = rest.split_at_mut(n * lines);
+                for (pieces, gathered) in pieces.iter().zip([&mut *u, &mut *v, &mut *w]) {
+                    for (i, &plane) in planes.iter().enumerate() {
+                        for (line, value) in pieces[plane].iter().enumerate() {
+                            gathered[line * n + i] = *value;
+                        }
+                    }
+                }
+                work(first_line + block * LINES_PER_BLOCK, [&mut *u, &mut *v, &mut *w]);
+                for (pieces, gathered) in pieces.iter_mut().zip([&*u, &*v, &*w]) {
+                    for (i, &plane) in planes.iter().enumerate() {
+                        for (line, value) in pieces[plane].iter_mut().enumerate() {
+                            *value = gathered[line * n + i];
+                        }
                     }
                 }
             })
