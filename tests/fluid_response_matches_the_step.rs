@@ -1,11 +1,12 @@
 //! `FluidSolver::respond` is what the implicit coupling iterates on: the change a change of the
 //! body force makes to the fluid step. The step is affine in the body force, so advancing with
 //! a force f must give, to round-off, what advancing without it and then responding to f gives,
-//! for every z boundary kind. The coupling computes that response in two parts, near the
-//! points (where it iterates) and beyond them (once a step): together they must be the whole
-//! response, whatever the change holds on the planes it is not read on: bit for bit where the z
-//! stage computes the response near, to round-off where a periodic z's window does (the same
-//! operator as convolutions along z over the planes near, `spectral::window`).
+//! for every z boundary kind. The coupling splits the step: it begins it with u* on the planes
+//! near the points only, iterates responses there, and finishes it on every plane with the
+//! step's whole change of the force; that must be the step with the whole force, to round-off,
+//! whatever the changes hold on the planes they are not read on. A periodic z's window (the
+//! same operator as convolutions along z over the planes near, `spectral::window`) must give
+//! the z stage's response to round-off.
 
 use squirm::config::{Boundary, InitialFlow};
 use squirm::fluid::{FluidParameters, FluidSolver, FluidState};
@@ -58,56 +59,94 @@ fn advance_with_a_force_equals_advance_then_respond() {
     }
 }
 
+/// `field` with every plane off `near` set to `value`.
+fn off_the_planes(field: &VectorField, near: &[bool], value: f64) -> VectorField {
+    let mut field = field.clone();
+    for component in &mut field.components {
+        let plane_len = component.plane_len();
+        for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
+            if !near.get(k).copied().unwrap_or(false) {
+                plane.fill(value);
+            }
+        }
+    }
+    field
+}
+
+fn sum(a: &VectorField, b: &VectorField) -> VectorField {
+    let mut total = a.clone();
+    for (component, other) in total.components.iter_mut().zip(&b.components) {
+        component.data.iter_mut().zip(&other.data).for_each(|(x, y)| *x += y);
+    }
+    total
+}
+
 #[test]
-fn the_response_near_and_beyond_is_the_whole_response_bit_for_bit() {
-    for boundary in [Boundary::Periodic, Boundary::FarField, Boundary::Wall] {
-        let cells = [8, 6, 10];
+fn the_step_begun_near_the_points_responded_to_and_finished_is_the_step_with_the_whole_force() {
+    // Every z closure, its z stage near the points; and a periodic z of 32 planes, its window.
+    let cases = [(Boundary::Periodic, 10), (Boundary::FarField, 10), (Boundary::Wall, 10), (Boundary::Periodic, 32)];
+    for (boundary, nz) in cases {
+        let cells = [8, 6, nz];
         let grid = Grid::new(cells, cells.map(|n| n as f64 * 0.25), boundary);
         let parameters = FluidParameters { reynolds: 2.0, dt: 0.01, body_force: [0.0; 3] };
         let mut solver = FluidSolver::new(&grid, parameters);
         let mut start = FluidState::initial(&grid, InitialFlow::TaylorGreen);
-        solver.advance(&mut start, &random_vector_field(&grid, 3));
-        // A change on planes 3-6 of every component, and the mask of planes 2-7.
-        let near: Vec<bool> = (0..=cells[2]).map(|k| (2..8).contains(&k)).collect();
-        let mut change = random_vector_field(&grid, 5);
-        for component in &mut change.components {
-            let plane_len = component.plane_len();
-            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
-                if !(3..7).contains(&k) {
-                    plane.fill(0.0);
-                }
-            }
-        }
-        let mut whole = start.clone();
-        solver.respond(&mut whole, &mut change.clone());
+        let force = random_vector_field(&grid, 3);
+        solver.advance(&mut start, &force);
+        // Two changes on planes 3-6 of every component, the mask planes 2-7.
+        let near: Vec<bool> = (0..=nz).map(|k| (2..8).contains(&k)).collect();
+        let changes = [5, 9].map(|seed| {
+            let planes: Vec<bool> = (0..=nz).map(|k| (3..7).contains(&k)).collect();
+            off_the_planes(&random_vector_field(&grid, seed), &planes, 0.0)
+        });
+        let total = sum(&changes[0], &changes[1]);
 
-        // What the planes outside the mask hold must not be read.
-        let mut unread = change.clone();
-        for component in &mut unread.components {
-            let plane_len = component.plane_len();
-            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
-                if !near[k] {
-                    plane.fill(f64::NAN);
+        let mut advanced = start.clone();
+        solver.advance(&mut advanced, &force);
+        let mut whole = start.clone();
+        solver.advance(&mut whole, &sum(&force, &total));
+
+        let mut parts = start.clone();
+        solver.advance_near(&mut parts, &force, &near);
+        for (c, (after, reference)) in parts.velocity.components.iter().zip(&advanced.velocity.components).enumerate() {
+            let plane_len = after.plane_len();
+            for (k, (after, reference)) in
+                after.data.chunks(plane_len).zip(reference.data.chunks(plane_len)).enumerate()
+            {
+                if near[k] {
+                    assert_eq!(after, reference, "{boundary:?}: component {c}, plane {k} near must be u*");
                 }
             }
         }
-        let mut parts = start.clone();
-        solver.respond_near(&mut parts, &mut unread.clone(), &near);
-        assert_eq!(parts.pressure, start.pressure, "{boundary:?}: the response near must leave p");
-        for (c, (after, before)) in parts.velocity.components.iter().zip(&start.velocity.components).enumerate() {
-            let plane_len = after.plane_len();
-            let planes = after.data.chunks(plane_len).zip(before.data.chunks(plane_len));
-            for (k, (after, before)) in planes.enumerate() {
-                assert_eq!(after == before, !near[k], "{boundary:?}: component {c}, plane {k}");
-            }
+        // What the changes hold off the planes near must not be read.
+        for change in &changes {
+            solver.respond_near(&mut parts, &mut off_the_planes(change, &near, f64::NAN), &near);
         }
-        solver.respond_beyond(&mut parts, &mut unread, &near);
+        let near_difference = (0..3)
+            .map(|c| {
+                let (after, reference) = (&parts.velocity.components[c], &whole.velocity.components[c]);
+                let plane_len = after.plane_len();
+                let planes = after.data.chunks(plane_len).zip(reference.data.chunks(plane_len));
+                planes
+                    .enumerate()
+                    .filter(|(k, _)| near[*k])
+                    .map(|(_, (a, b))| max_abs_difference_of(a, b))
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        assert!(near_difference < 1e-12, "{boundary:?}: u near after the responses differs by {near_difference:e}");
+        solver.finish_step(&mut parts, &mut off_the_planes(&total, &near, f64::NAN), &near);
         let velocity = (0..3)
             .map(|c| max_abs_difference(&parts.velocity.components[c], &whole.velocity.components[c]))
             .fold(0.0, f64::max);
         let pressure = max_abs_difference(&parts.pressure, &whole.pressure);
-        assert!(parts == whole, "{boundary:?}: near and beyond together differ by {velocity:e} (u), {pressure:e} (p)");
+        eprintln!("{boundary:?}: finished step against the whole one: velocity {velocity:e}, pressure {pressure:e}");
+        assert!(velocity < 1e-12 && pressure < 1e-10, "{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
     }
+}
+
+fn max_abs_difference_of(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 #[test]

@@ -24,16 +24,15 @@
 //! after `forcing.max_iterations`.
 //!
 //! One fluid response per iteration, where the iteration needs it: the change of lambda lives
-//! on the planes the points' kernels reach, and the iteration reads u there only, so each
-//! iteration's response is computed on those planes ([`FluidSolver::respond_near`], which skips
-//! the x and y transforms of every other plane and their reads and writes in the z stage: in a
-//! monolayer of a/dx 5 they are 241 planes of 256). The rest of the field, u on the other
-//! planes and p everywhere, takes the response to the step's whole change of lambda once, when
-//! the iteration ends ([`FluidSolver::respond_beyond`]): the response is linear, so the field
-//! is the one the iterations' responses would have made everywhere, to round-off. Where the
-//! points reach every plane (a suspension filling the box) this costs what a whole response per
-//! iteration did: the responses near then skip only p's inverse transform, which the one
-//! response beyond makes up.
+//! on the planes the points' kernels reach, and the iteration reads u there only. So the step
+//! is split ([`FluidSolver::advance_near`], [`FluidSolver::finish_step`]): the fluid step
+//! leaves u* on those planes only; each iteration's response is computed on them
+//! ([`FluidSolver::respond_near`]: the x and y transforms of the other planes skipped, and along
+//! a periodic z the z stage replaced by convolutions over the planes near, `spectral::window`;
+//! in a monolayer of a/dx 5 they are 15 planes of 256); and once the iteration ends, the step
+//! is finished on every plane with lambda^n plus the step's whole change of lambda, so that u
+//! on the other planes and p are transformed back once a step. The response is linear, so the
+//! field is the one the iterations' responses would have made everywhere, to round-off.
 //!
 //! The iteration keeps what it learnt from one step to the next ([`History`]): the step's
 //! problem differs from the last step's only by the bodies' small motion (U dt, a hundredth of a
@@ -80,8 +79,7 @@ pub struct CouplingSettings<'a> {
 /// What the iteration of one step did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CouplingReport {
-    /// Fluid responses near the points computed ([`FluidSolver::respond_near`]; one response
-    /// beyond them follows when there was any).
+    /// Fluid responses near the points computed ([`FluidSolver::respond_near`]).
     pub iterations: u32,
     /// Largest point mismatch |U + omega x r + u_a - u| left, a velocity.
     pub residual: f64,
@@ -130,19 +128,22 @@ pub fn measure_responses(
         .collect()
 }
 
-/// Iterate u (in `fluid.velocity`, with p), and every body's lambda, to the coupled solution of
-/// the step, starting from the fluid step forced by lambda^n (on the solver's grid), with the
-/// differences the earlier steps learnt (`history`, updated). `scratch` is overwritten.
+/// Iterate u on the planes `near` (`delta::reached_planes` of the points; in `fluid.velocity`)
+/// and every body's lambda to the coupled solution of the step, starting from the fluid step
+/// forced by lambda^n ([`FluidSolver::advance_near`], on the solver's grid), with the
+/// differences the earlier steps learnt (`history`, updated). Leaves in `change` the spread
+/// change of lambda over the step (zero off `near`), for [`FluidSolver::finish_step`].
 #[allow(clippy::too_many_arguments)]
 pub fn solve_implicit(
     fluid_solver: &mut FluidSolver,
     fluid: &mut FluidState,
     bodies: &mut [Body],
     samples: &[PointSamples],
+    near: &[bool],
     parameters: &ForcingParameters,
     settings: &CouplingSettings,
     history: &mut History,
-    scratch: &mut VectorField,
+    change: &mut VectorField,
 ) -> CouplingReport {
     // A copy of the few numbers of the grid: the solver itself is borrowed mutably below.
     let grid = &fluid_solver.grid.clone();
@@ -168,7 +169,6 @@ pub fn solve_implicit(
     learnt.retain(|(dx, df)| dx.len() == weights.len() && df.len() == weights.len());
     let mut acceleration = Anderson { weights, previous: None, differences: learnt };
     let mut report = CouplingReport::default();
-    let near = delta::reached_planes(grid, kernel, samples.iter().flat_map(|sample| &sample.positions));
     let lambda_of_the_step: Vec<f64> = bodies.iter().flat_map(|body| body.lambda.iter().flatten().copied()).collect();
     loop {
         // U + omega x r + u_a - u at every point (a velocity).
@@ -233,16 +233,13 @@ pub fn solve_implicit(
             *motion = (value(0), value(3));
             offset += 6;
         }
-        spread_lambda_change(grid, kernel, bodies, samples, &x, &near, scratch);
-        fluid_solver.respond_near(fluid, scratch, &near);
+        spread_lambda_change(grid, kernel, bodies, samples, &x, near, change);
+        fluid_solver.respond_near(fluid, change, near);
         sampled = forcing::velocities_at_points(grid, kernel, &fluid.velocity, samples, |_| false);
         report.iterations += 1;
     }
     history.differences = acceleration.differences;
-    if report.iterations > 0 {
-        spread_lambda_change(grid, kernel, bodies, samples, &lambda_of_the_step, &near, scratch);
-        fluid_solver.respond_beyond(fluid, scratch, &near);
-    }
+    spread_lambda_change(grid, kernel, bodies, samples, &lambda_of_the_step, near, change);
     report
 }
 
@@ -260,7 +257,7 @@ fn spread_lambda_change(
     near: &[bool],
     change: &mut VectorField,
 ) {
-    let near = grid.own_planes_of(near);
+    let near = grid.pencils.own_planes_of(near);
     for component in &mut change.components {
         let plane_len = component.plane_len();
         for (plane, values) in component.data.chunks_mut(plane_len).enumerate() {

@@ -127,63 +127,58 @@ impl FluidSolver {
     /// boundary conditions are homogeneous, so the difference obeys them too). The change is
     /// overwritten with scratch.
     pub fn respond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField) {
-        self.respond_on(state, forcing_change, Planes::All, Planes::All, Pressure::Keep);
+        self.scale_forcing_change(forcing_change, Planes::All);
+        let (coefficient, dt) = (self.helmholtz_coefficient(), self.parameters.dt);
+        self.projection.solve(&forcing_change.components, Planes::All, Planes::All, Pressure::Keep, coefficient, dt);
+        self.projection.write_velocity(&mut state.velocity.components, Planes::All, Store::Add);
+        self.projection.add_pressure_increment(&mut state.pressure);
+    }
+
+    /// [`Self::advance`] for the implicit coupling, in two parts: this one leaves u* on the
+    /// planes `near` marks (every plane of the grid that the points' kernels reach, the same mask
+    /// on every rank), and p and the other planes of u for [`Self::finish_step`], which ends the
+    /// step as if its body force had been `forcing` plus a change on `near`. Between the two,
+    /// u is u* on `near` and holds nothing meaningful elsewhere, and only [`Self::respond_near`]
+    /// may be called. The point of the split: the other planes of u, and p, are transformed back
+    /// once a step, after the coupling has found its body force, not once for u* and again for
+    /// the response to the coupling's change.
+    pub fn advance_near(&mut self, state: &mut FluidState, forcing: &VectorField, near: &[bool]) {
+        self.momentum_right_hand_side(state, forcing);
+        let coefficient = self.helmholtz_coefficient();
+        let (velocity, dt) = (&state.velocity.components, self.parameters.dt);
+        self.projection.solve_keeping(velocity, near, coefficient, dt);
+        self.projection.write_velocity(&mut state.velocity.components, Planes::Marked(near), Store::Overwrite);
     }
 
     /// [`Self::respond`] to a change that is zero outside the planes `near` marks (every plane
-    /// of the grid, the same mask on every rank), added to u* on those planes only; p is left as
-    /// it is. Together with [`Self::respond_beyond`] for the same change it is
-    /// [`Self::respond`]: bit for bit where the z stage computes it, to round-off where the
-    /// window does. The cost when the marked planes are few: the x and y transforms of the
-    /// other planes are skipped; along a periodic z the window's convolutions over the marked
-    /// planes replace the z stage (`spectral::window`, where it is worth it); otherwise the z
-    /// stage reads and writes the marked planes only (on one layer), though its transforms or
+    /// of the grid, the same mask on every rank), added to u* on those planes only; p and the
+    /// other planes are left as they are. The cost when the marked planes are few: the x and y
+    /// transforms of the other planes are skipped; along a periodic z the window's convolutions
+    /// over the marked planes replace the z stage (`spectral::window`, where it is worth it);
+    /// otherwise the z stage reads and writes the marked planes only, though its transforms or
     /// solves along z still run on every line.
     pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
-        let local = self.grid.own_planes_of(near);
-        self.scale_forcing_change(forcing_change, Planes::Marked(local));
-        let marked: Vec<usize> = (0..near.len()).filter(|&plane| near[plane]).collect();
-        let coefficient = self.helmholtz_coefficient();
-        self.projection.solve_near(
-            &forcing_change.components,
-            &marked,
-            Planes::Marked(local),
-            coefficient,
-            self.parameters.dt,
-        );
-        self.projection.write_velocity(&mut state.velocity.components, Planes::Marked(local), Store::Add);
+        self.scale_forcing_change(forcing_change, Planes::Marked(near));
+        let (coefficient, dt) = (self.helmholtz_coefficient(), self.parameters.dt);
+        self.projection.solve_near(&forcing_change.components, near, coefficient, dt);
+        self.projection.write_velocity(&mut state.velocity.components, Planes::Marked(near), Store::Add);
     }
 
-    /// The rest of [`Self::respond_near`]'s response: u* on the planes `near` does not mark,
-    /// and p everywhere.
-    pub fn respond_beyond(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
-        let local = self.grid.own_planes_of(near);
-        self.respond_on(state, forcing_change, Planes::Marked(local), Planes::Unmarked(local), Pressure::Keep);
-    }
-
-    /// The response to the change on the planes `forced` (zero elsewhere), added to u* on the
-    /// planes `written`, and to p if `pressure` keeps it.
-    fn respond_on(
-        &mut self,
-        state: &mut FluidState,
-        forcing_change: &mut VectorField,
-        forced: Planes,
-        written: Planes,
-        pressure: Pressure,
-    ) {
-        self.scale_forcing_change(forcing_change, forced);
-        let dt = self.parameters.dt;
-        self.projection.solve(&forcing_change.components, forced, written, pressure, self.helmholtz_coefficient(), dt);
-        self.projection.write_velocity(&mut state.velocity.components, written, Store::Add);
-        if pressure == Pressure::Keep {
-            self.projection.add_pressure_increment(&mut state.pressure);
-        }
+    /// The end of the step [`Self::advance_near`] began, its body force plus `forcing_change`
+    /// (zero off the planes `near`; overwritten with scratch): u* on every plane and p^{n+1}, as
+    /// [`Self::advance`] with that body force gives them to round-off.
+    pub fn finish_step(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
+        self.scale_forcing_change(forcing_change, Planes::Marked(near));
+        let (coefficient, dt) = (self.helmholtz_coefficient(), self.parameters.dt);
+        self.projection.finish(&forcing_change.components, near, coefficient, dt);
+        self.projection.write_velocity(&mut state.velocity.components, Planes::All, Store::Overwrite);
+        self.projection.add_pressure_increment(&mut state.pressure);
     }
 
     /// A change of the body force made the right-hand side of stages 2-4: times dt on the planes
-    /// `forced`, w held on wall faces.
+    /// `forced` (the whole grid's), w held on wall faces.
     fn scale_forcing_change(&self, forcing_change: &mut VectorField, forced: Planes) {
-        let dt = self.parameters.dt;
+        let (dt, forced) = (self.parameters.dt, forced.own_part(&self.grid.pencils));
         for component in &mut forcing_change.components {
             let plane_len = component.plane_len();
             component.data.par_chunks_mut(plane_len).enumerate().for_each(|(plane, values)| {

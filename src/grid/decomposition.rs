@@ -203,6 +203,14 @@ impl Pencils {
         self.cell_planes(self.layer())
     }
 
+    /// This rank's part of a mask of every plane of a field (local indices from 0; the planes
+    /// past nz belong to the last layer).
+    pub fn own_planes_of<'a>(&self, whole: &'a [bool]) -> &'a [bool] {
+        let start = self.own().start.min(whole.len());
+        let end = if self.is_last() { whole.len() } else { self.own().end.min(whole.len()) };
+        &whole[start..end]
+    }
+
     /// Rows of this rank.
     pub fn own_rows(&self) -> Range<usize> {
         self.strip_rows(self.strip())

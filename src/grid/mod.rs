@@ -53,14 +53,6 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// This rank's part of a mask of every plane of the grid (local indices from 0; as many as
-    /// the mask has of this rank's planes, the planes past nz belonging to the last layer).
-    pub fn own_planes_of<'a>(&self, whole: &'a [bool]) -> &'a [bool] {
-        let start = self.pencils.own().start.min(whole.len());
-        let end = if self.pencils.is_last() { whole.len() } else { self.pencils.own().end.min(whole.len()) };
-        &whole[start..end]
-    }
-
     pub fn new(cells: [usize; 3], length: [f64; 3], boundary_z: Boundary) -> Self {
         Self { cells, length, spacing: length[0] / cells[0] as f64, boundary_z, pencils: Pencils::whole(cells) }
     }
@@ -148,8 +140,9 @@ impl Field {
     }
 }
 
-/// Some of a rank's planes of a field, by local index: every one, those a mask marks, or those
-/// it does not (planes past the mask's end are unmarked).
+/// Some planes of a field: every one, those a mask marks, or those it does not (planes past the
+/// mask's end are unmarked); by the index of the whole grid's planes or of a rank's, as the user
+/// says ([`Planes::own_part`] goes from the first to the second).
 #[derive(Debug, Clone, Copy)]
 pub enum Planes<'a> {
     All,
@@ -157,7 +150,16 @@ pub enum Planes<'a> {
     Unmarked(&'a [bool]),
 }
 
-impl Planes<'_> {
+impl<'a> Planes<'a> {
+    /// This rank's part of planes of the whole grid (local indices).
+    pub fn own_part(self, pencils: &Pencils) -> Planes<'a> {
+        match self {
+            Planes::All => Planes::All,
+            Planes::Marked(mask) => Planes::Marked(pencils.own_planes_of(mask)),
+            Planes::Unmarked(mask) => Planes::Unmarked(pencils.own_planes_of(mask)),
+        }
+    }
+
     pub fn contains(self, plane: usize) -> bool {
         let marked = |mask: &[bool]| mask.get(plane).copied().unwrap_or(false);
         match self {

@@ -155,7 +155,7 @@ fn node_plane(periodic: bool, planes: i64, k: i64) -> (usize, bool) {
 /// The planes of the whole grid (as many as its largest velocity component has) that the
 /// stencil of any velocity component at any of `points` reaches: the only planes where spreading
 /// at them writes and where interpolating at them reads. The same on every rank
-/// ([`Grid::own_planes_of`] gives a rank's part).
+/// ([`crate::grid::Pencils::own_planes_of`] gives a rank's part).
 pub fn reached_planes<'a>(grid: &Grid, kernel: Kernel, points: impl IntoIterator<Item = &'a Vector>) -> Vec<bool> {
     let planes = VELOCITY_LOCATIONS.iter().map(|location| grid.whole_shape(*location)[2]).max().unwrap_or(0);
     let mut reached = vec![false; planes];

@@ -22,6 +22,7 @@ pub mod split;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use crate::collisions::CollisionModel;
 use crate::config::{Boundary, Config, ConfigError, Coupling};
@@ -32,7 +33,7 @@ use crate::grid::{Grid, RanksGrid, VectorField};
 use crate::particles::forcing::{self, ForcingParameters};
 use crate::particles::placement::initial_bodies;
 use crate::particles::squirmer::SquirmerModel;
-use crate::particles::{Body, BodyKind, Discretization};
+use crate::particles::{Body, BodyKind, Discretization, delta};
 use crate::ranks::Ranks;
 use crate::reduce::{max_abs, max_across};
 use crate::rigid_motion;
@@ -188,16 +189,19 @@ impl Simulation {
         let clock = std::time::Instant::now();
         forcing::spread_lambda(&self.grid, self.forcing_parameters.kernel, &state.bodies, &mut self.forcing_field);
         let spread = clock.elapsed();
-        self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
-        let fluid = clock.elapsed();
         let samples = forcing::sample_points(&state.bodies, &self.forcing_parameters);
         let settings = &self.config.forcing;
-        if settings.coupling == Coupling::Implicit && !state.bodies.is_empty() {
+        let (fluid, coupled) = if settings.coupling == Coupling::Implicit && !state.bodies.is_empty() {
+            let kernel = self.forcing_parameters.kernel;
+            let near = delta::reached_planes(&self.grid, kernel, samples.iter().flat_map(|sample| &sample.positions));
+            self.fluid_solver.advance_near(&mut state.fluid, &self.forcing_field, &near);
+            let advanced = clock.elapsed();
             self.coupling = coupling::solve_implicit(
                 &mut self.fluid_solver,
                 &mut state.fluid,
                 &mut state.bodies,
                 &samples,
+                &near,
                 &self.forcing_parameters,
                 &CouplingSettings {
                     tolerance: settings.tolerance,
@@ -207,7 +211,17 @@ impl Simulation {
                 &mut state.coupling_history,
                 &mut self.forcing_field,
             );
-        }
+            let coupled = clock.elapsed();
+            self.fluid_solver.finish_step(&mut state.fluid, &mut self.forcing_field, &near);
+            let finished = clock.elapsed();
+            // The fluid stage is the step's own (begun, then finished); the coupling's
+            // iterations count with the particles.
+            (advanced + (finished - coupled) - spread, coupled - advanced)
+        } else {
+            self.fluid_solver.advance(&mut state.fluid, &self.forcing_field);
+            (clock.elapsed() - spread, Duration::ZERO)
+        };
+        let after_fluid = clock.elapsed();
         rigid_motion::update_velocities(
             &self.grid,
             &state.fluid.velocity,
@@ -232,8 +246,8 @@ impl Simulation {
         state.time = state.step as f64 * dt;
         self.check_health()?;
         Ok(StageTimes {
-            particles: spread + (rigid - fluid) + (corrected - collided),
-            fluid: fluid - spread,
+            particles: spread + coupled + (rigid - after_fluid) + (corrected - collided),
+            fluid,
             collisions: collided - rigid,
             health: clock.elapsed() - corrected,
         })

@@ -44,6 +44,9 @@ pub struct Projection {
     /// The kernels of [`Self::solve_near`] along a periodic z, made at its first call and
     /// again when the planes reach farther.
     window: Option<NearWindow>,
+    /// The right-hand sides' spectra on this rank's planes near ([`Self::solve_keeping`]), in
+    /// plane order.
+    kept_near: [Vec<Complex64>; 3],
     boundary_z: Boundary,
     spacing: f64,
 }
@@ -60,6 +63,7 @@ impl Projection {
             pressure_lines,
             transpose_buffers: TransposeBuffers::default(),
             window: None,
+            kept_near: Default::default(),
             horizontal_velocity_operator: z_operator(grid, Unknown::Velocity(Location::FaceX)),
             vertical_velocity_operator: (!grid.z_periodic())
                 .then(|| z_operator(grid, Unknown::Velocity(Location::FaceZ))),
@@ -73,31 +77,35 @@ impl Projection {
     }
 
     /// Bytes held by the four spectra (and, over ranks, their line copies and the transposes'
-    /// scratch), and by the window's kernels once made.
+    /// scratch), the kept right-hand sides near the points and the window's kernels.
     pub fn workspace_bytes(&self) -> usize {
         let values: usize = self.velocity_spectra.iter().chain([&self.pressure_spectrum]).map(|s| s.data.len()).sum();
         let lines: usize = self.velocity_lines.iter().chain([&self.pressure_lines]).map(|s| s.len()).sum();
         let window = self.window.as_ref().map_or(0, NearWindow::bytes);
-        (values + lines + self.transpose_buffers.capacity()) * std::mem::size_of::<Complex64>() + window
+        let kept: usize = self.kept_near.iter().map(Vec::capacity).sum();
+        (values + lines + kept + self.transpose_buffers.capacity()) * std::mem::size_of::<Complex64>() + window
     }
 
-    /// [`Self::solve`] for right-hand sides that are zero off the planes `near` (every plane of
-    /// the grid that any rank reaches, in order; `local`: this rank's of them), u* wanted on
-    /// those planes only and phi not: along a periodic z, where the planes are few, by the
-    /// convolutions of [`window`] (the same operator to round-off); otherwise by the z stage.
-    pub fn solve_near(
-        &mut self,
-        right_hand_side: &[Field; 3],
-        near: &[usize],
-        local: Planes,
-        coefficient: f64,
-        dt: f64,
-    ) {
+    /// [`Self::solve`] for right-hand sides that are zero off the planes `near` (the whole
+    /// grid's), u* wanted on those planes only and phi not: along a periodic z, where the planes
+    /// are few, by the convolutions of [`window`] (the same operator to round-off); otherwise by
+    /// the z stage. The spectra of the other planes are left as they were.
+    pub fn solve_near(&mut self, right_hand_side: &[Field; 3], near: &[bool], coefficient: f64, dt: f64) {
         let nz = self.pressure_lines.planes;
-        let reach = window::reach(near, nz);
+        let marked: Vec<usize> = (0..near.len()).filter(|&plane| near[plane]).collect();
+        let reach = window::reach(&marked, nz);
         let eigenvalues = match &self.horizontal_velocity_operator {
-            ZOperator::Spectral { eigenvalues } if window::is_worth_it(near.len(), reach, nz) => eigenvalues,
-            _ => return self.solve(right_hand_side, local, local, Pressure::Drop, coefficient, dt),
+            ZOperator::Spectral { eigenvalues } if window::is_worth_it(marked.len(), reach, nz) => eigenvalues,
+            _ => {
+                return self.solve(
+                    right_hand_side,
+                    Planes::Marked(near),
+                    Planes::Marked(near),
+                    Pressure::Drop,
+                    coefficient,
+                    dt,
+                );
+            }
         };
         let transforms = &self.transforms;
         let helmholtz = LineEquation { shift: 1.0, coefficient, scale: transforms.normalization(nz) };
@@ -106,18 +114,13 @@ impl Projection {
         if !self.window.as_ref().is_some_and(made_for) {
             self.window = Some(NearWindow::new(transforms, transforms.own_lines(), eigenvalues, helmholtz, reach));
         }
-        let window = self.window.as_ref().expect("made above");
-        for ((field, spectrum), lines) in
-            right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
-        {
-            transforms.forward_xy(field, local, spectrum, &mut self.transpose_buffers);
-            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
-        }
-        let n = near.len();
+        self.forward(right_hand_side, Planes::Marked(near));
+        let (transforms, window) = (&self.transforms, self.window.as_ref().expect("made above"));
+        let n = marked.len();
         let offsets: Vec<usize> =
-            near.iter().flat_map(|&to| near.iter().map(move |&from| window.offset_index(to, from, nz))).collect();
+            marked.iter().flat_map(|&to| marked.iter().map(move |&from| window.offset_index(to, from, nz))).collect();
         let [u, v, w] = &mut self.velocity_lines;
-        transforms.for_each_window_block([u, v, w], near, |first, [u, v, w]| {
+        transforms.for_each_window_block([u, v, w], &marked, |first, [u, v, w]| {
             let mut sums = vec![Complex64::default(); 5 * n];
             for (line, ((u, v), w)) in u.chunks_mut(n).zip(v.chunks_mut(n)).zip(w.chunks_mut(n)).enumerate() {
                 window.apply(transforms, first + line, &offsets, [u, v, w], &mut sums);
@@ -129,7 +132,9 @@ impl Projection {
     /// (1 + coefficient L) u# = rhs, coefficient = -dt/(2 Re): u* is left in spectral form on
     /// the planes `written`, for [`Self::write_velocity`] of those planes or fewer, and, if
     /// `pressure` keeps it, phi on every plane for [`Self::add_pressure_increment`]. The
-    /// right-hand sides are read on `planes` only and taken as zero elsewhere.
+    /// right-hand sides are read on `planes` only and taken as zero elsewhere. Planes are the
+    /// whole grid's, the same on every rank; the spectra of the planes neither read nor
+    /// written are left as they were.
     pub fn solve(
         &mut self,
         right_hand_side: &[Field; 3],
@@ -139,13 +144,75 @@ impl Projection {
         coefficient: f64,
         dt: f64,
     ) {
-        let transforms = &self.transforms;
+        self.forward(right_hand_side, planes);
+        self.z_stage(planes, written, pressure, coefficient, dt);
+    }
+
+    /// The fluid step's [`Self::solve`] (every plane read, p kept) in two parts, for the
+    /// implicit coupling: this one leaves u* on the planes `near` for [`Self::write_velocity`]
+    /// of them, and keeps the right-hand sides' spectra, on the other planes where they are and
+    /// on `near` in a copy; [`Self::finish`] then solves for them plus a change on `near`.
+    /// Between the two only [`Self::solve_near`] (or [`Self::solve`] reading and writing
+    /// `near` only) may use the projection.
+    pub fn solve_keeping(&mut self, right_hand_side: &[Field; 3], near: &[bool], coefficient: f64, dt: f64) {
+        let own_near = Planes::Marked(near).own_part(&self.transforms.pencils);
+        let plane_len = self.transforms.plane_len();
+        for (((field, spectrum), lines), kept) in right_hand_side
+            .iter()
+            .zip(&mut self.velocity_spectra)
+            .zip(&mut self.velocity_lines)
+            .zip(&mut self.kept_near)
+        {
+            self.transforms.forward_xy(field, Planes::All, spectrum, &mut self.transpose_buffers);
+            kept.clear();
+            for (plane, values) in spectrum.data.chunks(plane_len).enumerate() {
+                if own_near.contains(plane) {
+                    kept.extend_from_slice(values);
+                }
+            }
+            self.transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
+        }
+        self.z_stage(Planes::All, Planes::Marked(near), Pressure::Drop, coefficient, dt);
+    }
+
+    /// The rest of [`Self::solve_keeping`]'s solve: the kept right-hand sides plus
+    /// `right_hand_side`, zero off the planes `near`, solved on every plane, p kept, for
+    /// [`Self::write_velocity`] of every plane and [`Self::add_pressure_increment`].
+    pub fn finish(&mut self, right_hand_side: &[Field; 3], near: &[bool], coefficient: f64, dt: f64) {
+        let own_near = Planes::Marked(near).own_part(&self.transforms.pencils);
+        let plane_len = self.transforms.plane_len();
+        for (((field, spectrum), lines), kept) in
+            right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines).zip(&self.kept_near)
+        {
+            self.transforms.forward_xy(field, own_near, spectrum, &mut self.transpose_buffers);
+            let mut kept = kept.chunks_exact(plane_len);
+            for (plane, values) in spectrum.data.chunks_mut(plane_len).enumerate() {
+                if own_near.contains(plane) {
+                    let kept = kept.next().expect("a kept plane for every plane near");
+                    values.iter_mut().zip(kept).for_each(|(value, kept)| *value += kept);
+                }
+            }
+            self.transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
+        }
+        self.z_stage(Planes::All, Planes::All, Pressure::Keep, coefficient, dt);
+    }
+
+    /// x and y transforms of the right-hand sides on `planes` (the whole grid's), into the
+    /// z stage's lines.
+    fn forward(&mut self, right_hand_side: &[Field; 3], planes: Planes) {
+        let own = planes.own_part(&self.transforms.pencils);
         for ((field, spectrum), lines) in
             right_hand_side.iter().zip(&mut self.velocity_spectra).zip(&mut self.velocity_lines)
         {
-            transforms.forward_xy(field, planes, spectrum, &mut self.transpose_buffers);
-            transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
+            self.transforms.forward_xy(field, own, spectrum, &mut self.transpose_buffers);
+            self.transforms.planes_to_lines(spectrum, lines, &mut self.transpose_buffers);
         }
+    }
+
+    /// The z stage of Eqs. 18-20 on the lines of u, v, w, read on `planes` and written on
+    /// `written` (the whole grid's), phi on every plane if `pressure` keeps it.
+    fn z_stage(&mut self, planes: Planes, written: Planes, pressure: Pressure, coefficient: f64, dt: f64) {
+        let transforms = &self.transforms;
         transforms.lines_for_output(&mut self.pressure_spectrum, &mut self.pressure_lines);
         let nz = self.pressure_lines.planes;
         let [u, v, w] = &mut self.velocity_lines;
@@ -160,7 +227,7 @@ impl Projection {
         // periodic z), from the planes they were transformed on; u, v and w are scattered back
         // to the planes wanted, phi to every plane if it is kept.
         let keep = pressure == Pressure::Keep;
-        let (read, wanted) = (Some(transforms.z_stage_planes(planes)), Some(transforms.z_stage_planes(written)));
+        let (read, wanted) = (Some(planes), Some(written));
         transforms.for_each_line_block(
             spectra,
             [read, read, read, None],
@@ -234,11 +301,12 @@ impl Projection {
     }
 
     /// u* of the last [`Self::solve`] stored into (or added to) the planes of `velocity` that
-    /// `planes` selects.
+    /// `planes` (the whole grid's) selects.
     pub fn write_velocity(&mut self, velocity: &mut [Field; 3], planes: Planes, how: Store) {
+        let own = planes.own_part(&self.transforms.pencils);
         for ((lines, spectrum), field) in self.velocity_lines.iter_mut().zip(&mut self.velocity_spectra).zip(velocity) {
             self.transforms.lines_to_planes(lines, spectrum, &mut self.transpose_buffers);
-            self.transforms.inverse_xy(spectrum, field, planes, how, &mut self.transpose_buffers);
+            self.transforms.inverse_xy(spectrum, field, own, how, &mut self.transpose_buffers);
         }
     }
 

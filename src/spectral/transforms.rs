@@ -56,7 +56,7 @@ pub(super) struct Transforms {
     pub difference_y: Vec<Complex64>,
     pub difference_z: Vec<Complex64>,
     /// The rows and planes of each rank.
-    pencils: Pencils,
+    pub pencils: Pencils,
 }
 
 /// Scratch of the transposes, kept between steps (empty on one rank).
@@ -360,10 +360,9 @@ impl Transforms {
 
     /// x and y transforms of `field` into `spectrum`, plane by plane; each plane of the spectrum
     /// is stored y-line by y-line (`ky + ny * (q - first q)`), this rank's x wavenumbers. Only the
-    /// planes of `planes` are read: the others are taken as zero (the same on every rank of a
-    /// layer, which must pass the same planes). On one layer their spectra are left as they
-    /// were, for the z stage to take as zero ([`Self::z_stage_planes`]); over layers, where the
-    /// z transpose sends every plane, they are set to zero. With
+    /// planes of `planes` are read (the same on every rank of a layer, which must pass the same
+    /// planes): the spectra of the others are left as they were, for the z stage to take as
+    /// zero or to keep ([`Self::for_each_line_block`]'s planes). With
     /// every row on this rank (one rank, slabs) both happen in one pass per plane; otherwise the
     /// x transforms of this rank's rows go to the ranks of its layer by x wavenumber (one
     /// all-to-all) before the y transforms.
@@ -374,12 +373,8 @@ impl Transforms {
         debug_assert_eq!(field.shape, [nx, rows, spectrum.planes]);
         let source = |plane: usize| &field.data[plane * plane_len..][..plane_len];
         if self.pencils.layout.along_y == 1 {
-            let zero_left_out = self.split_along_z();
             spectrum.data.par_chunks_mut(half_x * ny).enumerate().for_each(|(plane, out)| {
                 if !planes.contains(plane) {
-                    if zero_left_out {
-                        out.fill(Complex64::default());
-                    }
                     return;
                 }
                 with_buffers(plane_len / 2, scratch_len, |packed, scratch| {
@@ -412,12 +407,8 @@ impl Transforms {
         self.trade_within_layer(&strips, planes, &x_sides, &y_sides, buffers);
         let received = &buffers.receive;
         let wavenumbers = self.own_wavenumbers().len();
-        let zero_left_out = self.split_along_z();
         spectrum.data.par_chunks_mut(wavenumbers * ny).enumerate().for_each(|(plane, out)| {
             if !selected.contains(plane) {
-                if zero_left_out {
-                    out.fill(Complex64::default());
-                }
                 return;
             }
             for (strip, start) in strips.iter().zip(piece_starts(planes, &y_sides, plane)) {
@@ -497,20 +488,14 @@ impl Transforms {
         });
     }
 
-    /// The planes of a z-line that the z stage reads or writes, for a transform of `planes`
-    /// (this rank's planes): on one layer those, over layers every plane (a rank's lines then
-    /// hold every layer's planes, which the z transpose sends whole).
-    pub fn z_stage_planes<'a>(&self, planes: Planes<'a>) -> Planes<'a> {
-        if self.split_along_z() { Planes::All } else { planes }
-    }
-
     /// The z stage over `spectra` (this rank's lines, each of any number of planes): blocks of up
     /// to `LINES_PER_BLOCK` consecutive z-lines, gathered into contiguous lines (z fastest, one
     /// line after the other) from the planes `read` gives (the other planes taken as zero and
     /// never read; `None`: not read at all), handed to `work` with the plane index of the
     /// block's first line, and scattered back to the planes `written` gives (the others, and an
-    /// unknown with `None`, keep whatever they held). The planes are those of
-    /// [`Self::z_stage_planes`]. Where z is periodic the lines are z-spectra: the gather
+    /// unknown with `None`, keep whatever they held; over layers the z transposes carry them
+    /// there and back). The planes are those of the whole grid, the same on every rank. Where z
+    /// is periodic the lines are z-spectra: the gather
     /// transforms them forward and the scatter back (unnormalized). Each line is handled by one
     /// thread with the same arithmetic whatever the block, so the thread count never changes a
     /// bit.
