@@ -18,8 +18,10 @@
 //! pi h, pi h Dz and pi h |Dz|^2 (A, B and E are real: their multipliers are real and even in
 //! k_z), and C~(d) = C(-d) (Dz(-k) = conj Dz(k)). Where the right-hand sides are zero off n
 //! planes and u* is wanted on the same n planes, the convolutions need the kernels at the
-//! offsets between those planes only: 5 n^2 products a line, against six FFTs of length nz a
-//! line for the z stage, and no memory traffic over the planes the points do not reach. The
+//! offsets between those planes only: seven products per pair of them (five real kernels times
+//! complex values, two complex), about 36 n^2 floating-point operations a line, against six
+//! FFTs of length nz a line (about 30 nz log2 nz) for the z stage, and no memory traffic over
+//! the planes the points do not reach. The
 //! result is the z stage's to round-off: the same operator, evaluated in another order.
 //!
 //! Determinism: each line's kernels are computed by the same arithmetic (one inverse FFT of the
@@ -32,11 +34,12 @@ use rustfft::num_complex::Complex64;
 use super::transforms::Transforms;
 use super::{LineEquation, LineMode};
 
-/// Whether the window is worth it for `planes` near planes of `nz`: its 5 n^2 complex
-/// products a line against the z stage's six transforms of nz (about 15 nz log2 nz
-/// multiplications and additions each), with a margin for the transforms' better use of the
-/// vector units. The kernels' reach must stay within a quarter of the box (their memory a line
-/// is then at most 1.25 z-lines of a complex field).
+/// Whether the window is worth it for `planes` near planes of `nz`: while 2 n^2 <= nz log2 nz
+/// it needs at most 0.6 times the z stage's floating-point operations (module documentation),
+/// a margin for the batched transforms' better use of the vector units; that takes the
+/// monolayers and obstacle cases at a/dx 5 (15 planes of 80 or more). The kernels' reach must
+/// stay within a quarter of the box (their memory a line is then at most 1.25 z-lines of a
+/// complex field).
 pub fn is_worth_it(planes: usize, reach: usize, nz: usize) -> bool {
     let log2 = usize::BITS - nz.leading_zeros();
     2 * planes * planes <= nz * log2 as usize && 4 * reach <= nz
