@@ -158,6 +158,9 @@ impl FluidSolver {
     /// otherwise the z stage reads and writes the marked planes only, though its transforms or
     /// solves along z still run on every line.
     pub fn respond_near(&mut self, state: &mut FluidState, forcing_change: &mut VectorField, near: &[bool]) {
+        if !near.contains(&true) {
+            return;
+        }
         self.scale_forcing_change(forcing_change, Planes::Marked(near));
         let (coefficient, dt) = (self.helmholtz_coefficient(), self.parameters.dt);
         self.projection.solve_near(&forcing_change.components, near, coefficient, dt);

@@ -42,7 +42,7 @@ use super::{LineEquation, LineMode};
 /// complex field).
 pub fn is_worth_it(planes: usize, reach: usize, nz: usize) -> bool {
     let log2 = usize::BITS - nz.leading_zeros();
-    2 * planes * planes <= nz * log2 as usize && 4 * reach <= nz
+    planes > 0 && 2 * planes * planes <= nz * log2 as usize && 4 * reach <= nz
 }
 
 /// The largest periodic distance between two of `planes` (plane indices of a periodic axis of
