@@ -29,6 +29,8 @@
 //!   `straightness_py_tells_the_net_turn_and_drift_from_the_ripple`;
 //! - finite_re.py: the width fit in 1/L^2; the speeds not divided by their Re 0.01 partner:
 //!   `finite_re_py_normalises_and_extrapolates_the_slope_over_the_width`;
+//! - finite_re.py: the alternative fit in 1/L instead of 1/L^2:
+//!   `finite_re_py_tests_the_width_law_over_three_sides`;
 //! - migration_sweep.py: U0 taken as 1; the path over t = 10 instead of the time covered; the
 //!   MSD of every obstacle read; the squirmers' rows of trajectory.csv read; the lags' quarters
 //!   taken of the shortest lag; the falling verdict left out:
@@ -708,6 +710,30 @@ fn straightness_py_tells_the_net_turn_and_drift_from_the_ripple() {
     significant(line(&output, "net sideways drift"), &[0.002_f64.tan()]);
 }
 
+/// Run folders of runs/validation/finite_re.sh at constant speeds `(Re, beta, lateral cells,
+/// U / U0)` in boxes 25.6 long (U0 = 2 b1 / 3 = 1, dx = 0.2): to t = 2 at Re 0.01, t = 4 else.
+fn write_finite_re_runs(out: &Path, cases: &[(f64, i32, usize, f64)]) {
+    for &(re, beta, lateral, speed) in cases {
+        let run = out.join(format!("Re{re}_b{beta}_{lateral}x128"));
+        std::fs::create_dir_all(&run).expect("run folder");
+        let side = 0.2 * lateral as f64;
+        std::fs::write(
+            run.join("run.toml"),
+            format!("[domain]\nlength = [{side}, {side}, 25.6]\ncells = [{lateral}, {lateral}, 128]\n\n[squirmers]\nb1 = 1.5\n"),
+        )
+        .expect("write run.toml");
+        let frames = if re == 0.01 { 200 } else { 400 };
+        write_segment(&run, 0, &ChannelSequences::new(), |writer| {
+            for step in 0..=frames as u64 {
+                let time = 0.01 * step as f64;
+                let mut particle = replay_support::particle(0, [1.0, 1.0, speed * time], [0.0, 0.0, speed]);
+                particle.orientation = [0.0, 0.0, 1.0];
+                writer.write_particles(&ParticlesRecord { step, time, particles: vec![particle] }).expect("write");
+            }
+        });
+    }
+}
+
 #[test]
 fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
     // Run folders of runs/validation/finite_re.sh swimming at constant speeds (U0 = 2 b1 / 3 =
@@ -730,25 +756,7 @@ fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
         (0.5, 3, 64, 0.85 * 0.995),
         (0.5, 3, 96, 0.84),
     ];
-    for (re, beta, lateral, speed) in cases {
-        let run = out.join(format!("Re{re}_b{beta}_{lateral}x128"));
-        std::fs::create_dir_all(&run).expect("run folder");
-        let side = 0.2 * lateral as f64;
-        std::fs::write(
-            run.join("run.toml"),
-            format!("[domain]\nlength = [{side}, {side}, 25.6]\ncells = [{lateral}, {lateral}, 128]\n\n[squirmers]\nb1 = 1.5\n"),
-        )
-        .expect("write run.toml");
-        let frames = if re == 0.01 { 200 } else { 400 };
-        write_segment(&run, 0, &ChannelSequences::new(), |writer| {
-            for step in 0..=frames as u64 {
-                let time = 0.01 * step as f64;
-                let mut particle = replay_support::particle(0, [1.0, 1.0, speed * time], [0.0, 0.0, speed]);
-                particle.orientation = [0.0, 0.0, 1.0];
-                writer.write_particles(&ParticlesRecord { step, time, particles: vec![particle] }).expect("write");
-            }
-        });
-    }
+    write_finite_re_runs(&out, &cases);
     let output = run_script("runs/validation/finite_re.py", &[out.to_str().unwrap()]);
     let close = |value: f64, exact: f64, what: &str| rounds(value, exact, 4, what);
     // Per box, the normalised speeds.
@@ -764,4 +772,51 @@ fn finite_re_py_normalises_and_extrapolates_the_slope_over_the_width() {
     close(extrapolated[5], 0.04_f64.hypot(0.02) / 3.0, "its error");
     close(extrapolated[6], 1.26, "the pusher's U_inf");
     close(extrapolated[7], 0.82, "the puller's U_inf");
+}
+
+#[test]
+fn finite_re_py_tests_the_width_law_over_three_sides() {
+    // Three lateral sides, 12.8, 19.2 and 25.6 (1/L = 6, 4 and 3 in units of 5/384), one Re 0.01
+    // partner at U0 in the narrowest box (the others take it, marked *). The pusher follows
+    // 1/L exactly, U = 1.30 - 1.536 / L (1.18, 1.22, 1.24), so its 1/L fit gives U_inf 1.30
+    // with no residual, and an error of the whole correction, 0.06. The puller follows 1/L^2
+    // exactly, U = 0.80 + 14.7456 / L^2 (0.89, 0.84, 0.8225): its 1/L^2 fit gives 0.80 with no
+    // residual; its 1/L fit, by hand (x mean 13/3, Sxx 14/3, Sxy 0.32/3): c = 0.16/7 per unit,
+    // U_inf = 15.7875/21 = 0.751786, residuals (0.0075, -0.0225, 0.015)/7, its standard error
+    // 0.0084 below the whole correction 0.8225 - 0.751786 = 0.070714. The slope in 1/L:
+    // (0.751786 - 1.30) / 3 = -0.182738 +- hypot(0.06, 0.070714) / 3 = 0.030913.
+    let out = log_support::fresh_dir("study_finite_re_three_sides");
+    let cases = [
+        (0.01, -3, 64, 1.0),
+        (0.01, 3, 64, 1.0),
+        (0.5, -3, 64, 1.18),
+        (0.5, -3, 96, 1.22),
+        (0.5, -3, 128, 1.24),
+        (0.5, 3, 64, 0.89),
+        (0.5, 3, 96, 0.84),
+        (0.5, 3, 128, 0.8225),
+    ];
+    write_finite_re_runs(&out, &cases);
+    let output = run_script("runs/validation/finite_re.py", &[out.to_str().unwrap()]);
+    let close = |value: f64, exact: f64, what: &str| rounds(value, exact, 4, what);
+    // 0.5, the three sides, Lz, then slope, error, U(-3), U(+3) and the residuals.
+    let inverse = numbers(line(&output, "0.5, lateral 12.8 and 19.2 and 25.6 at Lz 25.6, in 1/L,"));
+    close(inverse[5], -0.182738, "the slope in 1/L");
+    close(inverse[6], 0.030913, "its error");
+    close(inverse[7], 1.30, "the pusher's U_inf in 1/L");
+    close(inverse[8], 0.751786, "the puller's U_inf in 1/L");
+    for residual in &inverse[9..12] {
+        assert!(residual.abs() < 1e-9, "the pusher follows 1/L: residual {residual}");
+    }
+    for (residual, exact) in inverse[12..15].iter().zip([0.0075 / 7.0, -0.0225 / 7.0, 0.015 / 7.0]) {
+        assert!(
+            (residual - exact).abs() <= 0.05 * exact.abs(),
+            "the puller's 1/L residual: printed {residual}, exact {exact}"
+        );
+    }
+    let squared = numbers(line(&output, "0.5, lateral 12.8 and 19.2 and 25.6 at Lz 25.6, in 1/L^2,"));
+    close(squared[8], 0.80, "the puller's U_inf in 1/L^2");
+    for residual in &squared[12..15] {
+        assert!(residual.abs() < 1e-9, "the puller follows 1/L^2: residual {residual}");
+    }
 }

@@ -12,9 +12,11 @@ extrapolation of them is the steady speed (checked: made at t = 6, it gives the 
 (the discretization and the Stokes images divide out; a box without its own partner takes the
 nearest box's, marked *). The axial images are gone once Lz >= 25.6 (measured:
 Lz 25.6 and 51.2 agree to 0.03%), so the extrapolation is in the lateral side at Lz 25.6,
-U = U_inf + c / L_lateral, with the whole correction as its uncertainty. Prints a table per run,
-the normalised speeds per box, and the slope d(U/U0)/d(beta Re) = (U(+3) - U(-3)) / (6 Re)
-from pusher and puller against Khair & Chisholm's -0.15, in the narrow box and extrapolated.
+U = U_inf + c / L_lateral and, as the alternative, U_inf + c / L_lateral^2, with the whole
+correction (or the fit's standard error, if larger) as its uncertainty; from three sides on, the
+residuals test the law. Prints a table per run, the normalised speeds per box, and the slope
+d(U/U0)/d(beta Re) = (U(+3) - U(-3)) / (6 Re) from pusher and puller against Khair & Chisholm's
+-0.15, in the narrow box and extrapolated.
 
 python3 runs/validation/finite_re.py DIR   (needs the Python `mcap` and `numpy` packages)
 """
@@ -56,19 +58,18 @@ def crossing_speed(times, speeds, cell, end, span=1.0):
     return cells * cell / (end - start)
 
 
-def fit_inverse_length(lengths, speeds):
-    """U_inf and its standard error from U = U_inf + c / L."""
-    design = np.column_stack([np.ones(len(lengths)), 1.0 / np.asarray(lengths)])
+def fit_inverse_power(lengths, speeds, power):
+    """U_inf, its standard error, c and the residuals from U = U_inf + c / L^power."""
+    design = np.column_stack([np.ones(len(lengths)), np.asarray(lengths) ** -float(power)])
     coefficients, *_ = np.linalg.lstsq(design, speeds, rcond=None)
+    residual = speeds - design @ coefficients
     dof = len(lengths) - 2
     if dof > 0:
-        residual = speeds - design @ coefficients
         covariance = np.linalg.inv(design.T @ design) * (residual @ residual) / dof
         error = np.sqrt(covariance[0, 0])
     else:
         error = abs(coefficients[0] - speeds[np.argmax(lengths)])
-    return coefficients[0], error, coefficients[1]
-
+    return coefficients[0], error, coefficients[1], residual
 
 study = sys.argv[1]
 runs = {}
@@ -118,28 +119,31 @@ for (re_number, beta), boxes in sorted(normalised.items()):
 
 
 def estimates(boxes):
-    """(label, U, error) of the boxes: the narrow box's longest (lateral 12.8), and where two or
-    more lateral sides share the axial side 25.6 (where the axial images are gone), U_inf from
-    U = U_inf + c / L_lateral, its error the whole correction (the law's form is not tested)."""
+    """(label, U, error, residuals) of the boxes: the narrow box's longest (lateral 12.8), and
+    where two or more lateral sides share the axial side 25.6 (where the axial images are gone),
+    U_inf from U = U_inf + c / L_lateral and from U_inf + c / L_lateral^2, its error the larger of
+    the fit's standard error (three sides or more) and the whole correction; the residuals test
+    the law from three sides on."""
     narrow = max(axial for lateral, axial in boxes if lateral == 64)
-    found = [(f"lateral 12.8, Lz {0.2 * narrow:.1f}", boxes[(64, narrow)], float("nan"))]
+    found = [(f"lateral 12.8, Lz {0.2 * narrow:.1f}", boxes[(64, narrow)], float("nan"), [])]
     series = sorted((lateral, ratio) for (lateral, axial), ratio in boxes.items() if axial == 128)
     if len(series) >= 2:
-        u_inf, error, _c = fit_inverse_length([0.2 * n for n, _ in series], np.array([r for _, r in series]))
         sides = " and ".join(f"{0.2 * n:.1f}" for n, _ in series)
-        found.append((f"lateral {sides} at Lz 25.6, in 1/L", u_inf, max(error, abs(u_inf - series[-1][1]))))
+        for power, law in ((1, "1/L"), (2, "1/L^2")):
+            u_inf, error, _c, residual = fit_inverse_power([0.2 * n for n, _ in series], np.array([r for _, r in series]), power)
+            found.append((f"lateral {sides} at Lz 25.6, in {law}", u_inf, max(error, abs(u_inf - series[-1][1])), residual))
     return found
 
-
-print("\nRe, estimate, slope d(U/U0)/d(beta Re) = (U(+3) - U(-3)) / (6 Re) (K&C: -0.15) +- error, ratio to -0.15; U(-3), U(+3)")
+print("\nRe, estimate, slope d(U/U0)/d(beta Re) = (U(+3) - U(-3)) / (6 Re) (K&C: -0.15) +- error, ratio to -0.15; U(-3), U(+3); from three sides on, the fit's residuals per side, pusher | puller")
 for re_number in sorted({re_number for re_number, _ in normalised}):
     if (re_number, -3.0) not in normalised or (re_number, 3.0) not in normalised:
         continue
-    pullers = {label: (u, e) for label, u, e in estimates(normalised[(re_number, 3.0)])}
-    for label, pusher, pusher_error in estimates(normalised[(re_number, -3.0)]):
+    pullers = {label: (u, e, r) for label, u, e, r in estimates(normalised[(re_number, 3.0)])}
+    for label, pusher, pusher_error, pusher_residual in estimates(normalised[(re_number, -3.0)]):
         if label not in pullers:
             continue
-        puller, puller_error = pullers[label]
+        puller, puller_error, puller_residual = pullers[label]
         slope = (puller - pusher) / (6.0 * re_number)
         error = np.hypot(pusher_error, puller_error) / (6.0 * re_number)
-        print(f"{re_number}, {label}, {slope:.4f} +- {error:.4f}, {slope / -0.15:.2f}; {pusher:.4f}, {puller:.4f}")
+        residuals = " | ".join(" ".join(f"{r:+.1e}" for r in side) for side in (pusher_residual, puller_residual))
+        print(f"{re_number}, {label}, {slope:.4f} +- {error:.4f}, {slope / -0.15:.2f}; {pusher:.4f}, {puller:.4f}" + (f", residuals {residuals}" if len(pusher_residual) > 2 else ""))
