@@ -25,7 +25,12 @@ fn random_vector_field(grid: &Grid, seed: u64) -> VectorField {
 }
 
 fn max_abs_difference(a: &Field, b: &Field) -> f64 {
-    a.data.iter().zip(&b.data).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    max_abs_difference_of(&a.data, &b.data)
+}
+
+/// The largest difference of any velocity component.
+fn max_velocity_difference(a: &FluidState, b: &FluidState) -> f64 {
+    (0..3).map(|c| max_abs_difference(&a.velocity.components[c], &b.velocity.components[c])).fold(0.0, f64::max)
 }
 
 #[test]
@@ -50,9 +55,7 @@ fn advance_with_a_force_equals_advance_then_respond() {
         let mut scratch = change.clone();
         solver.respond(&mut responded, &mut scratch);
 
-        let velocity = (0..3)
-            .map(|c| max_abs_difference(&forced.velocity.components[c], &responded.velocity.components[c]))
-            .fold(0.0, f64::max);
+        let velocity = max_velocity_difference(&forced, &responded);
         let pressure = max_abs_difference(&forced.pressure, &responded.pressure);
         eprintln!("{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
         assert!(velocity < 1e-12 && pressure < 1e-10, "{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
@@ -136,9 +139,7 @@ fn the_step_begun_near_the_points_responded_to_and_finished_is_the_step_with_the
             .fold(0.0, f64::max);
         assert!(near_difference < 1e-12, "{boundary:?}: u near after the responses differs by {near_difference:e}");
         solver.finish_step(&mut parts, &mut off_the_planes(&total, &near, f64::NAN), &near);
-        let velocity = (0..3)
-            .map(|c| max_abs_difference(&parts.velocity.components[c], &whole.velocity.components[c]))
-            .fold(0.0, f64::max);
+        let velocity = max_velocity_difference(&parts, &whole);
         let pressure = max_abs_difference(&parts.pressure, &whole.pressure);
         eprintln!("{boundary:?}: finished step against the whole one: velocity {velocity:e}, pressure {pressure:e}");
         assert!(velocity < 1e-12 && pressure < 1e-10, "{boundary:?}: velocity {velocity:e}, pressure {pressure:e}");
@@ -163,28 +164,11 @@ fn the_window_near_the_points_is_the_z_stage_to_round_off() {
         let mut solver = FluidSolver::new(&grid, parameters.clone());
         let mut start = FluidState::initial(&grid, InitialFlow::TaylorGreen);
         solver.advance(&mut start, &random_vector_field(&grid, 3));
-        let mut change = random_vector_field(&grid, 5);
-        for component in &mut change.components {
-            let plane_len = component.plane_len();
-            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
-                if !near[k] {
-                    plane.fill(0.0);
-                }
-            }
-        }
+        let change = off_the_planes(&random_vector_field(&grid, 5), &near, 0.0);
         let mut whole = start.clone();
         solver.respond(&mut whole, &mut change.clone());
-        let mut unread = change.clone();
-        for component in &mut unread.components {
-            let plane_len = component.plane_len();
-            for (k, plane) in component.data.chunks_mut(plane_len).enumerate() {
-                if !near[k] {
-                    plane.fill(f64::NAN);
-                }
-            }
-        }
         let mut parts = start.clone();
-        solver.respond_near(&mut parts, &mut unread, &near);
+        solver.respond_near(&mut parts, &mut off_the_planes(&change, &near, f64::NAN), &near);
         let mut largest: f64 = 0.0;
         let mut response: f64 = 0.0;
         for c in 0..3 {

@@ -512,12 +512,7 @@ impl Transforms {
         }
         let planes = spectra.each_ref().map(|spectrum| spectrum.planes);
         let fft_scratch = self.fft_z.as_ref().map_or(0, |(forward, inverse)| scratch_len(&[forward, inverse]));
-        let mut per_spectrum = spectra.map(|spectrum| line_blocks(&mut spectrum.data, plane_len).into_iter());
-        let block_count = plane_len.div_ceil(LINES_PER_BLOCK);
-        let blocks: Vec<[Vec<&mut [Complex64]>; N]> = (0..block_count)
-            .map(|_| per_spectrum.each_mut().map(|blocks| blocks.next().expect("one block per spectrum")))
-            .collect();
-        blocks.into_par_iter().enumerate().for_each(|(block, mut pieces)| {
+        blocks_of(spectra, plane_len).into_par_iter().enumerate().for_each(|(block, mut pieces)| {
             let lines = pieces[0][0].len();
             let total: usize = planes.iter().sum::<usize>() * lines;
             with_buffers(total, fft_scratch, |local, scratch| {
@@ -562,12 +557,7 @@ impl Transforms {
             return;
         }
         let n = planes.len();
-        let mut per_spectrum = spectra.map(|spectrum| line_blocks(&mut spectrum.data, plane_len).into_iter());
-        let block_count = plane_len.div_ceil(LINES_PER_BLOCK);
-        let blocks: Vec<[Vec<&mut [Complex64]>; 3]> = (0..block_count)
-            .map(|_| per_spectrum.each_mut().map(|blocks| blocks.next().expect("one block per spectrum")))
-            .collect();
-        blocks.into_par_iter().enumerate().for_each(|(block, mut pieces)| {
+        blocks_of(spectra, plane_len).into_par_iter().enumerate().for_each(|(block, mut pieces)| {
             let lines = pieces[0][0].len();
             with_buffers(3 * n * lines, 0, |local, _| {
                 let (u, rest) = local.split_at_mut(n * lines);
@@ -674,6 +664,15 @@ impl LineSpectrum {
 pub enum Store {
     Overwrite,
     Add,
+}
+
+/// Per block of `LINES_PER_BLOCK` lines of `plane_len` a plane, the block's piece of every plane
+/// of each of `spectra`.
+fn blocks_of<const N: usize>(spectra: [&mut LineSpectrum; N], plane_len: usize) -> Vec<[Vec<&mut [Complex64]>; N]> {
+    let mut per_spectrum = spectra.map(|spectrum| line_blocks(&mut spectrum.data, plane_len).into_iter());
+    (0..plane_len.div_ceil(LINES_PER_BLOCK))
+        .map(|_| per_spectrum.each_mut().map(|blocks| blocks.next().expect("one block per spectrum")))
+        .collect()
 }
 
 /// Per block of `LINES_PER_BLOCK` lines, the block's piece of every plane.
